@@ -1,0 +1,389 @@
+//! The planar free space: a constrained Delaunay triangulation of the box
+//! minus the object (spade), merged into convex cells by Hertel–Mehlhorn.
+//!
+//! Hertel–Mehlhorn removes every triangulation diagonal whose removal keeps
+//! both its endpoints convex; the result has at most four times the fewest
+//! convex cells possible. The diagonals left between free cells are the
+//! portals.
+
+use rstar::{RTree, RTreeObject, AABB};
+use spade::handles::{FixedFaceHandle, InnerTag};
+use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
+
+use crate::free_space::{FreeSpace, Portal};
+use crate::geometry::{convex_convex, convex_hull, dot, orient, sub, Aabb, Closest, Point};
+use crate::object::plane::PolygonalObject;
+
+/// Why the plane could not be decomposed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum DecomposeError {
+    #[error("the box {bounds:?} does not strictly contain the object")]
+    BoxTooSmall { bounds: Aabb<2> },
+    #[error("coordinates out of the triangulation's range: {0}")]
+    Range(String),
+}
+
+/// Sizes of the decomposition, for reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PlanarStats {
+    /// Free triangles of the constrained Delaunay triangulation.
+    pub triangles: usize,
+    /// Free-space components (1 + number of enclosed free regions).
+    pub components: usize,
+}
+
+struct CellBox {
+    cell: usize,
+    envelope: AABB<[f64; 2]>,
+}
+
+impl RTreeObject for CellBox {
+    type Envelope = AABB<[f64; 2]>;
+    fn envelope(&self) -> Self::Envelope {
+        self.envelope
+    }
+}
+
+/// The decomposed planar free space.
+pub struct PlanarFreeSpace {
+    cells: Vec<Vec<Point<2>>>,
+    cell_bounds: Vec<Aabb<2>>,
+    portals: Vec<Portal>,
+    segments: Vec<[Point<2>; 2]>,
+    escapable: Vec<bool>,
+    bounds: Aabb<2>,
+    index: RTree<CellBox>,
+    tolerance: f64,
+    stats: PlanarStats,
+}
+
+type Cdt = ConstrainedDelaunayTriangulation<Point2<f64>>;
+
+impl PlanarFreeSpace {
+    /// Decomposes `bounds` minus the object into convex cells.
+    ///
+    /// Guarantees: cells are closed convex polygons (counter-clockwise) with
+    /// disjoint interiors covering the box minus the object's interior; each
+    /// portal is a segment on the boundary of both its cells; cells of the
+    /// component touching the box are escapable.
+    pub fn new(object: &PolygonalObject, bounds: Aabb<2>) -> Result<Self, DecomposeError> {
+        let ob = object.bounds();
+        if !(bounds.min[0] < ob.min[0]
+            && bounds.min[1] < ob.min[1]
+            && bounds.max[0] > ob.max[0]
+            && bounds.max[1] > ob.max[1])
+        {
+            return Err(DecomposeError::BoxTooSmall { bounds });
+        }
+        let mut vertices = Vec::with_capacity(object.vertex_count() + 4);
+        let mut edges = Vec::with_capacity(object.vertex_count() + 4);
+        for ring in object.rings() {
+            let base = vertices.len();
+            let n = ring.len();
+            vertices.extend(ring.iter().map(|p| Point2::new(p[0], p[1])));
+            edges.extend((0..n).map(|i| [base + i, base + (i + 1) % n]));
+        }
+        let base = vertices.len();
+        let (lo, hi) = (bounds.min, bounds.max);
+        vertices.extend([
+            Point2::new(lo[0], lo[1]),
+            Point2::new(hi[0], lo[1]),
+            Point2::new(hi[0], hi[1]),
+            Point2::new(lo[0], hi[1]),
+        ]);
+        edges.extend((0..4).map(|i| [base + i, base + (i + 1) % 4]));
+        let cdt = Cdt::bulk_load_cdt(vertices, edges)
+            .map_err(|e| DecomposeError::Range(format!("{e:?}")))?;
+
+        let faces = cdt.all_faces().len();
+        let (free, component, components) = classify_faces(&cdt, faces);
+        let removed = hertel_mehlhorn(&cdt, &free);
+
+        // Cells: faces joined across removed diagonals.
+        let mut cell_of = vec![usize::MAX; faces];
+        let mut cells: Vec<Vec<Point<2>>> = Vec::new();
+        let mut escapable = Vec::new();
+        for face in cdt.inner_faces() {
+            let f = face.fix().index();
+            if !free[f] || cell_of[f] != usize::MAX {
+                continue;
+            }
+            let id = cells.len();
+            let mut stack = vec![face.fix()];
+            cell_of[f] = id;
+            let mut points = Vec::new();
+            while let Some(h) = stack.pop() {
+                let fh = cdt.face(h);
+                points.extend(fh.positions().iter().map(|p| [p.x, p.y]));
+                for e in fh.adjacent_edges() {
+                    if removed[e.as_undirected().index()] {
+                        if let Some(nb) = e.rev().face().as_inner() {
+                            if cell_of[nb.fix().index()] == usize::MAX {
+                                cell_of[nb.fix().index()] = id;
+                                stack.push(nb.fix());
+                            }
+                        }
+                    }
+                }
+            }
+            cells.push(convex_hull(&points));
+            escapable.push(component[f] == 0);
+        }
+
+        // Portals: kept diagonals between free faces, one per cell pair.
+        let mut by_pair: std::collections::BTreeMap<(usize, usize), Vec<Point<2>>> =
+            Default::default();
+        for e in cdt.undirected_edges() {
+            if e.is_constraint_edge() || removed[e.index()] {
+                continue;
+            }
+            let [d, r] = [e.as_directed(), e.as_directed().rev()];
+            let (Some(f1), Some(f2)) = (d.face().as_inner(), r.face().as_inner()) else {
+                continue;
+            };
+            let (c1, c2) = (cell_of[f1.fix().index()], cell_of[f2.fix().index()]);
+            if c1 == usize::MAX || c2 == usize::MAX || c1 == c2 {
+                continue;
+            }
+            let key = (c1.min(c2), c1.max(c2));
+            by_pair
+                .entry(key)
+                .or_default()
+                .extend(e.positions().iter().map(|p| [p.x, p.y]));
+        }
+        let mut portals = Vec::with_capacity(by_pair.len());
+        let mut segments = Vec::with_capacity(by_pair.len());
+        for ((c1, c2), pts) in by_pair {
+            portals.push(Portal { cells: [c1, c2] });
+            segments.push(farthest_pair(&pts));
+        }
+
+        let cell_bounds: Vec<Aabb<2>> = cells
+            .iter()
+            .map(|c| Aabb::of_points(c.iter().copied()).expect("cell has vertices"))
+            .collect();
+        let tolerance = 1e-9 * ob.longest_side();
+        let index = RTree::bulk_load(
+            cell_bounds
+                .iter()
+                .enumerate()
+                .map(|(cell, b)| {
+                    let g = b.expanded(tolerance);
+                    CellBox {
+                        cell,
+                        envelope: AABB::from_corners(g.min, g.max),
+                    }
+                })
+                .collect(),
+        );
+        let stats = PlanarStats {
+            triangles: free.iter().filter(|&&f| f).count(),
+            components,
+        };
+        Ok(PlanarFreeSpace {
+            cells,
+            cell_bounds,
+            portals,
+            segments,
+            escapable,
+            bounds,
+            index,
+            tolerance,
+            stats,
+        })
+    }
+
+    /// The cells, each a counter-clockwise convex polygon.
+    pub fn cells(&self) -> &[Vec<Point<2>>] {
+        &self.cells
+    }
+
+    /// The segment of each portal.
+    pub fn portal_segments(&self) -> &[[Point<2>; 2]] {
+        &self.segments
+    }
+
+    /// Sizes of the decomposition.
+    pub fn stats(&self) -> PlanarStats {
+        self.stats
+    }
+
+    /// How far outside a convex cell `p` lies (≤ 0 inside).
+    fn outside_by(&self, cell: usize, p: Point<2>) -> f64 {
+        let c = &self.cells[cell];
+        let n = c.len();
+        let mut worst: f64 = 0.0;
+        for i in 0..n {
+            let (a, b) = (c[i], c[(i + 1) % n]);
+            let o = orient(a, b, p);
+            if o < 0.0 {
+                let e = sub(b, a);
+                worst = worst.max(-o / dot(e, e).sqrt());
+            }
+        }
+        worst
+    }
+}
+
+/// The two points of a collinear set farthest apart.
+fn farthest_pair(pts: &[Point<2>]) -> [Point<2>; 2] {
+    let mut best = [pts[0], pts[1]];
+    let mut len = -1.0;
+    for (i, &p) in pts.iter().enumerate() {
+        for &q in &pts[i + 1..] {
+            let d = dot(sub(p, q), sub(p, q));
+            if d > len {
+                len = d;
+                best = [p, q];
+            }
+        }
+    }
+    best
+}
+
+/// Marks free faces (outside the object) and their free components, by a
+/// flood fill from the box that flips at every object edge. Component 0 is
+/// the one touching the box.
+fn classify_faces(cdt: &Cdt, faces: usize) -> (Vec<bool>, Vec<usize>, usize) {
+    let mut free = vec![false; faces];
+    let mut seen = vec![false; faces];
+    let start = cdt
+        .convex_hull()
+        .next()
+        .and_then(|e| e.rev().face().as_inner())
+        .expect("the box has an inner face along its boundary");
+    let mut stack: Vec<(FixedFaceHandle<InnerTag>, bool)> = vec![(start.fix(), true)];
+    seen[start.fix().index()] = true;
+    while let Some((h, is_free)) = stack.pop() {
+        free[h.index()] = is_free;
+        for e in cdt.face(h).adjacent_edges() {
+            if let Some(nb) = e.rev().face().as_inner() {
+                let i = nb.fix().index();
+                if !seen[i] {
+                    seen[i] = true;
+                    stack.push((nb.fix(), is_free != e.is_constraint_edge()));
+                }
+            }
+        }
+    }
+    let mut component = vec![usize::MAX; faces];
+    let mut count = 0;
+    // Start with the box's face so that it gets component 0.
+    let order = std::iter::once(start).chain(cdt.inner_faces());
+    for face in order {
+        let f = face.fix().index();
+        if !free[f] || component[f] != usize::MAX {
+            continue;
+        }
+        component[f] = count;
+        let mut stack = vec![face.fix()];
+        while let Some(h) = stack.pop() {
+            for e in cdt.face(h).adjacent_edges() {
+                if e.is_constraint_edge() {
+                    continue;
+                }
+                if let Some(nb) = e.rev().face().as_inner() {
+                    let i = nb.fix().index();
+                    if free[i] && component[i] == usize::MAX {
+                        component[i] = count;
+                        stack.push(nb.fix());
+                    }
+                }
+            }
+        }
+        count += 1;
+    }
+    (free, component, count)
+}
+
+/// Hertel–Mehlhorn: removes each diagonal between free faces whose removal
+/// leaves both endpoints convex. Returns the removed flag per undirected edge.
+fn hertel_mehlhorn(cdt: &Cdt, free: &[bool]) -> Vec<bool> {
+    let mut removed = vec![false; cdt.num_undirected_edges()];
+    for e in cdt.undirected_edges() {
+        if e.is_constraint_edge() {
+            continue;
+        }
+        let d = e.as_directed();
+        let both_free = [d, d.rev()]
+            .iter()
+            .all(|h| h.face().as_inner().is_some_and(|f| free[f.fix().index()]));
+        if !both_free {
+            continue;
+        }
+        let convex_at =
+            |h: spade::handles::DirectedEdgeHandle<'_, Point2<f64>, (), spade::CdtEdge<()>, ()>| {
+                let mut f = h.ccw();
+                while removed[f.as_undirected().index()] {
+                    f = f.ccw();
+                }
+                let mut g = h.cw();
+                while removed[g.as_undirected().index()] {
+                    g = g.cw();
+                }
+                let u = h.from().position();
+                let (pu, pf, pg) = ([u.x, u.y], f.to().position(), g.to().position());
+                let (pf, pg) = ([pf.x, pf.y], [pg.x, pg.y]);
+                let o = orient(pu, pg, pf);
+                o > 0.0 || (o == 0.0 && dot(sub(pf, pu), sub(pg, pu)) < 0.0)
+            };
+        if convex_at(d) && convex_at(d.rev()) {
+            removed[e.index()] = true;
+        }
+    }
+    removed
+}
+
+impl FreeSpace<2> for PlanarFreeSpace {
+    fn cell_count(&self) -> usize {
+        self.cells.len()
+    }
+
+    fn portals(&self) -> &[Portal] {
+        &self.portals
+    }
+
+    fn is_escapable(&self, cell: usize) -> bool {
+        self.escapable[cell]
+    }
+
+    fn portal_to_cell(&self, portal: usize, cell: usize) -> Closest<2> {
+        // The portal lies in the boundary of two other cells, so it cannot
+        // enter this cell's interior.
+        convex_convex(&self.segments[portal], &self.cells[cell])
+    }
+
+    fn cell_to_cell(&self, a: usize, b: usize) -> Closest<2> {
+        convex_convex(&self.cells[a], &self.cells[b])
+    }
+
+    fn cell_gap_lower_bound(&self, a: usize, b: usize) -> f64 {
+        self.cell_bounds[a].distance(&self.cell_bounds[b])
+    }
+
+    fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    fn bounds(&self) -> Aabb<2> {
+        self.bounds
+    }
+
+    fn locate(&self, p: Point<2>) -> Option<usize> {
+        let mut best: Option<(f64, usize)> = None;
+        for candidate in self
+            .index
+            .locate_in_envelope_intersecting(&AABB::from_point(p))
+        {
+            let out = self.outside_by(candidate.cell, p);
+            if out == 0.0 {
+                return Some(candidate.cell);
+            }
+            if best.is_none_or(|(b, _)| out < b) {
+                best = Some((out, candidate.cell));
+            }
+        }
+        best.filter(|&(out, _)| out <= self.tolerance)
+            .map(|(_, c)| c)
+    }
+}

@@ -1,0 +1,32 @@
+//! cagecheck: every two-finger squeezing cage of a polygon, exactly.
+//!
+//! Two point (or round) fingers hold a rigid object; with their separation
+//! kept at or below δ, can the object escape? Working in the object's frame,
+//! the fingers move in the free space 𝕎 and a placement x = (a, b) is
+//! caged when no motion with separation never above [x] = ‖a − b‖ brings
+//! the fingers together (Pipattanasomporn & Sudsang's squeezing caging).
+//!
+//! The pipeline follows the paper's stages:
+//! [`scenario`] (TOML) → [`object`] (validated rings, grown by the finger
+//! radius) → [`decompose`] (the free space as convex *cells* meeting in
+//! *portals*, behind the [`free_space::FreeSpace`] trait) → [`graph`]
+//! (*nodes* are cell pairs, edges are portal crossings weighted by their
+//! least separation) → [`critical`] (bottleneck Dijkstra from the escapable
+//! diagonal nodes: every node's *critical distance*) → [`cage`] (*cage sets*,
+//! logarithmic-time placement queries, *escape paths*). [`solve`] runs it all
+//! and [`report`] renders the answer as JSON and SVG.
+//!
+//! The graph, search, cage sets and queries never mention a dimension: they
+//! are generic over [`free_space::FreeSpace`], which only geometry implements.
+//! The library does no I/O.
+
+pub mod cage;
+pub mod critical;
+pub mod decompose;
+pub mod free_space;
+pub mod geometry;
+pub mod graph;
+pub mod object;
+pub mod report;
+pub mod scenario;
+pub mod solve;

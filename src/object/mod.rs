@@ -1,0 +1,5 @@
+//! The object, validated and grown by the finger radius.
+//!
+//! [`plane`] holds polygonal objects (rings).
+
+pub mod plane;

@@ -1,0 +1,4 @@
+//! Renderings of a solution: JSON for programs, SVG for people.
+
+pub mod json;
+pub mod svg;

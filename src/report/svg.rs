@@ -1,0 +1,136 @@
+//! An SVG picture of a planar solution: the object, the cells and portals,
+//! and each cage set's tightest grasp labelled with its critical distance.
+
+use std::fmt::Write;
+
+use crate::free_space::FreeSpace;
+use crate::geometry::Point;
+use crate::solve::PlanarSolution;
+
+/// Colours cycled through for cage sets.
+pub const PALETTE: [&str; 8] = [
+    "#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#e377c2", "#8c564b",
+];
+
+/// At most this many cage sets are drawn and labelled.
+const MAX_SETS: usize = 60;
+
+fn path_of(rings: &[Vec<Point<2>>]) -> String {
+    let mut d = String::new();
+    for ring in rings {
+        for (i, p) in ring.iter().enumerate() {
+            let _ = write!(
+                d,
+                "{}{:.6},{:.6} ",
+                if i == 0 { "M" } else { "L" },
+                p[0],
+                -p[1]
+            );
+        }
+        d.push_str("Z ");
+    }
+    d
+}
+
+/// The picture as an SVG document (y up, as in the input).
+pub fn planar(s: &PlanarSolution) -> String {
+    let space = s.map.space();
+    let b = space.bounds();
+    let size = b.longest_side();
+    let stroke = size / 800.0;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="{:.6} {:.6} {:.6} {:.6}" width="900" height="{:.0}">"#,
+        b.min[0],
+        -b.max[1],
+        b.max[0] - b.min[0],
+        b.max[1] - b.min[1],
+        900.0 * (b.max[1] - b.min[1]) / (b.max[0] - b.min[0])
+    );
+    let _ = writeln!(
+        out,
+        r##"<rect x="{:.6}" y="{:.6}" width="{:.6}" height="{:.6}" fill="#fafafa" stroke="#888" stroke-width="{stroke:.6}"/>"##,
+        b.min[0],
+        -b.max[1],
+        b.max[0] - b.min[0],
+        b.max[1] - b.min[1]
+    );
+    let _ = writeln!(
+        out,
+        r##"<g fill="none" stroke="#bbb" stroke-width="{:.6}">"##,
+        stroke * 0.6
+    );
+    for cell in space.cells() {
+        let _ = writeln!(
+            out,
+            r#"<path d="{}"/>"#,
+            path_of(std::slice::from_ref(cell))
+        );
+    }
+    let _ = writeln!(out, "</g>");
+    let _ = writeln!(
+        out,
+        r##"<g stroke="#6a9fd4" stroke-width="{:.6}" stroke-dasharray="{:.6}">"##,
+        stroke,
+        stroke * 4.0
+    );
+    for [p, q] in space.portal_segments() {
+        let _ = writeln!(
+            out,
+            r#"<line x1="{:.6}" y1="{:.6}" x2="{:.6}" y2="{:.6}"/>"#,
+            p[0], -p[1], q[0], -q[1]
+        );
+    }
+    let _ = writeln!(out, "</g>");
+    if s.radius > 0.0 {
+        let _ = writeln!(
+            out,
+            r##"<path d="{}" fill="#ccc" fill-rule="evenodd" stroke="#999" stroke-width="{stroke:.6}"/>"##,
+            path_of(s.grown.rings())
+        );
+    }
+    let _ = writeln!(
+        out,
+        r##"<path d="{}" fill="#555" fill-rule="evenodd" stroke="#222" stroke-width="{stroke:.6}"/>"##,
+        path_of(s.object.rings())
+    );
+    let dot = (size / 150.0).max(s.radius);
+    let font = size / 70.0;
+    for set in s.map.cage_sets().iter().take(MAX_SETS) {
+        let colour = PALETTE[set.id % PALETTE.len()];
+        let (a, bb) = (set.tightest.a, set.tightest.b);
+        let _ = writeln!(out, r#"<g stroke="{colour}" fill="{colour}">"#);
+        let _ = writeln!(
+            out,
+            r#"<line x1="{:.6}" y1="{:.6}" x2="{:.6}" y2="{:.6}" stroke-width="{:.6}"/>"#,
+            a[0],
+            -a[1],
+            bb[0],
+            -bb[1],
+            stroke * 2.0
+        );
+        for p in [a, bb] {
+            let _ = writeln!(
+                out,
+                r#"<circle cx="{:.6}" cy="{:.6}" r="{:.6}" stroke="none" fill-opacity="0.8"/>"#,
+                p[0], -p[1], dot
+            );
+        }
+        let label = if set.critical_distance.is_finite() {
+            format!("{:.4}", set.critical_distance)
+        } else {
+            "inf".into()
+        };
+        let _ = writeln!(
+            out,
+            r#"<text x="{:.6}" y="{:.6}" font-size="{font:.6}" stroke="none" font-family="sans-serif">#{} δ*={label}</text>"#,
+            (a[0] + bb[0]) / 2.0 + dot * 1.5,
+            -(a[1] + bb[1]) / 2.0 - dot * 1.5,
+            set.id
+        );
+        let _ = writeln!(out, "</g>");
+    }
+    let _ = writeln!(out, "</svg>");
+    out
+}

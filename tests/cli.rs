@@ -1,0 +1,504 @@
+//! The `cage` binary's output formats, on the I-beam of
+//! `scenarios/i-beam.toml` (answers derived by hand) and on a square with a
+//! square hole.
+//!
+//! The I-beam: flanges of width W = 4 and thickness t = 0.5, a web of
+//! thickness w = 1, height 3. Fingers either side of the web are caged: to
+//! free the object one finger must round a flange corner while the other
+//! stays in the opposite pocket, and the widest point of that motion is a
+//! finger at the web's corner (±w/2, ±1) against the flange tip
+//! (∓W/2, ±(1 + t)): δ* = sqrt(((W + w)/2)² + t²) = sqrt(6.5). The tightest
+//! squeeze is across the web, separation w = 1.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use serde_json::Value;
+
+const CAGE: &str = env!("CARGO_BIN_EXE_cage");
+
+const HOLE: &str =
+    "[object]\npolygons = [[[0, 0], [4, 0], [4, 4], [0, 4]], [[1, 1], [3, 1], [3, 3], [1, 3]]]\n";
+
+fn six() -> f64 {
+    6.5f64.sqrt()
+}
+
+fn i_beam() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join("i-beam.toml")
+}
+
+/// A fresh, uniquely named folder under the system temp folder, removed on drop.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(tag: &str) -> Self {
+        static COUNTER: AtomicUsize = AtomicUsize::new(0);
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let dir =
+            std::env::temp_dir().join(format!("cagecheck-cli-{}-{n}-{tag}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("create temp dir");
+        TempDir(dir)
+    }
+
+    fn write(&self, name: &str, text: &str) -> PathBuf {
+        let path = self.0.join(name);
+        std::fs::write(&path, text).expect("write temp file");
+        path
+    }
+
+    fn path(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Runs `cage` and asserts success; returns stdout.
+#[track_caller]
+fn run_ok(args: &[&std::ffi::OsStr]) -> String {
+    let out = run(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "cage {args:?} failed:\n{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    String::from_utf8(out.stdout).expect("UTF-8 stdout")
+}
+
+fn run(args: &[&std::ffi::OsStr]) -> Output {
+    Command::new(CAGE).args(args).output().expect("run cage")
+}
+
+fn solve_json(scenario: &Path) -> Value {
+    let text = run_ok(&["solve".as_ref(), scenario.as_os_str(), "--json".as_ref()]);
+    assert_eq!(
+        text.trim().lines().count(),
+        1,
+        "one JSON object on one line:\n{text}"
+    );
+    serde_json::from_str(text.trim()).expect("valid JSON")
+}
+
+fn query(scenario: &Path, placements: &str) -> Vec<Value> {
+    let dir = TempDir::new("query");
+    let file = dir.write("placements.txt", placements);
+    let text = run_ok(&[
+        "query".as_ref(),
+        scenario.as_os_str(),
+        "--placements".as_ref(),
+        file.as_os_str(),
+    ]);
+    text.lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("bad JSON line {l:?}: {e}")))
+        .collect()
+}
+
+fn path_json(scenario: &Path, a: &str, b: &str) -> Value {
+    let text = run_ok(&[
+        "path".as_ref(),
+        scenario.as_os_str(),
+        "--a".as_ref(),
+        a.as_ref(),
+        "--b".as_ref(),
+        b.as_ref(),
+        "--json".as_ref(),
+    ]);
+    assert_eq!(text.trim().lines().count(), 1, "{text}");
+    serde_json::from_str(text.trim()).expect("valid JSON")
+}
+
+fn num(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+fn point(v: &Value) -> [f64; 2] {
+    let a = v.as_array().unwrap_or_else(|| panic!("not an array: {v}"));
+    assert_eq!(a.len(), 2, "{v}");
+    [num(&a[0]), num(&a[1])]
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+#[track_caller]
+fn assert_close(got: f64, want: f64) {
+    assert!((got - want).abs() < 1e-9, "{got} != {want}");
+}
+
+fn keys(v: &Value) -> Vec<String> {
+    let mut k: Vec<String> = v
+        .as_object()
+        .unwrap_or_else(|| panic!("not an object: {v}"))
+        .keys()
+        .cloned()
+        .collect();
+    k.sort();
+    k
+}
+
+// --- solve ----------------------------------------------------------------
+
+#[test]
+fn solve_json_i_beam() {
+    let v = solve_json(&i_beam());
+    for key in ["cells", "portals", "nodes", "cage_sets", "timings"] {
+        assert!(v.get(key).is_some(), "missing {key}: {v}");
+    }
+    let cells = v["cells"].as_u64().expect("cells");
+    assert!(cells >= 1);
+    assert!(v["portals"].as_u64().is_some(), "{v}");
+    let nodes = v["nodes"].as_u64().expect("nodes");
+    assert_eq!(
+        nodes,
+        cells * (cells + 1) / 2,
+        "nodes are the unordered cell pairs"
+    );
+    assert!(v["timings"].is_object(), "{v}");
+    for t in v["timings"].as_object().unwrap().values() {
+        assert!(num(t) >= 0.0);
+    }
+
+    let sets = v["cage_sets"].as_array().expect("cage_sets");
+    assert_eq!(sets.len(), 1, "exactly one cage set: {v}");
+    let set = &sets[0];
+    for key in ["id", "critical_distance", "tightest", "nodes"] {
+        assert!(set.get(key).is_some(), "cage set lacks {key}: {set}");
+    }
+    assert_eq!(set["id"].as_u64(), Some(0));
+    assert_close(num(&set["critical_distance"]), six());
+
+    let t = &set["tightest"];
+    let (a, b) = (point(&t["a"]), point(&t["b"]));
+    assert_close(num(&t["separation"]), 1.0);
+    assert_close(dist(a, b), 1.0);
+    // Across the web: one finger on each face, level with each other.
+    assert_close(a[0].abs(), 0.5);
+    assert_close(b[0].abs(), 0.5);
+    assert!(a[0] * b[0] < 0.0, "{t}");
+    assert_close(a[1], b[1]);
+    assert!((-1.0 - 1e-9..=1.0 + 1e-9).contains(&a[1]), "{t}");
+
+    let set_nodes = set["nodes"].as_array().expect("nodes");
+    assert!(!set_nodes.is_empty());
+    for n in set_nodes {
+        let ij = n
+            .as_array()
+            .unwrap_or_else(|| panic!("node not [i, j]: {n}"));
+        assert_eq!(ij.len(), 2, "{n}");
+        let (i, j) = (ij[0].as_u64().expect("i"), ij[1].as_u64().expect("j"));
+        assert!(i <= j && j < cells, "{n}");
+    }
+}
+
+#[test]
+fn solve_is_deterministic() {
+    let strip = |mut v: Value| {
+        v.as_object_mut().unwrap().remove("timings");
+        v
+    };
+    assert_eq!(strip(solve_json(&i_beam())), strip(solve_json(&i_beam())));
+}
+
+#[test]
+fn solve_summary_i_beam() {
+    let text = run_ok(&["solve".as_ref(), i_beam().as_os_str()]);
+    assert!(text.contains("cage sets: 1"), "{text}");
+    assert!(
+        text.contains(&format!("critical distance {:.6}", six())),
+        "{text}"
+    );
+    assert!(text.contains("separation 1.000000"), "{text}");
+}
+
+#[test]
+fn solve_json_hole() {
+    let dir = TempDir::new("solve-hole");
+    let v = solve_json(&dir.write("hole.toml", HOLE));
+    let sets = v["cage_sets"].as_array().expect("cage_sets");
+    assert!(!sets.is_empty());
+    for s in sets {
+        assert_eq!(s["critical_distance"], Value::String("inf".into()), "{s}");
+    }
+}
+
+#[test]
+fn svg_file() {
+    let dir = TempDir::new("svg");
+    let file = dir.path("pictures/i-beam.svg");
+    let text = run_ok(&[
+        "solve".as_ref(),
+        i_beam().as_os_str(),
+        "--svg".as_ref(),
+        file.as_os_str(),
+    ]);
+    assert!(
+        text.contains("cage sets: 1"),
+        "the summary is still printed:\n{text}"
+    );
+    let svg = std::fs::read_to_string(&file).expect("SVG written");
+    assert!(svg.starts_with("<svg"), "{}", &svg[..svg.len().min(200)]);
+    assert!(svg.trim_end().ends_with("</svg>"));
+
+    let file = dir.path("hole.svg");
+    let hole = dir.write("hole.toml", HOLE);
+    let v: Value = serde_json::from_str(
+        run_ok(&[
+            "solve".as_ref(),
+            hole.as_os_str(),
+            "--json".as_ref(),
+            "--svg".as_ref(),
+            file.as_os_str(),
+        ])
+        .trim(),
+    )
+    .expect("JSON with --svg");
+    assert!(v["cage_sets"].is_array());
+    assert!(std::fs::read_to_string(&file)
+        .expect("SVG written")
+        .starts_with("<svg"));
+}
+
+// --- query ----------------------------------------------------------------
+
+#[track_caller]
+fn assert_answer_keys(v: &Value) {
+    assert_eq!(
+        keys(v),
+        ["cage_set", "caged", "critical_distance", "separation"],
+        "{v}"
+    );
+}
+
+#[test]
+fn query_i_beam() {
+    let answers = query(&i_beam(), "-1 0 1 0\n-3 0 3 0\n");
+    assert_eq!(answers.len(), 2);
+    for a in &answers {
+        assert_answer_keys(a);
+    }
+
+    let caged = &answers[0];
+    assert_close(num(&caged["separation"]), 2.0);
+    assert_close(num(&caged["critical_distance"]), six());
+    assert_eq!(caged["caged"], Value::Bool(true));
+    assert_eq!(caged["cage_set"].as_u64(), Some(0));
+
+    let free = &answers[1];
+    assert_close(num(&free["separation"]), 6.0);
+    assert_close(num(&free["critical_distance"]), 6.0);
+    assert_eq!(free["caged"], Value::Bool(false));
+    assert_eq!(free["cage_set"], Value::Null);
+}
+
+#[test]
+fn query_order_comments_and_separators() {
+    let text = "# placements: ax ay bx by\n\
+                \n\
+                -1 0 1 0\n\
+                   # an indented comment\n\
+                -3,0,3,0\n\
+                \t\n\
+                -1.2, 0.5   1,-0.5   # trailing comment\n\
+                1 0 -1 0\n\
+                -100 0 100 0\n\
+                -1,\t0 ,1 , 0\n";
+    let answers = query(&i_beam(), text);
+    assert_eq!(answers.len(), 6, "{answers:?}");
+    for a in &answers {
+        assert_answer_keys(a);
+    }
+    let seps = [2.0, 6.0, 5.84f64.sqrt(), 2.0, 200.0, 2.0];
+    let caged = [true, false, true, true, false, true];
+    for (k, a) in answers.iter().enumerate() {
+        assert_close(num(&a["separation"]), seps[k]);
+        assert_eq!(a["caged"], Value::Bool(caged[k]), "answer {k}: {a}");
+        if caged[k] {
+            assert_close(num(&a["critical_distance"]), six());
+            assert_eq!(a["cage_set"].as_u64(), Some(0), "answer {k}: {a}");
+        } else {
+            assert_close(num(&a["critical_distance"]), seps[k]);
+            assert_eq!(a["cage_set"], Value::Null);
+        }
+    }
+}
+
+#[test]
+fn query_empty_file() {
+    assert!(query(&i_beam(), "# nothing\n\n").is_empty());
+}
+
+#[test]
+fn query_agrees_with_tightest() {
+    let v = solve_json(&i_beam());
+    let t = &v["cage_sets"][0]["tightest"];
+    let (a, b) = (point(&t["a"]), point(&t["b"]));
+    // Just off the tightest squeeze, into the pockets.
+    let dx = 0.01f64.copysign(a[0]);
+    let line = format!("{} {} {} {}\n", a[0] + dx, a[1], b[0] - dx, b[1]);
+    let answers = query(&i_beam(), &line);
+    assert_eq!(
+        answers[0]["caged"],
+        Value::Bool(true),
+        "{line}: {}",
+        answers[0]
+    );
+    assert_close(
+        num(&answers[0]["critical_distance"]),
+        num(&v["cage_sets"][0]["critical_distance"]),
+    );
+}
+
+#[test]
+fn query_hole() {
+    let dir = TempDir::new("query-hole");
+    let hole = dir.write("hole.toml", HOLE);
+    // a in the hole, b outside; then both outside, far apart.
+    let answers = query(&hole, "2 2 5 5\n5 5 2 2\n-1 -1 5 5\n");
+    assert_eq!(answers.len(), 3);
+    for a in &answers[..2] {
+        assert_answer_keys(a);
+        assert_eq!(a["critical_distance"], Value::String("inf".into()), "{a}");
+        assert_eq!(a["caged"], Value::Bool(true), "{a}");
+        assert!(a["cage_set"].as_u64().is_some(), "{a}");
+        assert_close(num(&a["separation"]), 18f64.sqrt());
+    }
+    assert_eq!(answers[2]["caged"], Value::Bool(false));
+    assert_close(num(&answers[2]["critical_distance"]), 72f64.sqrt());
+}
+
+// --- path -----------------------------------------------------------------
+
+#[track_caller]
+fn check_path(p: &Value, a: [f64; 2], b: [f64; 2], critical: f64) {
+    assert!(keys(p).contains(&"waypoints".to_string()), "{p}");
+    let w = p["waypoints"].as_array().expect("waypoints");
+    assert!(w.len() >= 2, "{p}");
+    assert_eq!(point(&w[0]["a"]), a, "first waypoint is the query");
+    assert_eq!(point(&w[0]["b"]), b, "first waypoint is the query");
+    let last = w.last().unwrap();
+    assert_eq!(
+        point(&last["a"]),
+        point(&last["b"]),
+        "last waypoint has a == b: {last}"
+    );
+    let mut widest = 0.0f64;
+    for x in w {
+        let s = dist(point(&x["a"]), point(&x["b"]));
+        assert_close(num(&x["separation"]), s);
+        widest = widest.max(s);
+    }
+    assert_close(num(&p["max_separation"]), critical);
+    assert_close(widest, critical);
+}
+
+/// Asserts that the straight moves between consecutive waypoints keep both
+/// fingers out of the object, by querying points along each move.
+fn check_path_is_free(scenario: &Path, p: &Value) {
+    let w: Vec<([f64; 2], [f64; 2])> = p["waypoints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| (point(&x["a"]), point(&x["b"])))
+        .collect();
+    let mut lines = String::new();
+    for pair in w.windows(2) {
+        let ((a0, b0), (a1, b1)) = (pair[0], pair[1]);
+        for k in 0..=16 {
+            let t = k as f64 / 16.0;
+            let at = |p: [f64; 2], q: [f64; 2], i: usize| p[i] + t * (q[i] - p[i]);
+            lines += &format!(
+                "{} {} {} {}\n",
+                at(a0, a1, 0),
+                at(a0, a1, 1),
+                at(b0, b1, 0),
+                at(b0, b1, 1)
+            );
+        }
+    }
+    for (k, answer) in query(scenario, &lines).iter().enumerate() {
+        assert!(
+            answer.get("error").is_none(),
+            "move {} of {p}: {answer}",
+            k / 17
+        );
+    }
+}
+
+#[test]
+fn path_json_i_beam() {
+    let p = path_json(&i_beam(), "-1,0", "1,0");
+    check_path(&p, [-1.0, 0.0], [1.0, 0.0], six());
+    check_path_is_free(&i_beam(), &p);
+    let q = &query(&i_beam(), "-1 0 1 0\n")[0];
+    assert_close(num(&p["max_separation"]), num(&q["critical_distance"]));
+}
+
+#[test]
+fn path_json_uncaged() {
+    let p = path_json(&i_beam(), "-3,0", "3,0");
+    check_path(&p, [-3.0, 0.0], [3.0, 0.0], 6.0);
+    check_path_is_free(&i_beam(), &p);
+}
+
+#[test]
+fn path_json_swapped_and_off_centre() {
+    let q = &query(&i_beam(), "1 -0.5 -1.2 0.5\n")[0];
+    assert_eq!(q["caged"], Value::Bool(true));
+    let p = path_json(&i_beam(), "1,-0.5", "-1.2,0.5");
+    check_path(&p, [1.0, -0.5], [-1.2, 0.5], num(&q["critical_distance"]));
+    check_path_is_free(&i_beam(), &p);
+    assert_close(num(&p["max_separation"]), six());
+}
+
+#[test]
+fn path_text_i_beam() {
+    let text = run_ok(&[
+        "path".as_ref(),
+        i_beam().as_os_str(),
+        "--a".as_ref(),
+        "-1,0".as_ref(),
+        "--b".as_ref(),
+        "1,0".as_ref(),
+    ]);
+    let first = text.lines().next().unwrap_or("");
+    assert!(first.starts_with("escape path:"), "{text}");
+    assert!(
+        first.contains(&format!("largest separation {:.6}", six())),
+        "{text}"
+    );
+    assert!(
+        text.contains("a=(-1.000000, 0.000000)  b=(1.000000, 0.000000)"),
+        "{text}"
+    );
+}
+
+#[test]
+fn path_shut_in_has_no_escape() {
+    let dir = TempDir::new("path-hole");
+    let hole = dir.write("hole.toml", HOLE);
+    let out = run(&[
+        "path".as_ref(),
+        hole.as_os_str(),
+        "--a".as_ref(),
+        "2,2".as_ref(),
+        "--b".as_ref(),
+        "5,5".as_ref(),
+        "--json".as_ref(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("no escape") && err.contains("infinite"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(out.stdout.is_empty());
+}
