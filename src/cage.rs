@@ -121,46 +121,15 @@ pub struct CageMap<const D: usize, F: FreeSpace<D>> {
 
 const NO_SET: u32 = u32::MAX;
 
-/// Disjoint sets over node indices.
-struct UnionFind(Vec<u32>);
-
-impl UnionFind {
-    fn new(n: usize) -> Self {
-        UnionFind((0..n as u32).collect())
-    }
-    fn find(&mut self, mut x: usize) -> usize {
-        while self.0[x] as usize != x {
-            let up = self.0[self.0[x] as usize];
-            self.0[x] = up;
-            x = up as usize;
-        }
-        x
-    }
-    fn union(&mut self, a: usize, b: usize) {
-        let (ra, rb) = (self.find(a), self.find(b));
-        if ra != rb {
-            let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
-            self.0[hi] = lo as u32;
-        }
-    }
-}
-
 impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
     /// Groups the searched nodes into cage sets.
     pub fn new(space: F, graph: Graph, critical: CriticalDistances) -> Self {
         let n = graph.node_count();
-        let delta = critical.deltas();
-        let mut sets = UnionFind::new(n);
-        graph.for_each_edge(|u, v, w, _, _| {
-            let d = delta[u];
-            if d > 0.0 && delta[v] == d && w < d {
-                sets.union(u, v);
-            }
-        });
-        let roots: Vec<u32> = (0..n).map(|v| sets.find(v) as u32).collect();
+        let delta = |v: usize| critical.delta(v);
+        let roots: Vec<u32> = (0..n).map(|v| critical.group(v) as u32).collect();
         let mut size = vec![0u32; n];
-        for (&d, &r) in delta.iter().zip(&roots) {
-            if d > 0.0 {
+        for (v, &r) in roots.iter().enumerate() {
+            if delta(v) > 0.0 {
                 size[r as usize] += 1;
             }
         }
@@ -171,20 +140,21 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
         let least: Vec<f64> = (0..n)
             .into_par_iter()
             .map(|v| {
-                let d = delta[v];
+                let d = delta(v);
                 if d <= 0.0 {
                     return f64::NAN;
                 }
                 let (i, j) = node_cells(v);
-                let alone = size[roots[v] as usize] == 1;
-                if alone && space.cell_gap_lower_bound(i, j) >= d - tie {
-                    return f64::NAN;
+                if size[roots[v] as usize] > 1 {
+                    return space.cell_to_cell(i, j).distance;
                 }
-                let s = space.cell_to_cell(i, j).distance;
-                if alone && s >= d - tie {
+                // Alone: every edge of the node weighs at least d, so every
+                // portal is at least d from the other cell, and only the
+                // cells' walls can come closer.
+                if space.cell_gap_lower_bound(i, j) >= d - tie || space.wall_to_wall(i, j) >= d - tie {
                     f64::NAN
                 } else {
-                    s
+                    space.cell_to_cell(i, j).distance
                 }
             })
             .collect();
@@ -207,9 +177,9 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
                 g.3 = v;
             }
         }
-        groups.retain(|g| g.2 < delta[g.0] - tie);
+        groups.retain(|g| g.2 < delta(g.0) - tie);
         // Deterministic order: strongest cage first, then by first node.
-        groups.sort_by(|x, y| delta[y.0].total_cmp(&delta[x.0]).then(x.1[0].cmp(&y.1[0])));
+        groups.sort_by(|x, y| delta(y.0).total_cmp(&delta(x.0)).then(x.1[0].cmp(&y.1[0])));
         let mut set_of = vec![NO_SET; n];
         let cage_sets = groups
             .into_iter()
@@ -222,7 +192,7 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
                 let c: Closest<D> = space.cell_to_cell(i, j);
                 CageSet {
                     id,
-                    critical_distance: delta[root],
+                    critical_distance: delta(root),
                     nodes: nodes.into_iter().map(node_cells).collect(),
                     tightest: Placement {
                         a: c.on_first,

@@ -51,6 +51,12 @@ pub trait FreeSpace<const D: usize>: Sync {
     /// A lower bound on the distance between two cells, cheap to evaluate.
     fn cell_gap_lower_bound(&self, a: usize, b: usize) -> f64;
 
+    /// The distance between the parts of two cells' boundaries that lie on
+    /// the object or the box (not on portals); ∞ if either has none. The
+    /// distance between the cells is the lesser of this and the distances
+    /// from each cell's portals to the other cell.
+    fn wall_to_wall(&self, a: usize, b: usize) -> f64;
+
     /// Separations closer than this are ties: 1e-9 of the object's size,
     /// well above the rounding of the geometry. A placement within it of
     /// its critical distance lies on the boundary of its cage set and is

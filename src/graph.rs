@@ -6,6 +6,11 @@
 //! finger crosses the portal while the other stays in W_k. Its weight δ_E is
 //! the least separation on the crossing, the distance between the portal and
 //! W_k. Edges where both fingers change cell at once are not needed (§V.C).
+//!
+//! Weights are stored per cell: for cell a with portals (its *slots*)
+//! s = 0..deg(a), the weights of all its slots against cell k sit side by
+//! side, so relaxing every edge of a node leaving one cell reads one run of
+//! memory.
 
 use rayon::prelude::*;
 
@@ -35,13 +40,24 @@ pub fn node_count(m: usize) -> usize {
     m * (m + 1) / 2
 }
 
+/// One portal of a cell, seen from that cell.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Slot {
+    /// The portal's index.
+    pub portal: u32,
+    /// The cell on the portal's other side.
+    pub other: u32,
+}
+
 /// The graph: portals, their incidence, and every edge weight δ_E.
 pub struct Graph {
     cells: usize,
     portals: Vec<Portal>,
-    /// Portals of each cell.
-    incident: Vec<Vec<u32>>,
-    /// `weights[p * m + k]` = distance between portal p and cell k.
+    /// Slots of cell a are `slots[start[a]..start[a + 1]]`.
+    start: Vec<usize>,
+    slots: Vec<Slot>,
+    /// Cell a's weights begin at `m * start[a]`; the weight of its slot s
+    /// against cell k is at `m * start[a] + k * deg(a) + s`.
     weights: Vec<f64>,
 }
 
@@ -51,31 +67,47 @@ impl Graph {
     pub fn build<const D: usize, F: FreeSpace<D>>(space: &F) -> Self {
         let m = space.cell_count();
         let portals = space.portals().to_vec();
-        let mut incident = vec![Vec::new(); m];
+        let mut incident: Vec<Vec<Slot>> = vec![Vec::new(); m];
         for (p, portal) in portals.iter().enumerate() {
-            for &c in &portal.cells {
-                incident[c].push(p as u32);
-            }
+            let [a, b] = portal.cells;
+            incident[a].push(Slot { portal: p as u32, other: b as u32 });
+            incident[b].push(Slot { portal: p as u32, other: a as u32 });
         }
-        let mut weights = vec![0.0; portals.len() * m];
+        let mut start = Vec::with_capacity(m + 1);
+        start.push(0);
+        for list in &incident {
+            start.push(start.last().copied().unwrap_or(0) + list.len());
+        }
+        let slots: Vec<Slot> = incident.into_iter().flatten().collect();
+        // One row of distances per portal, then regrouped per cell.
+        let mut rows = vec![0.0; portals.len() * m];
         if m > 0 {
-            weights.par_chunks_mut(m).enumerate().for_each(|(p, row)| {
+            rows.par_chunks_mut(m).enumerate().for_each(|(p, row)| {
                 let own = portals[p].cells;
                 for (k, w) in row.iter_mut().enumerate() {
-                    *w = if own.contains(&k) {
-                        0.0
-                    } else {
-                        space.portal_to_cell(p, k).distance
-                    };
+                    *w = if own.contains(&k) { 0.0 } else { space.portal_to_cell(p, k).distance };
                 }
             });
         }
-        Graph {
-            cells: m,
-            portals,
-            incident,
-            weights,
+        let mut weights = vec![0.0; slots.len() * m];
+        let mut blocks: Vec<&mut [f64]> = Vec::with_capacity(m);
+        let mut rest = weights.as_mut_slice();
+        for a in 0..m {
+            let (block, tail) = rest.split_at_mut((start[a + 1] - start[a]) * m);
+            blocks.push(block);
+            rest = tail;
         }
+        blocks.into_par_iter().enumerate().for_each(|(a, block)| {
+            let own = &slots[start[a]..start[a + 1]];
+            let deg = own.len();
+            for (s, slot) in own.iter().enumerate() {
+                let row = &rows[slot.portal as usize * m..(slot.portal as usize + 1) * m];
+                for (k, &w) in row.iter().enumerate() {
+                    block[k * deg + s] = w;
+                }
+            }
+        });
+        Graph { cells: m, portals, start, slots, weights }
     }
 
     /// Number of cells, m.
@@ -98,25 +130,23 @@ impl Graph {
         &self.portals
     }
 
-    /// Portals on the boundary of a cell.
-    pub fn incident(&self, cell: usize) -> &[u32] {
-        &self.incident[cell]
+    /// The portals of a cell.
+    pub fn slots(&self, cell: usize) -> &[Slot] {
+        &self.slots[self.start[cell]..self.start[cell + 1]]
+    }
+
+    /// The weights of every portal of `cell` against cell `k`, in slot order.
+    pub fn weights_against(&self, cell: usize, k: usize) -> &[f64] {
+        let deg = self.start[cell + 1] - self.start[cell];
+        let at = self.cells * self.start[cell] + k * deg;
+        &self.weights[at..at + deg]
     }
 
     /// δ_E for the edge of portal `p` and cell `k`.
     pub fn weight(&self, portal: usize, cell: usize) -> f64 {
-        self.weights[portal * self.cells + cell]
-    }
-
-    /// Calls `f(node_a, node_b, weight, portal, cell)` for every edge.
-    pub fn for_each_edge(&self, mut f: impl FnMut(usize, usize, f64, usize, usize)) {
-        for (p, portal) in self.portals.iter().enumerate() {
-            let [i, j] = portal.cells;
-            let row = &self.weights[p * self.cells..(p + 1) * self.cells];
-            for (k, &w) in row.iter().enumerate() {
-                f(node_index(i, k), node_index(j, k), w, p, k);
-            }
-        }
+        let a = self.portals[portal].cells[0];
+        let s = self.slots(a).iter().position(|s| s.portal as usize == portal).expect("portal is incident to its cell");
+        self.weights_against(a, cell)[s]
     }
 }
 

@@ -48,6 +48,8 @@ impl RTreeObject for CellBox {
 pub struct PlanarFreeSpace {
     cells: Vec<Vec<Point<2>>>,
     cell_bounds: Vec<Aabb<2>>,
+    /// The object or box edges on each cell's boundary.
+    walls: Vec<Vec<[Point<2>; 2]>>,
     portals: Vec<Portal>,
     segments: Vec<[Point<2>; 2]>,
     escapable: Vec<bool>,
@@ -103,6 +105,7 @@ impl PlanarFreeSpace {
         let mut cell_of = vec![usize::MAX; faces];
         let mut cells: Vec<Vec<Point<2>>> = Vec::new();
         let mut escapable = Vec::new();
+        let mut walls: Vec<Vec<[Point<2>; 2]>> = Vec::new();
         for face in cdt.inner_faces() {
             let f = face.fix().index();
             if !free[f] || cell_of[f] != usize::MAX {
@@ -112,10 +115,15 @@ impl PlanarFreeSpace {
             let mut stack = vec![face.fix()];
             cell_of[f] = id;
             let mut points = Vec::new();
+            let mut wall = Vec::new();
             while let Some(h) = stack.pop() {
                 let fh = cdt.face(h);
                 points.extend(fh.positions().iter().map(|p| [p.x, p.y]));
                 for e in fh.adjacent_edges() {
+                    if e.is_constraint_edge() {
+                        let [p, q] = e.positions();
+                        wall.push([[p.x, p.y], [q.x, q.y]]);
+                    }
                     if removed[e.as_undirected().index()] {
                         if let Some(nb) = e.rev().face().as_inner() {
                             if cell_of[nb.fix().index()] == usize::MAX {
@@ -127,8 +135,22 @@ impl PlanarFreeSpace {
                 }
             }
             cells.push(convex_hull(&points));
+            walls.push(wall);
             escapable.push(component[f] == 0);
         }
+        // Number cells along a Z-order curve of their centres, so that
+        // neighbouring cells, and so neighbouring nodes, sit close in memory.
+        let order = z_order(&cells, &bounds);
+        let mut rank = vec![0; cells.len()];
+        for (new, &old) in order.iter().enumerate() {
+            rank[old] = new;
+        }
+        for c in cell_of.iter_mut().filter(|c| **c != usize::MAX) {
+            *c = rank[*c];
+        }
+        let cells: Vec<Vec<Point<2>>> = order.iter().map(|&o| std::mem::take(&mut cells[o])).collect();
+        let walls: Vec<Vec<[Point<2>; 2]>> = order.iter().map(|&o| std::mem::take(&mut walls[o])).collect();
+        let escapable: Vec<bool> = order.iter().map(|&o| escapable[o]).collect();
 
         // Portals: kept diagonals between free faces, one per cell pair.
         let mut by_pair: std::collections::BTreeMap<(usize, usize), Vec<Point<2>>> =
@@ -183,6 +205,7 @@ impl PlanarFreeSpace {
         Ok(PlanarFreeSpace {
             cells,
             cell_bounds,
+            walls,
             portals,
             segments,
             escapable,
@@ -223,6 +246,29 @@ impl PlanarFreeSpace {
         }
         worst
     }
+}
+
+/// Cell indices sorted by the Z-order (Morton) code of their vertex means.
+fn z_order(cells: &[Vec<Point<2>>], bounds: &Aabb<2>) -> Vec<usize> {
+    let spread = |v: u64| {
+        let mut v = v & 0xffff_ffff;
+        v = (v | (v << 16)) & 0x0000_ffff_0000_ffff;
+        v = (v | (v << 8)) & 0x00ff_00ff_00ff_00ff;
+        v = (v | (v << 4)) & 0x0f0f_0f0f_0f0f_0f0f;
+        v = (v | (v << 2)) & 0x3333_3333_3333_3333;
+        (v | (v << 1)) & 0x5555_5555_5555_5555
+    };
+    let code = |c: &Vec<Point<2>>| {
+        let k = c.len() as f64;
+        let q = |i: usize| {
+            let mean = c.iter().map(|p| p[i]).sum::<f64>() / k;
+            (((mean - bounds.min[i]) / (bounds.max[i] - bounds.min[i])).clamp(0.0, 1.0) * 65535.0) as u64
+        };
+        spread(q(0)) | (spread(q(1)) << 1)
+    };
+    let mut order: Vec<usize> = (0..cells.len()).collect();
+    order.sort_by_key(|&i| code(&cells[i]));
+    order
 }
 
 /// The two points of a collinear set farthest apart.
@@ -359,6 +405,16 @@ impl FreeSpace<2> for PlanarFreeSpace {
 
     fn cell_gap_lower_bound(&self, a: usize, b: usize) -> f64 {
         self.cell_bounds[a].distance(&self.cell_bounds[b])
+    }
+
+    fn wall_to_wall(&self, a: usize, b: usize) -> f64 {
+        let mut best = f64::INFINITY;
+        for p in &self.walls[a] {
+            for q in &self.walls[b] {
+                best = best.min(convex_convex(p, q).distance);
+            }
+        }
+        best
     }
 
     fn tolerance(&self) -> f64 {
