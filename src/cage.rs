@@ -151,7 +151,9 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
                 // Alone: every edge of the node weighs at least d, so every
                 // portal is at least d from the other cell, and only the
                 // cells' walls can come closer.
-                if space.cell_gap_lower_bound(i, j) >= d - tie || space.wall_to_wall(i, j) >= d - tie {
+                if space.cell_gap_lower_bound(i, j) >= d - tie
+                    || space.wall_to_wall(i, j) >= d - tie
+                {
                     f64::NAN
                 } else {
                     space.cell_to_cell(i, j).distance

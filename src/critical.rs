@@ -75,7 +75,13 @@ impl CriticalDistances {
     pub fn search<const D: usize, F: FreeSpace<D>>(space: &F, graph: &Graph) -> Self {
         let n = graph.node_count();
         assert!(n < NONE as usize, "too many nodes for 32-bit indices");
-        let unreached = NodeState { delta: f64::INFINITY, step: Step { from: NONE, portal: NONE } };
+        let unreached = NodeState {
+            delta: f64::INFINITY,
+            step: Step {
+                from: NONE,
+                portal: NONE,
+            },
+        };
         let mut state = vec![unreached; n];
         let mut group: Vec<u32> = (0..n as u32).collect();
         let mut heap = BinaryHeap::new();
@@ -92,14 +98,28 @@ impl CriticalDistances {
         // level joins its two nodes' groups: both end at that level (a node
         // below it would have lowered this one through the same edge).
         let mut level = Vec::new();
-        let mut relax = |v: usize, d: f64, level: &mut Vec<usize>, heap: &mut BinaryHeap<Entry>, state: &mut [NodeState]| {
+        let mut relax = |v: usize,
+                         d: f64,
+                         level: &mut Vec<usize>,
+                         heap: &mut BinaryHeap<Entry>,
+                         state: &mut [NodeState]| {
             let (a, b) = node_cells(v);
             for (moving, fixed) in [(a, b), (b, a)] {
-                for (slot, &w) in graph.slots(moving).iter().zip(graph.weights_against(moving, fixed)) {
+                for (slot, &w) in graph
+                    .slots(moving)
+                    .iter()
+                    .zip(graph.weights_against(moving, fixed))
+                {
                     let next = node_index(slot.other as usize, fixed);
                     let nd = d.max(w);
                     if nd < state[next].delta {
-                        state[next] = NodeState { delta: nd, step: Step { from: v as u32, portal: slot.portal } };
+                        state[next] = NodeState {
+                            delta: nd,
+                            step: Step {
+                                from: v as u32,
+                                portal: slot.portal,
+                            },
+                        };
                         if nd == d {
                             level.push(next);
                         } else {

@@ -70,8 +70,14 @@ impl Graph {
         let mut incident: Vec<Vec<Slot>> = vec![Vec::new(); m];
         for (p, portal) in portals.iter().enumerate() {
             let [a, b] = portal.cells;
-            incident[a].push(Slot { portal: p as u32, other: b as u32 });
-            incident[b].push(Slot { portal: p as u32, other: a as u32 });
+            incident[a].push(Slot {
+                portal: p as u32,
+                other: b as u32,
+            });
+            incident[b].push(Slot {
+                portal: p as u32,
+                other: a as u32,
+            });
         }
         let mut start = Vec::with_capacity(m + 1);
         start.push(0);
@@ -85,7 +91,11 @@ impl Graph {
             rows.par_chunks_mut(m).enumerate().for_each(|(p, row)| {
                 let own = portals[p].cells;
                 for (k, w) in row.iter_mut().enumerate() {
-                    *w = if own.contains(&k) { 0.0 } else { space.portal_to_cell(p, k).distance };
+                    *w = if own.contains(&k) {
+                        0.0
+                    } else {
+                        space.portal_to_cell(p, k).distance
+                    };
                 }
             });
         }
@@ -107,7 +117,13 @@ impl Graph {
                 }
             }
         });
-        Graph { cells: m, portals, start, slots, weights }
+        Graph {
+            cells: m,
+            portals,
+            start,
+            slots,
+            weights,
+        }
     }
 
     /// Number of cells, m.
@@ -145,7 +161,11 @@ impl Graph {
     /// δ_E for the edge of portal `p` and cell `k`.
     pub fn weight(&self, portal: usize, cell: usize) -> f64 {
         let a = self.portals[portal].cells[0];
-        let s = self.slots(a).iter().position(|s| s.portal as usize == portal).expect("portal is incident to its cell");
+        let s = self
+            .slots(a)
+            .iter()
+            .position(|s| s.portal as usize == portal)
+            .expect("portal is incident to its cell");
         self.weights_against(a, cell)[s]
     }
 }

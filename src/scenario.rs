@@ -9,6 +9,8 @@
 //! # exactly one of:
 //! polygon = [[0, 0], [4, 0], [4, 1], [0, 1]]        # one simple ring
 //! # polygons = [[[...], ...], [[...], ...]]         # several rings, even-odd nesting
+//! # mesh = "meshes/part.obj"                        # OBJ, STL or OFF, relative to this file
+//! # vertices = [[x, y, z], ...] with faces = [[0, 1, 2], ...]   # an inline mesh
 //!
 //! [fingers]
 //! radius = 0.0                    # finger radius r >= 0 (0: point fingers)
@@ -16,6 +18,7 @@
 //! [solver]
 //! box_margin = 0.5                # box = object bounds + this × longest side, each way
 //! chord_tolerance = 1e-4          # arc approximation error / object size (r > 0)
+//! sphere_subdivisions = 1         # polyhedra, r > 0: icosphere level of the ball (0-3)
 //! ```
 //!
 //! Unknown keys and wrong types are rejected with the key's line and column.
@@ -23,20 +26,28 @@
 use serde::Deserialize;
 
 use crate::geometry::Point;
+use crate::object::mesh_format::{parse_by_extension, FormatError, RawMesh};
 use crate::object::plane::{PolygonError, PolygonalObject};
+use crate::object::space::{MeshError, PolyhedralObject};
 
 /// What is wrong with a scenario.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     #[error("{0}")]
     Toml(String),
-    #[error("[object]: give exactly one of `polygon` or `polygons` (found {0})")]
+    #[error("[object]: give exactly one of `polygon`, `polygons`, `mesh`, or `vertices` with `faces` (found {0})")]
     ObjectKeys(String),
     #[error("[object].{key}: {source}")]
     Polygon {
         key: &'static str,
         source: PolygonError,
     },
+    #[error("[object].mesh = {path:?}: cannot read: {why}")]
+    MeshFile { path: String, why: String },
+    #[error("[object].mesh = {path:?}: {source}")]
+    MeshFormat { path: String, source: FormatError },
+    #[error("[object].{key}: {source}")]
+    Mesh { key: String, source: MeshError },
     #[error("[fingers].radius = {0}: the radius must be finite and at least 0")]
     Radius(f64),
     #[error("[solver].{key} = {value}: {why}")]
@@ -68,6 +79,19 @@ pub struct Scenario {
 pub struct ObjectSpec {
     pub polygon: Option<Vec<Coords<2>>>,
     pub polygons: Option<Vec<Vec<Coords<2>>>>,
+    pub mesh: Option<String>,
+    pub vertices: Option<Vec<Coords<3>>>,
+    pub faces: Option<Vec<Vec<usize>>>,
+}
+
+/// The object a scenario describes, validated.
+#[derive(Clone, Debug)]
+pub enum Object {
+    /// Rings in the plane.
+    Planar(PolygonalObject),
+    /// A closed mesh, with notes on what was repaired (such as a flipped
+    /// orientation).
+    Spatial(PolyhedralObject, Vec<String>),
 }
 
 /// A point written as an array of exactly `D` numbers.
@@ -130,6 +154,11 @@ pub struct SolverOptions {
     /// object's longest side.
     #[serde(default = "default_tolerance")]
     pub chord_tolerance: f64,
+    /// Polyhedra with round fingers: subdivisions of the icosahedron that
+    /// stands in for the finger's ball (0 to 3); by default the least meeting
+    /// `chord_tolerance`, at most 1.
+    #[serde(default)]
+    pub sphere_subdivisions: Option<u32>,
 }
 
 fn default_margin() -> f64 {
@@ -145,6 +174,7 @@ impl Default for SolverOptions {
         SolverOptions {
             box_margin: default_margin(),
             chord_tolerance: default_tolerance(),
+            sphere_subdivisions: None,
         }
     }
 }
@@ -168,13 +198,21 @@ impl SolverOptions {
                 why: "must lie in (0, 0.1)",
             });
         }
+        if let Some(l) = self.sphere_subdivisions.filter(|&l| l > 3) {
+            return Err(ScenarioError::Solver {
+                key: "sphere_subdivisions",
+                value: l as f64,
+                why: "must be 0, 1, 2 or 3",
+            });
+        }
         Ok(())
     }
 }
 
 impl Scenario {
     /// Parses and checks a scenario. Errors name the key (and for syntax and
-    /// type errors the line) at fault.
+    /// type errors the line) at fault. The object itself is checked by
+    /// [`Scenario::object`].
     pub fn parse(text: &str) -> Result<Self, ScenarioError> {
         let mut s: Scenario =
             toml::from_str(text).map_err(|e| ScenarioError::Toml(e.to_string()))?;
@@ -185,28 +223,99 @@ impl Scenario {
             return Err(ScenarioError::Radius(s.fingers.radius));
         }
         s.solver.check()?;
-        s.polygonal_object()?;
+        s.object_keys()?;
         Ok(s)
     }
 
-    /// The validated polygonal object.
-    pub fn polygonal_object(&self) -> Result<PolygonalObject, ScenarioError> {
-        match (&self.object.polygon, &self.object.polygons) {
-            (Some(ring), None) => {
-                PolygonalObject::new(&[points(ring)]).map_err(|source| ScenarioError::Polygon {
+    fn object_keys(&self) -> Result<(), ScenarioError> {
+        let o = &self.object;
+        let given: Vec<&str> = [
+            ("polygon", o.polygon.is_some()),
+            ("polygons", o.polygons.is_some()),
+            ("mesh", o.mesh.is_some()),
+            ("vertices", o.vertices.is_some()),
+            ("faces", o.faces.is_some()),
+        ]
+        .iter()
+        .filter(|k| k.1)
+        .map(|k| k.0)
+        .collect();
+        let ok = matches!(
+            given.as_slice(),
+            ["polygon"] | ["polygons"] | ["mesh"] | ["vertices", "faces"]
+        );
+        if ok {
+            Ok(())
+        } else if given.is_empty() {
+            Err(ScenarioError::ObjectKeys("none".into()))
+        } else {
+            Err(ScenarioError::ObjectKeys(given.join(", ")))
+        }
+    }
+
+    /// True when the object is a polyhedron.
+    pub fn is_spatial(&self) -> bool {
+        self.object.mesh.is_some() || self.object.vertices.is_some()
+    }
+
+    /// The validated object. `read` loads the file named by `mesh` (the
+    /// caller resolves it against the scenario's folder), so the library
+    /// does no I/O.
+    pub fn object(
+        &self,
+        read: impl FnOnce(&str) -> Result<Vec<u8>, String>,
+    ) -> Result<Object, ScenarioError> {
+        let o = &self.object;
+        if let Some(ring) = &o.polygon {
+            return PolygonalObject::new(&[points(ring)])
+                .map(Object::Planar)
+                .map_err(|source| ScenarioError::Polygon {
                     key: "polygon",
                     source,
-                })
-            }
-            (None, Some(rings)) => {
-                let rings: Vec<Vec<Point<2>>> = rings.iter().map(|r| points(r)).collect();
-                PolygonalObject::new(&rings).map_err(|source| ScenarioError::Polygon {
+                });
+        }
+        if let Some(rings) = &o.polygons {
+            let rings: Vec<Vec<Point<2>>> = rings.iter().map(|r| points(r)).collect();
+            return PolygonalObject::new(&rings)
+                .map(Object::Planar)
+                .map_err(|source| ScenarioError::Polygon {
                     key: "polygons",
                     source,
-                })
-            }
-            (None, None) => Err(ScenarioError::ObjectKeys("neither".into())),
-            (Some(_), Some(_)) => Err(ScenarioError::ObjectKeys("both".into())),
+                });
+        }
+        let (raw, key) = if let Some(path) = &o.mesh {
+            let bytes = read(path).map_err(|why| ScenarioError::MeshFile {
+                path: path.clone(),
+                why,
+            })?;
+            let raw =
+                parse_by_extension(path, &bytes).map_err(|source| ScenarioError::MeshFormat {
+                    path: path.clone(),
+                    source,
+                })?;
+            (raw, format!("mesh = {path:?}"))
+        } else {
+            let vertices = o.vertices.as_ref().map(|v| points(v)).unwrap_or_default();
+            (
+                RawMesh {
+                    vertices,
+                    faces: o.faces.clone().unwrap_or_default(),
+                },
+                "vertices/faces".to_string(),
+            )
+        };
+        PolyhedralObject::new(&raw)
+            .map(|(obj, notes)| Object::Spatial(obj, notes))
+            .map_err(|source| ScenarioError::Mesh { key, source })
+    }
+
+    /// The validated polygonal object; an error for a polyhedral scenario.
+    pub fn polygonal_object(&self) -> Result<PolygonalObject, ScenarioError> {
+        match self.object(|_| Err("not a planar scenario".into()))? {
+            Object::Planar(p) => Ok(p),
+            Object::Spatial(..) => Err(ScenarioError::ObjectKeys(
+                "a mesh where a polygon was expected".into(),
+            )),
         }
     }
 }

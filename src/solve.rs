@@ -1,14 +1,19 @@
-//! The whole planar pipeline: grow → decompose → graph → critical distances
-//! → cage sets, with stage timings and, for round fingers, the bracket from
-//! inscribed and circumscribed arcs (NOTES 8).
+//! The whole pipeline, in either dimension: grow → decompose → graph →
+//! critical distances → cage sets, with stage timings and, for round
+//! fingers, the bracket from inner and outer approximations of the grown
+//! object (NOTES 8).
 
 use std::time::{Duration, Instant};
 
 use crate::cage::{CageMap, Placement};
 use crate::critical::CriticalDistances;
 use crate::decompose::plane::{DecomposeError, PlanarFreeSpace};
+use crate::decompose::space::{Ball, Obstacle, SpatialDecomposeError, SpatialFreeSpace};
+use crate::free_space::FreeSpace;
+use crate::geometry::Aabb;
 use crate::graph::Graph;
 use crate::object::plane::{sides_for_tolerance, Arcs, PolygonError, PolygonalObject};
+use crate::object::space::{MeshError, PolyhedralObject};
 use crate::scenario::SolverOptions;
 
 /// Why a problem could not be solved.
@@ -18,6 +23,10 @@ pub enum SolveError {
     Polygon(#[from] PolygonError),
     #[error(transparent)]
     Decompose(#[from] DecomposeError),
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    #[error(transparent)]
+    SpatialDecompose(#[from] SpatialDecomposeError),
 }
 
 /// Wall-clock time of each stage.
@@ -25,7 +34,7 @@ pub enum SolveError {
 pub struct Timings {
     /// Growing the object by the finger radius (both approximations).
     pub grow: Duration,
-    /// Triangulation and convex merging.
+    /// The convex decomposition of the free space.
     pub decompose: Duration,
     /// All edge weights δ_E.
     pub preprocess: Duration,
@@ -53,38 +62,44 @@ impl Timings {
 /// Bounds on the exact critical distance of a cage set for round fingers.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bracket {
-    /// The set's critical distance on the inscribed (smaller) object: the
+    /// The set's critical distance on the inner (smaller) object: the
     /// exact value is at least this.
     pub lower: f64,
-    /// The largest critical distance, on the circumscribed (larger) object,
-    /// of the cage sets there whose tightest placement falls in this set; the
-    /// exact value at those placements is at most this. `None` when no such
-    /// set exists (the cage may close up in the larger object).
+    /// The largest critical distance, on the outer (larger) object, of the
+    /// cage sets there whose tightest placement falls in this set; the exact
+    /// value at those placements is at most this. `None` when no such set
+    /// exists (the cage may close up in the larger object).
     pub upper: Option<f64>,
 }
 
-/// A solved planar problem.
-pub struct PlanarSolution {
+/// A solved problem in `D` dimensions.
+pub struct Solution<const D: usize, O, F: FreeSpace<D>> {
     /// The object as given.
-    pub object: PolygonalObject,
-    /// The object the fingers' centres avoid: grown by the radius with
-    /// inscribed arcs (equal to `object` for point fingers).
-    pub grown: PolygonalObject,
+    pub object: O,
+    /// The object the fingers' centres avoid: grown by the radius, inner
+    /// approximation (equal to `object` for point fingers).
+    pub grown: O,
     pub radius: f64,
     /// The answer on `grown`.
-    pub map: CageMap<2, PlanarFreeSpace>,
+    pub map: CageMap<D, F>,
     /// Per cage set of `map`, when the radius is positive.
     pub brackets: Option<Vec<Bracket>>,
     pub timings: Timings,
 }
 
-fn solve_grown(
-    grown: &PolygonalObject,
-    bounds: crate::geometry::Aabb<2>,
-) -> Result<(CageMap<2, PlanarFreeSpace>, Timings), SolveError> {
+/// A solved polygon.
+pub type PlanarSolution = Solution<2, PolygonalObject, PlanarFreeSpace>;
+
+/// A solved polyhedron.
+pub type SpatialSolution = Solution<3, PolyhedralObject, SpatialFreeSpace>;
+
+/// Runs the stages after decomposition on a free space built by `decompose`.
+fn solve_space<const D: usize, F: FreeSpace<D>, E>(
+    decompose: impl FnOnce() -> Result<F, E>,
+) -> Result<(CageMap<D, F>, Timings), E> {
     let mut t = Timings::default();
     let clock = Instant::now();
-    let space = PlanarFreeSpace::new(grown, bounds)?;
+    let space = decompose()?;
     t.decompose = clock.elapsed();
     let clock = Instant::now();
     let graph = Graph::build(&space);
@@ -119,19 +134,80 @@ pub fn solve_planar(
     let grow = clock.elapsed();
     let reach = outer.as_ref().unwrap_or(&grown).bounds();
     let bounds = reach.expanded(options.box_margin * reach.longest_side());
-    let (map, mut timings) = solve_grown(&grown, bounds)?;
+    let (map, mut timings) = solve_space(|| PlanarFreeSpace::new(&grown, bounds))?;
     timings.grow = grow;
     let brackets = match outer {
         None => None,
         Some(outer) => {
-            let (outer_map, t) = solve_grown(&outer, bounds)?;
+            let (outer_map, t) = solve_space(|| PlanarFreeSpace::new(&outer, bounds))?;
             timings.add(&t);
             Some(brackets(&map, &outer_map))
         }
     };
-    Ok(PlanarSolution {
+    Ok(Solution {
         object: object.clone(),
         grown,
+        radius,
+        map,
+        brackets,
+        timings,
+    })
+}
+
+/// Solves a polyhedral object for fingers of `radius`.
+///
+/// For `radius > 0` the finger's ball is replaced by a subdivided
+/// icosahedron, once inscribed in the ball (the grown object is slightly too
+/// small) and once circumscribed about it (slightly too large); the answer
+/// is the inscribed one and the circumscribed one supplies each cage set's
+/// [`Bracket`]. The subdivision level is `options.sphere_subdivisions`, or
+/// else the least meeting the chord tolerance, at most 1.
+pub fn solve_spatial(
+    object: &PolyhedralObject,
+    radius: f64,
+    options: &SolverOptions,
+) -> Result<SpatialSolution, SolveError> {
+    let size = object.bounds().longest_side();
+    let level = options.sphere_subdivisions.unwrap_or_else(|| {
+        (0..=1)
+            .find(|&l| {
+                Ball::icosphere(1.0, l, false).error(1.0) * radius <= options.chord_tolerance * size
+            })
+            .unwrap_or(1)
+    });
+    let inner = Ball::icosphere(radius, level, false);
+    let outer = Ball::icosphere(radius, level, true);
+    let reach = object.bounds().expanded(if radius > 0.0 {
+        outer
+            .vertices
+            .iter()
+            .map(|v| crate::geometry::dot(*v, *v).sqrt())
+            .fold(0.0, f64::max)
+    } else {
+        0.0
+    });
+    let bounds: Aabb<3> = reach.expanded(options.box_margin * reach.longest_side());
+    if radius == 0.0 {
+        let (map, timings) =
+            solve_space(|| SpatialFreeSpace::new(Obstacle::Object(object), bounds))?;
+        return Ok(Solution {
+            object: object.clone(),
+            grown: object.clone(),
+            radius,
+            map,
+            brackets: None,
+            timings,
+        });
+    }
+    let (map, mut timings) =
+        solve_space(|| SpatialFreeSpace::new(Obstacle::Grown(object, &inner), bounds))?;
+    let (outer_map, t) =
+        solve_space(|| SpatialFreeSpace::new(Obstacle::Grown(object, &outer), bounds))?;
+    timings.add(&t);
+    let brackets = Some(brackets(&map, &outer_map));
+    Ok(Solution {
+        object: object.clone(),
+        grown: object.clone(),
         radius,
         map,
         brackets,
@@ -142,9 +218,9 @@ pub fn solve_planar(
 /// Matches each outer cage set to the inner set holding its tightest
 /// placement (free in both objects, so both critical distances bound the
 /// exact one there).
-fn brackets(
-    inner: &CageMap<2, PlanarFreeSpace>,
-    outer: &CageMap<2, PlanarFreeSpace>,
+fn brackets<const D: usize, F: FreeSpace<D>>(
+    inner: &CageMap<D, F>,
+    outer: &CageMap<D, F>,
 ) -> Vec<Bracket> {
     let mut out: Vec<Bracket> = inner
         .cage_sets()
@@ -155,7 +231,7 @@ fn brackets(
         })
         .collect();
     for set in outer.cage_sets() {
-        let x: Placement<2> = set.tightest;
+        let x: Placement<D> = set.tightest;
         if let Ok(answer) = inner.query(&x) {
             if let Some(id) = answer.cage_set {
                 let b = &mut out[id];

@@ -7,16 +7,18 @@ use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
 
-use cagecheck::cage::{Finger, Placement};
-use cagecheck::report::{json, svg};
-use cagecheck::solve::{solve_planar, PlanarSolution};
-use cli::{load_scenario, Failure};
+use cagecheck::cage::Placement;
+use cagecheck::free_space::FreeSpace;
+use cagecheck::report::{json, obj, svg};
+use cagecheck::scenario::Object;
+use cagecheck::solve::{solve_planar, solve_spatial, PlanarSolution, Solution, SpatialSolution};
+use cli::{load_object, Failure};
 
 #[derive(Parser)]
 #[command(
     name = "cage",
     version,
-    about = "Every two-finger squeezing cage of a polygon, exactly"
+    about = "Every two-finger squeezing cage of a polygon or polyhedron, exactly"
 )]
 struct Args {
     #[command(subcommand)]
@@ -31,11 +33,18 @@ enum Command {
         /// Print one JSON object instead of a summary.
         #[arg(long)]
         json: bool,
-        /// Draw the object, cells, portals and cage sets to this SVG file.
+        /// Planar scenarios: draw the object, cells, portals and cage sets to this SVG file.
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
+        /// Polyhedral scenarios: write the object, cells and cage-set grasps to this OBJ file.
+        #[arg(long, value_name = "FILE")]
+        obj: Option<PathBuf>,
+        /// Also print notes on repairs made to the input (such as a flipped mesh).
+        #[arg(long, short)]
+        verbose: bool,
     },
-    /// Answer placements read from a file (`ax ay bx by` per line) as JSON Lines.
+    /// Answer placements read from a file (`ax ay bx by`, or `ax ay az bx by bz`
+    /// for polyhedra, per line) as JSON Lines.
     Query {
         scenario: PathBuf,
         #[arg(long, value_name = "FILE")]
@@ -44,24 +53,43 @@ enum Command {
     /// Print the escape path of one placement.
     Path {
         scenario: PathBuf,
-        /// Finger a, as X,Y.
-        #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
+        /// Finger a, as X,Y (or X,Y,Z).
+        #[arg(long, value_name = "X,Y[,Z]", allow_hyphen_values = true)]
         a: String,
-        /// Finger b, as X,Y.
-        #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
+        /// Finger b, as X,Y (or X,Y,Z).
+        #[arg(long, value_name = "X,Y[,Z]", allow_hyphen_values = true)]
         b: String,
         #[arg(long)]
         json: bool,
     },
 }
 
-fn solve(path: &Path) -> Result<PlanarSolution, Failure> {
-    let scenario = load_scenario(path)?;
-    let object = scenario
-        .polygonal_object()
-        .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
-    solve_planar(&object, scenario.fingers.radius, &scenario.solver)
-        .map_err(|e| Failure::input(format!("{}: {e}", path.display())))
+enum Solved {
+    Planar(Box<PlanarSolution>),
+    Spatial(Box<SpatialSolution>),
+}
+
+fn solve(path: &Path) -> Result<(Solved, Vec<String>), Failure> {
+    let (scenario, object) = load_object(path)?;
+    let bad = |e: cagecheck::solve::SolveError| Failure::input(format!("{}: {e}", path.display()));
+    match object {
+        Object::Planar(o) => Ok((
+            Solved::Planar(
+                solve_planar(&o, scenario.fingers.radius, &scenario.solver)
+                    .map_err(bad)?
+                    .into(),
+            ),
+            Vec::new(),
+        )),
+        Object::Spatial(o, notes) => Ok((
+            Solved::Spatial(
+                solve_spatial(&o, scenario.fingers.radius, &scenario.solver)
+                    .map_err(bad)?
+                    .into(),
+            ),
+            notes,
+        )),
+    }
 }
 
 fn fmt_distance(d: f64) -> String {
@@ -72,21 +100,24 @@ fn fmt_distance(d: f64) -> String {
     }
 }
 
-fn summary(path: &Path, s: &PlanarSolution) -> String {
-    use cagecheck::free_space::FreeSpace;
-    let space = s.map.space();
+fn fmt_point<const D: usize>(p: [f64; D]) -> String {
+    let parts: Vec<String> = p.iter().map(|c| format!("{c:.6}")).collect();
+    format!("({})", parts.join(", "))
+}
+
+fn summary<const D: usize, O, F: FreeSpace<D>>(
+    path: &Path,
+    object: &str,
+    space: &str,
+    s: &Solution<D, O, F>,
+) -> String {
     let graph = s.map.graph();
-    let stats = space.stats();
     let mut out = format!(
-        "{}\nobject: {} vertices in {} rings, finger radius {}\nfree space: {} cells, {} portals ({} triangles, {} components)\ngraph: {} nodes, {} edges\ncage sets: {}\n",
+        "{}\nobject: {object}, finger radius {}\nfree space: {} cells, {} portals ({space})\ngraph: {} nodes, {} edges\ncage sets: {}\n",
         path.display(),
-        s.object.vertex_count(),
-        s.object.rings().len(),
         s.radius,
-        space.cell_count(),
-        space.portals().len(),
-        stats.triangles,
-        stats.components,
+        s.map.space().cell_count(),
+        s.map.space().portals().len(),
         graph.node_count(),
         graph.edge_count(),
         s.map.cage_sets().len()
@@ -102,13 +133,11 @@ fn summary(path: &Path, s: &PlanarSolution) -> String {
             )
         });
         out += &format!(
-            "  #{:<3} critical distance {}{bracket}  tightest a=({:.6}, {:.6}) b=({:.6}, {:.6}) separation {:.6}  {} nodes\n",
+            "  #{:<3} critical distance {}{bracket}  tightest a={} b={} separation {:.6}  {} nodes\n",
             set.id,
             fmt_distance(set.critical_distance),
-            t.a[0],
-            t.a[1],
-            t.b[0],
-            t.b[1],
+            fmt_point(t.a),
+            fmt_point(t.b),
             t.separation(),
             set.nodes.len()
         );
@@ -145,9 +174,97 @@ fn numbers(text: &str, count: usize) -> Result<Vec<f64>, String> {
         .collect()
 }
 
-fn point(text: &str, flag: &str) -> Result<[f64; 2], Failure> {
-    let v = numbers(text, 2).map_err(|e| Failure::input(format!("--{flag} {text}: {e} (X,Y)")))?;
-    Ok([v[0], v[1]])
+fn point<const D: usize>(text: &str, flag: &str) -> Result<[f64; D], Failure> {
+    let names = ["X", "Y", "Z"];
+    let v = numbers(text, D)
+        .map_err(|e| Failure::input(format!("--{flag} {text}: {e} ({})", names[..D].join(","))))?;
+    Ok(std::array::from_fn(|i| v[i]))
+}
+
+fn query<const D: usize, O, F: FreeSpace<D>>(
+    s: &Solution<D, O, F>,
+    placements: &Path,
+    out: &mut impl Write,
+) -> Result<(), Failure> {
+    let text = std::fs::read_to_string(placements)
+        .map_err(|e| Failure::input(format!("{}: cannot read: {e}", placements.display())))?;
+    let fields = if D == 2 {
+        "ax ay bx by"
+    } else {
+        "ax ay az bx by bz"
+    };
+    let mut xs: Vec<Placement<D>> = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let body = line.split('#').next().unwrap_or("").trim();
+        if body.is_empty() {
+            continue;
+        }
+        let v = numbers(body, 2 * D).map_err(|e| {
+            Failure::input(format!(
+                "{}:{}: {e} ({fields})",
+                placements.display(),
+                n + 1
+            ))
+        })?;
+        xs.push(Placement {
+            a: std::array::from_fn(|i| v[i]),
+            b: std::array::from_fn(|i| v[D + i]),
+        });
+    }
+    for x in &xs {
+        let line = match s.map.query(x) {
+            Ok(a) => json::answer(&a),
+            Err(e) => serde_json::json!({ "error": e.to_string() }),
+        };
+        writeln!(out, "{line}").map_err(io)?;
+    }
+    Ok(())
+}
+
+fn path<const D: usize, O, F: FreeSpace<D>>(
+    s: &Solution<D, O, F>,
+    a: &str,
+    b: &str,
+    as_json: bool,
+    out: &mut impl Write,
+) -> Result<(), Failure> {
+    let x = Placement {
+        a: point::<D>(a, "a")?,
+        b: point::<D>(b, "b")?,
+    };
+    let p = s
+        .map
+        .escape_path(&x)
+        .map_err(|e| Failure::input(format!("placement a=({a}) b=({b}): {e}")))?;
+    if as_json {
+        writeln!(out, "{}", json::escape_path(&p)).map_err(io)?;
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "escape path: {} waypoints, largest separation {:.6}",
+        p.waypoints.len(),
+        p.max_separation
+    )
+    .map_err(io)?;
+    for (k, w) in p.waypoints.iter().enumerate() {
+        writeln!(
+            out,
+            "  {k:>3}  a={}  b={}  separation {:.6}",
+            fmt_point(w.a),
+            fmt_point(w.b),
+            w.separation()
+        )
+        .map_err(io)?;
+    }
+    Ok(())
+}
+
+fn io(e: std::io::Error) -> Failure {
+    Failure {
+        code: 1,
+        message: format!("cannot write output: {e}"),
+    }
 }
 
 fn main() {
@@ -155,58 +272,83 @@ fn main() {
         let args = Args::parse();
         let stdout = std::io::stdout();
         let mut out = stdout.lock();
-        let io = |e: std::io::Error| Failure {
-            code: 1,
-            message: format!("cannot write output: {e}"),
-        };
         match args.command {
             Command::Solve {
                 scenario,
                 json: as_json,
                 svg: picture,
+                obj: mesh,
+                verbose,
             } => {
-                let s = solve(&scenario)?;
-                if as_json {
-                    writeln!(out, "{}", json::solution(&s)).map_err(io)?;
-                } else {
-                    write!(out, "{}", summary(&scenario, &s)).map_err(io)?;
+                let (s, notes) = solve(&scenario)?;
+                if verbose {
+                    for n in &notes {
+                        eprintln!("note: {n}");
+                    }
                 }
-                if let Some(file) = picture {
-                    cli::write_atomic(&file, svg::planar(&s).as_bytes())?;
+                match &s {
+                    Solved::Planar(s) => {
+                        if mesh.is_some() {
+                            return Err(Failure::input(
+                                "--obj is for polyhedral scenarios; use --svg",
+                            ));
+                        }
+                        if as_json {
+                            writeln!(out, "{}", json::planar_solution(s)).map_err(io)?;
+                        } else {
+                            let st = s.map.space().stats();
+                            let object = format!(
+                                "{} vertices in {} rings",
+                                s.object.vertex_count(),
+                                s.object.rings().len()
+                            );
+                            let space =
+                                format!("{} triangles, {} components", st.triangles, st.components);
+                            write!(out, "{}", summary(&scenario, &object, &space, s))
+                                .map_err(io)?;
+                        }
+                        if let Some(file) = picture {
+                            cli::write_atomic(&file, svg::planar(s).as_bytes())?;
+                        }
+                    }
+                    Solved::Spatial(s) => {
+                        if picture.is_some() {
+                            return Err(Failure::input("--svg is for planar scenarios; use --obj"));
+                        }
+                        if as_json {
+                            writeln!(out, "{}", json::spatial_solution(s)).map_err(io)?;
+                        } else {
+                            let st = s.map.space().stats();
+                            let object = format!(
+                                "{} vertices, {} triangles, {} reflex edges",
+                                s.object.vertices().len(),
+                                s.object.triangles().len(),
+                                st.reflex_edges
+                            );
+                            let space = format!(
+                                "{} facet planes, {} partition leaves, {} components",
+                                st.planes, st.leaves, st.components
+                            );
+                            write!(out, "{}", summary(&scenario, &object, &space, s))
+                                .map_err(io)?;
+                        }
+                        if let Some(file) = mesh {
+                            cli::write_atomic(&file, obj::spatial(s).as_bytes())?;
+                        }
+                    }
                 }
             }
             Command::Query {
                 scenario,
                 placements,
             } => {
-                let text = std::fs::read_to_string(&placements).map_err(|e| {
+                // Read the placements before the (possibly long) solve.
+                std::fs::metadata(&placements).map_err(|e| {
                     Failure::input(format!("{}: cannot read: {e}", placements.display()))
                 })?;
-                let mut xs = Vec::new();
-                for (n, line) in text.lines().enumerate() {
-                    let body = line.split('#').next().unwrap_or("").trim();
-                    if body.is_empty() {
-                        continue;
-                    }
-                    let v = numbers(body, 4).map_err(|e| {
-                        Failure::input(format!(
-                            "{}:{}: {e} (ax ay bx by)",
-                            placements.display(),
-                            n + 1
-                        ))
-                    })?;
-                    xs.push(Placement {
-                        a: [v[0], v[1]],
-                        b: [v[2], v[3]],
-                    });
-                }
-                let s = solve(&scenario)?;
-                for x in &xs {
-                    let line = match s.map.query(x) {
-                        Ok(a) => json::answer(&a),
-                        Err(e) => serde_json::json!({ "error": e.to_string() }),
-                    };
-                    writeln!(out, "{line}").map_err(io)?;
+                match solve(&scenario)?.0 {
+                    Solved::Planar(s) => query(&s, &placements, &mut out)?,
+                    Solved::Spatial(s) => query(&s, &placements, &mut out)?,
                 }
             }
             Command::Path {
@@ -214,42 +356,10 @@ fn main() {
                 a,
                 b,
                 json: as_json,
-            } => {
-                let x = Placement {
-                    a: point(&a, "a")?,
-                    b: point(&b, "b")?,
-                };
-                let s = solve(&scenario)?;
-                let path = s
-                    .map
-                    .escape_path(&x)
-                    .map_err(|e| Failure::input(format!("placement a=({a}) b=({b}): {e}")))?;
-                if as_json {
-                    writeln!(out, "{}", json::escape_path(&path)).map_err(io)?;
-                } else {
-                    writeln!(
-                        out,
-                        "escape path: {} waypoints, largest separation {:.6}",
-                        path.waypoints.len(),
-                        path.max_separation
-                    )
-                    .map_err(io)?;
-                    for (k, w) in path.waypoints.iter().enumerate() {
-                        writeln!(
-                            out,
-                            "  {k:>3}  {}=({:.6}, {:.6})  {}=({:.6}, {:.6})  separation {:.6}",
-                            Finger::A,
-                            w.a[0],
-                            w.a[1],
-                            Finger::B,
-                            w.b[0],
-                            w.b[1],
-                            w.separation()
-                        )
-                        .map_err(io)?;
-                    }
-                }
-            }
+            } => match solve(&scenario)?.0 {
+                Solved::Planar(s) => path(&s, &a, &b, as_json, &mut out)?,
+                Solved::Spatial(s) => path(&s, &a, &b, as_json, &mut out)?,
+            },
         }
         Ok(())
     });

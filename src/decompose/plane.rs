@@ -148,8 +148,14 @@ impl PlanarFreeSpace {
         for c in cell_of.iter_mut().filter(|c| **c != usize::MAX) {
             *c = rank[*c];
         }
-        let cells: Vec<Vec<Point<2>>> = order.iter().map(|&o| std::mem::take(&mut cells[o])).collect();
-        let walls: Vec<Vec<[Point<2>; 2]>> = order.iter().map(|&o| std::mem::take(&mut walls[o])).collect();
+        let cells: Vec<Vec<Point<2>>> = order
+            .iter()
+            .map(|&o| std::mem::take(&mut cells[o]))
+            .collect();
+        let walls: Vec<Vec<[Point<2>; 2]>> = order
+            .iter()
+            .map(|&o| std::mem::take(&mut walls[o]))
+            .collect();
         let escapable: Vec<bool> = order.iter().map(|&o| escapable[o]).collect();
 
         // Portals: kept diagonals between free faces, one per cell pair.
@@ -262,7 +268,8 @@ fn z_order(cells: &[Vec<Point<2>>], bounds: &Aabb<2>) -> Vec<usize> {
         let k = c.len() as f64;
         let q = |i: usize| {
             let mean = c.iter().map(|p| p[i]).sum::<f64>() / k;
-            (((mean - bounds.min[i]) / (bounds.max[i] - bounds.min[i])).clamp(0.0, 1.0) * 65535.0) as u64
+            (((mean - bounds.min[i]) / (bounds.max[i] - bounds.min[i])).clamp(0.0, 1.0) * 65535.0)
+                as u64
         };
         spread(q(0)) | (spread(q(1)) << 1)
     };

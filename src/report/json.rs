@@ -5,7 +5,7 @@ use serde_json::{json, Value};
 use crate::cage::{Answer, EscapePath, Placement};
 use crate::free_space::FreeSpace;
 use crate::graph::Graph;
-use crate::solve::{PlanarSolution, Timings};
+use crate::solve::{PlanarSolution, Solution, SpatialSolution, Timings};
 
 /// A distance as JSON: a number, or `"inf"`.
 pub fn distance(d: f64) -> Value {
@@ -46,11 +46,10 @@ fn sizes<const D: usize, F: FreeSpace<D>>(space: &F, graph: &Graph) -> Value {
     })
 }
 
-/// The whole planar solution: sizes, every cage set, timings.
-pub fn solution(s: &PlanarSolution) -> Value {
+/// What both dimensions report: sizes, cage sets, timings.
+fn common<const D: usize, O, F: FreeSpace<D>>(s: &Solution<D, O, F>) -> Value {
     let map = &s.map;
     let mut v = sizes(map.space(), map.graph());
-    let stats = map.space().stats();
     let bounds = map.space().bounds();
     let sets: Vec<Value> = map
         .cage_sets()
@@ -69,20 +68,57 @@ pub fn solution(s: &PlanarSolution) -> Value {
             o
         })
         .collect();
-    let extra = json!({
-        "dimension": 2,
-        "object_vertices": s.object.vertex_count(),
-        "grown_vertices": s.grown.vertex_count(),
-        "finger_radius": s.radius,
-        "triangles": stats.triangles,
-        "components": stats.components,
-        "box": { "min": bounds.min.to_vec(), "max": bounds.max.to_vec() },
-        "cage_sets": sets,
-        "timings": timings(&s.timings),
-    });
-    if let (Value::Object(a), Value::Object(b)) = (&mut v, extra) {
+    merge(
+        &mut v,
+        json!({
+            "dimension": D,
+            "finger_radius": s.radius,
+            "box": { "min": bounds.min.to_vec(), "max": bounds.max.to_vec() },
+            "cage_sets": sets,
+            "timings": timings(&s.timings),
+        }),
+    );
+    v
+}
+
+fn merge(into: &mut Value, extra: Value) {
+    if let (Value::Object(a), Value::Object(b)) = (into, extra) {
         a.extend(b);
     }
+}
+
+/// The whole planar solution: sizes, every cage set, timings.
+pub fn planar_solution(s: &PlanarSolution) -> Value {
+    let mut v = common(s);
+    let stats = s.map.space().stats();
+    merge(
+        &mut v,
+        json!({
+            "object_vertices": s.object.vertex_count(),
+            "grown_vertices": s.grown.vertex_count(),
+            "triangles": stats.triangles,
+            "components": stats.components,
+        }),
+    );
+    v
+}
+
+/// The whole spatial solution: sizes (with m and the reflex edge count N),
+/// every cage set, timings.
+pub fn spatial_solution(s: &SpatialSolution) -> Value {
+    let mut v = common(s);
+    let stats = s.map.space().stats();
+    merge(
+        &mut v,
+        json!({
+            "object_vertices": s.object.vertices().len(),
+            "object_triangles": s.object.triangles().len(),
+            "facet_planes": stats.planes,
+            "reflex_edges": stats.reflex_edges,
+            "partition_leaves": stats.leaves,
+            "components": stats.components,
+        }),
+    );
     v
 }
 

@@ -9,6 +9,8 @@
 //! critical distance from above.
 #![allow(dead_code)]
 
+pub mod solid;
+
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::path::PathBuf;
@@ -152,8 +154,16 @@ pub fn solve(rings: &Rings, radius: f64) -> cagecheck::solve::PlanarSolution {
     cagecheck::solve::solve_planar(&object, radius, &Default::default()).expect("solvable")
 }
 
+/// Validates and solves a mesh for point fingers.
+pub fn solve3(m: &cagecheck::object::mesh_format::RawMesh) -> cagecheck::solve::SpatialSolution {
+    let (object, _) = cagecheck::object::space::PolyhedralObject::new(m).expect("valid test mesh");
+    cagecheck::solve::solve_spatial(&object, 0.0, &Default::default()).expect("solvable")
+}
+
 /// Sorted critical distances of all cage sets.
-pub fn critical_distances(s: &cagecheck::solve::PlanarSolution) -> Vec<f64> {
+pub fn critical_distances<const D: usize, O, F: cagecheck::free_space::FreeSpace<D>>(
+    s: &cagecheck::solve::Solution<D, O, F>,
+) -> Vec<f64> {
     let mut v: Vec<f64> = s
         .map
         .cage_sets()

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use cagecheck::scenario::Scenario;
+use cagecheck::scenario::{Object, Scenario};
 
 /// A failure to report: its message, and the exit code (2 for bad input).
 pub struct Failure {
@@ -26,6 +26,19 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, Failure> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Failure::input(format!("{}: cannot read: {e}", path.display())))?;
     Scenario::parse(&text).map_err(|e| Failure::input(format!("{}: {e}", path.display())))
+}
+
+/// Reads a scenario and its object; a mesh file is read relative to the
+/// scenario's folder.
+pub fn load_object(path: &Path) -> Result<(Scenario, Object), Failure> {
+    let scenario = load_scenario(path)?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let object = scenario
+        .object(|name| {
+            std::fs::read(dir.join(name)).map_err(|e| format!("{}: {e}", dir.join(name).display()))
+        })
+        .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
+    Ok((scenario, object))
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same folder and

@@ -1,0 +1,608 @@
+//! Convex polytopes in 3-D for the spatial decomposition: clipping by
+//! planes, and exact closest pairs between convex polygons and polytopes.
+//!
+//! Every face lies on a plane from a shared table (`plane` indexes it), with
+//! the face's outward normal either along the plane's normal (`outward =
+//! true`) or against it. Points closer than `eps` to a plane count as on it.
+
+use crate::geometry::{
+    add_scaled, closest_on_segment, distance, dot, lerp, sub, Aabb, Closest, Point,
+};
+
+pub type P3 = Point<3>;
+
+/// Cross product.
+pub fn cross(a: P3, b: P3) -> P3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// A plane `normal · x = offset`, `normal` of unit length.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plane {
+    pub normal: P3,
+    pub offset: f64,
+}
+
+impl Plane {
+    /// Signed distance of `p` (positive on the normal's side).
+    pub fn signed(&self, p: P3) -> f64 {
+        dot(self.normal, p) - self.offset
+    }
+}
+
+/// A face: a convex polygon, counter-clockwise seen from outside.
+#[derive(Clone, Debug)]
+pub struct Face {
+    pub plane: usize,
+    pub outward: bool,
+    pub points: Vec<P3>,
+}
+
+/// A bounded convex polytope.
+#[derive(Clone, Debug)]
+pub struct Polytope {
+    pub faces: Vec<Face>,
+}
+
+/// Sutherland–Hodgman: the part of a convex polygon with `sign · s(p) >= 0`,
+/// where `s` is the signed distance to `plane`; points within `eps` of the
+/// plane are snapped onto it.
+pub fn clip_polygon(points: &[P3], plane: &Plane, sign: f64, eps: f64) -> Vec<P3> {
+    let s: Vec<f64> = points
+        .iter()
+        .map(|&p| {
+            let v = sign * plane.signed(p);
+            if v.abs() <= eps {
+                0.0
+            } else {
+                v
+            }
+        })
+        .collect();
+    let n = points.len();
+    let mut out = Vec::with_capacity(n + 2);
+    for i in 0..n {
+        let (a, b) = (points[i], points[(i + 1) % n]);
+        let (sa, sb) = (s[i], s[(i + 1) % n]);
+        if sa >= 0.0 {
+            out.push(a);
+        }
+        if (sa > 0.0 && sb < 0.0) || (sa < 0.0 && sb > 0.0) {
+            out.push(lerp(a, b, sa / (sa - sb)));
+        }
+    }
+    dedup_ring(&mut out, eps);
+    out
+}
+
+/// Removes consecutive points closer than `eps` (cyclically).
+pub fn dedup_ring(points: &mut Vec<P3>, eps: f64) {
+    points.dedup_by(|b, a| distance(*a, *b) <= eps);
+    while points.len() > 1 && distance(points[0], points[points.len() - 1]) <= eps {
+        points.pop();
+    }
+}
+
+/// Twice the area vector of a planar polygon (normal times twice the area).
+pub fn area_vector(points: &[P3]) -> P3 {
+    let mut acc = [0.0; 3];
+    let o = points[0];
+    for i in 1..points.len().saturating_sub(1) {
+        let c = cross(sub(points[i], o), sub(points[i + 1], o));
+        for k in 0..3 {
+            acc[k] += c[k];
+        }
+    }
+    acc
+}
+
+/// Area of a planar polygon.
+pub fn area(points: &[P3]) -> f64 {
+    if points.len() < 3 {
+        return 0.0;
+    }
+    let a = area_vector(points);
+    dot(a, a).sqrt() / 2.0
+}
+
+/// Orders coplanar points (on a plane of normal `normal`) counter-clockwise
+/// about `normal` as their convex hull, dropping points within `eps` of a
+/// hull edge or of another point.
+pub fn planar_hull(points: &[P3], normal: P3, eps: f64) -> Vec<P3> {
+    // A basis of the plane.
+    let helper = if normal[0].abs() < 0.6 {
+        [1.0, 0.0, 0.0]
+    } else {
+        [0.0, 1.0, 0.0]
+    };
+    let u = {
+        let c = cross(normal, helper);
+        let l = dot(c, c).sqrt();
+        [c[0] / l, c[1] / l, c[2] / l]
+    };
+    let v = cross(normal, u);
+    let mut pts: Vec<([f64; 2], P3)> = points
+        .iter()
+        .map(|&p| ([dot(p, u), dot(p, v)], p))
+        .collect();
+    pts.sort_by(|a, b| a.0[0].total_cmp(&b.0[0]).then(a.0[1].total_cmp(&b.0[1])));
+    let turn = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
+    let mut hull: Vec<([f64; 2], P3)> = Vec::with_capacity(pts.len() + 1);
+    for pass in 0..2 {
+        let start = hull.len();
+        let seq: Vec<([f64; 2], P3)> = if pass == 0 {
+            pts.clone()
+        } else {
+            pts.iter().rev().copied().collect()
+        };
+        for p in seq {
+            while hull.len() >= start + 2 {
+                let (o, a) = (hull[hull.len() - 2].0, hull[hull.len() - 1].0);
+                let l = ((a[0] - o[0]).powi(2) + (a[1] - o[1]).powi(2))
+                    .sqrt()
+                    .max(f64::MIN_POSITIVE);
+                // Keep only clear left turns (distance of p from line o-a > eps).
+                if turn(o, a, p.0) / l <= eps {
+                    hull.pop();
+                } else {
+                    break;
+                }
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    let mut out: Vec<P3> = hull.into_iter().map(|h| h.1).collect();
+    dedup_ring(&mut out, eps);
+    out
+}
+
+impl Polytope {
+    /// The box as a polytope; its faces use planes `first_plane..first_plane + 6`
+    /// in the order -x, +x, -y, +y, -z, +z, each with outward normal along
+    /// the plane's normal.
+    pub fn cuboid(b: &Aabb<3>, first_plane: usize) -> (Self, [Plane; 6]) {
+        let (lo, hi) = (b.min, b.max);
+        let planes = [
+            Plane {
+                normal: [-1.0, 0.0, 0.0],
+                offset: -lo[0],
+            },
+            Plane {
+                normal: [1.0, 0.0, 0.0],
+                offset: hi[0],
+            },
+            Plane {
+                normal: [0.0, -1.0, 0.0],
+                offset: -lo[1],
+            },
+            Plane {
+                normal: [0.0, 1.0, 0.0],
+                offset: hi[1],
+            },
+            Plane {
+                normal: [0.0, 0.0, -1.0],
+                offset: -lo[2],
+            },
+            Plane {
+                normal: [0.0, 0.0, 1.0],
+                offset: hi[2],
+            },
+        ];
+        let c = |x: usize, y: usize, z: usize| {
+            [[lo[0], hi[0]][x], [lo[1], hi[1]][y], [lo[2], hi[2]][z]]
+        };
+        let quads = [
+            [c(0, 0, 0), c(0, 0, 1), c(0, 1, 1), c(0, 1, 0)],
+            [c(1, 0, 0), c(1, 1, 0), c(1, 1, 1), c(1, 0, 1)],
+            [c(0, 0, 0), c(1, 0, 0), c(1, 0, 1), c(0, 0, 1)],
+            [c(0, 1, 0), c(0, 1, 1), c(1, 1, 1), c(1, 1, 0)],
+            [c(0, 0, 0), c(0, 1, 0), c(1, 1, 0), c(1, 0, 0)],
+            [c(0, 0, 1), c(1, 0, 1), c(1, 1, 1), c(0, 1, 1)],
+        ];
+        let faces = quads
+            .iter()
+            .enumerate()
+            .map(|(k, q)| Face {
+                plane: first_plane + k,
+                outward: true,
+                points: q.to_vec(),
+            })
+            .collect();
+        (Polytope { faces }, planes)
+    }
+
+    /// Distinct vertices.
+    pub fn vertices(&self, eps: f64) -> Vec<P3> {
+        let mut v: Vec<P3> = Vec::new();
+        for f in &self.faces {
+            for &p in &f.points {
+                if !v.iter().any(|&q| distance(p, q) <= eps) {
+                    v.push(p);
+                }
+            }
+        }
+        v
+    }
+
+    /// Distinct edges, each once.
+    pub fn edges(&self, eps: f64) -> Vec<[P3; 2]> {
+        let mut e: Vec<[P3; 2]> = Vec::new();
+        for f in &self.faces {
+            let n = f.points.len();
+            for i in 0..n {
+                let (a, b) = (f.points[i], f.points[(i + 1) % n]);
+                if !e.iter().any(|[p, q]| {
+                    distance(*p, b) <= eps && distance(*q, a) <= eps
+                        || distance(*p, a) <= eps && distance(*q, b) <= eps
+                }) {
+                    e.push([a, b]);
+                }
+            }
+        }
+        e
+    }
+
+    /// The mean of the vertices: a point of the interior.
+    pub fn centre(&self, eps: f64) -> P3 {
+        let v = self.vertices(eps);
+        let k = v.len() as f64;
+        let mut c = [0.0; 3];
+        for p in &v {
+            for i in 0..3 {
+                c[i] += p[i] / k;
+            }
+        }
+        c
+    }
+
+    /// Volume (divergence theorem over the faces).
+    pub fn volume(&self) -> f64 {
+        let mut v = 0.0;
+        for f in &self.faces {
+            let a = area_vector(&f.points);
+            v += dot(a, f.points[0]);
+        }
+        v / 6.0
+    }
+
+    /// Bounding box.
+    pub fn bounds(&self) -> Aabb<3> {
+        Aabb::of_points(self.faces.iter().flat_map(|f| f.points.iter().copied()))
+            .expect("polytope has faces")
+    }
+
+    /// Splits by `planes[id]`: the parts on its positive and negative sides,
+    /// `None` where a side has no volume. The new faces lie on plane `id`.
+    ///
+    /// Each face is clipped by the plane; the cap on the plane is a large
+    /// square on it clipped by every face's half-space, so it is the exact
+    /// cross-section of the face planes whatever the rounding of the faces'
+    /// vertices.
+    pub fn split(
+        &self,
+        id: usize,
+        planes: &[Plane],
+        eps: f64,
+    ) -> (Option<Polytope>, Option<Polytope>) {
+        let plane = planes[id];
+        let s: Vec<f64> = self
+            .faces
+            .iter()
+            .flat_map(|f| f.points.iter().map(|&p| plane.signed(p)))
+            .collect();
+        if s.iter().all(|&v| v <= eps) {
+            return (None, Some(self.clone()));
+        }
+        if s.iter().all(|&v| v >= -eps) {
+            return (Some(self.clone()), None);
+        }
+        // The cross-section, counter-clockwise about the plane's normal.
+        let n = plane.normal;
+        let b = self.bounds();
+        let centre: P3 = std::array::from_fn(|i| (b.min[i] + b.max[i]) / 2.0);
+        let on = add_scaled(centre, -plane.signed(centre), n);
+        let helper = if n[0].abs() < 0.6 {
+            [1.0, 0.0, 0.0]
+        } else {
+            [0.0, 1.0, 0.0]
+        };
+        let u = {
+            let c = cross(n, helper);
+            let l = dot(c, c).sqrt();
+            [c[0] / l, c[1] / l, c[2] / l]
+        };
+        let v = cross(n, u);
+        let r = 4.0 * b.longest_side() + 1.0;
+        let mut section: Vec<P3> = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+            .iter()
+            .map(|&(x, y)| std::array::from_fn(|i| on[i] + r * (x * u[i] + y * v[i])))
+            .collect();
+        for f in &self.faces {
+            let fp = planes[f.plane];
+            let sign = if f.outward { -1.0 } else { 1.0 };
+            section = clip_polygon(&section, &fp, sign, eps);
+            if section.len() < 3 {
+                break;
+            }
+        }
+        let side = |sign: f64| {
+            let mut faces = Vec::new();
+            for f in &self.faces {
+                let c = clip_polygon(&f.points, &plane, sign, eps);
+                if c.len() >= 3 && area(&c) > eps * eps {
+                    faces.push(Face {
+                        plane: f.plane,
+                        outward: f.outward,
+                        points: c,
+                    });
+                }
+            }
+            // The cap faces away from this side.
+            if section.len() >= 3 && area(&section) > eps * eps {
+                let points = if sign > 0.0 {
+                    section.iter().rev().copied().collect()
+                } else {
+                    section.clone()
+                };
+                faces.push(Face {
+                    plane: id,
+                    outward: sign < 0.0,
+                    points,
+                });
+            }
+            let p = Polytope { faces };
+            (p.faces.len() >= 4 && p.volume() > eps * eps * eps).then_some(p)
+        };
+        (side(1.0), side(-1.0))
+    }
+
+    /// True when `p` lies within `eps` of the polytope, given its planes.
+    pub fn outside_by(&self, p: P3, planes: &[Plane]) -> f64 {
+        self.faces
+            .iter()
+            .map(|f| {
+                let s = planes[f.plane].signed(p);
+                if f.outward {
+                    s
+                } else {
+                    -s
+                }
+            })
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
+/// Closest point of a convex planar polygon (counter-clockwise about
+/// `normal`) to `p`.
+pub fn closest_on_polygon(p: P3, poly: &[P3], normal: P3) -> P3 {
+    let n = poly.len();
+    if n == 1 {
+        return poly[0];
+    }
+    if n == 2 {
+        return closest_on_segment(p, poly[0], poly[1]);
+    }
+    let inside = (0..n).all(|i| {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        dot(cross(sub(b, a), sub(p, a)), normal) >= 0.0
+    });
+    if inside {
+        let h = dot(sub(p, poly[0]), normal);
+        return add_scaled(p, -h, normal);
+    }
+    let mut best = poly[0];
+    let mut bd = f64::INFINITY;
+    for i in 0..n {
+        let c = closest_on_segment(p, poly[i], poly[(i + 1) % n]);
+        let d = distance(p, c);
+        if d < bd {
+            bd = d;
+            best = c;
+        }
+    }
+    best
+}
+
+/// Closest pair of two segments in 3-D.
+pub fn segment_segment(a0: P3, a1: P3, b0: P3, b1: P3) -> Closest<3> {
+    let d1 = sub(a1, a0);
+    let d2 = sub(b1, b0);
+    let r = sub(a0, b0);
+    let (a, e, f) = (dot(d1, d1), dot(d2, d2), dot(d2, r));
+    let (s, t);
+    if a <= f64::MIN_POSITIVE && e <= f64::MIN_POSITIVE {
+        return Closest::between(a0, b0);
+    }
+    if a <= f64::MIN_POSITIVE {
+        s = 0.0;
+        t = (f / e).clamp(0.0, 1.0);
+    } else {
+        let c = dot(d1, r);
+        if e <= f64::MIN_POSITIVE {
+            t = 0.0;
+            s = (-c / a).clamp(0.0, 1.0);
+        } else {
+            let b = dot(d1, d2);
+            let denom = a * e - b * b;
+            let mut s0 = if denom > 0.0 {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let mut t0 = (b * s0 + f) / e;
+            if t0 < 0.0 {
+                t0 = 0.0;
+                s0 = (-c / a).clamp(0.0, 1.0);
+            } else if t0 > 1.0 {
+                t0 = 1.0;
+                s0 = ((b - c) / a).clamp(0.0, 1.0);
+            }
+            s = s0;
+            t = t0;
+        }
+    }
+    Closest::between(lerp(a0, a1, s), lerp(b0, b1, t))
+}
+
+/// Features of a convex polygon or polytope for distance queries.
+#[derive(Clone, Debug, Default)]
+pub struct Features {
+    pub vertices: Vec<P3>,
+    pub edges: Vec<[P3; 2]>,
+    /// Faces with their outward unit normals.
+    pub faces: Vec<(Vec<P3>, P3)>,
+    /// `normal · point` of each face.
+    offsets: Vec<f64>,
+    /// Bounding box of each edge.
+    edge_bounds: Vec<Aabb<3>>,
+}
+
+impl Features {
+    fn new(vertices: Vec<P3>, edges: Vec<[P3; 2]>, faces: Vec<(Vec<P3>, P3)>) -> Self {
+        let offsets = faces.iter().map(|(poly, n)| dot(*n, poly[0])).collect();
+        let edge_bounds = edges
+            .iter()
+            .map(|e| Aabb::of_points(e.iter().copied()).expect("edge has points"))
+            .collect();
+        Features {
+            vertices,
+            edges,
+            faces,
+            offsets,
+            edge_bounds,
+        }
+    }
+
+    /// Features of a polytope.
+    pub fn of_polytope(p: &Polytope, planes: &[Plane], eps: f64) -> Self {
+        let faces = p
+            .faces
+            .iter()
+            .map(|f| {
+                let n = planes[f.plane].normal;
+                (
+                    f.points.clone(),
+                    if f.outward { n } else { [-n[0], -n[1], -n[2]] },
+                )
+            })
+            .collect();
+        Features::new(p.vertices(eps), p.edges(eps), faces)
+    }
+
+    /// Features of a convex planar polygon with unit normal `normal`
+    /// (counter-clockwise about it). Both sides of a polygon face outward.
+    pub fn of_polygon(points: &[P3], normal: P3) -> Self {
+        let n = points.len();
+        let back = [-normal[0], -normal[1], -normal[2]];
+        let rev: Vec<P3> = points.iter().rev().copied().collect();
+        Features::new(
+            points.to_vec(),
+            (0..n).map(|i| [points[i], points[(i + 1) % n]]).collect(),
+            vec![(points.to_vec(), normal), (rev, back)],
+        )
+    }
+}
+
+/// Exact closest pair of two convex sets with disjoint interiors, from
+/// their features: the nearest of vertex–face pairs both ways and
+/// edge–edge pairs (which the vertex–face pairs alone would miss).
+///
+/// Pairs are skipped only on a valid lower bound: a face farther (by its
+/// plane) than the best pair so far, or facing away from the vertex; an edge
+/// pair whose boxes are farther apart than the best pair.
+pub fn closest_features(a: &Features, b: &Features) -> Closest<3> {
+    let mut best = Closest {
+        distance: f64::INFINITY,
+        on_first: a.vertices[0],
+        on_second: b.vertices[0],
+    };
+    for &v in &a.vertices {
+        for &w in &b.vertices {
+            best = best.min(Closest::between(v, w));
+        }
+    }
+    let vertex_faces = |verts: &[P3], other: &Features, best: &mut Closest<3>, flip: bool| {
+        for &v in verts {
+            for ((poly, n), &off) in other.faces.iter().zip(&other.offsets) {
+                let h = dot(*n, v) - off;
+                if h < 0.0 || h >= best.distance {
+                    continue;
+                }
+                let c = if flip {
+                    Closest::between(closest_on_polygon(v, poly, *n), v)
+                } else {
+                    Closest::between(v, closest_on_polygon(v, poly, *n))
+                };
+                *best = best.min(c);
+            }
+        }
+    };
+    vertex_faces(&a.vertices, b, &mut best, false);
+    vertex_faces(&b.vertices, a, &mut best, true);
+    for ([p, q], ba) in a.edges.iter().zip(&a.edge_bounds) {
+        for ([r, s], bb) in b.edges.iter().zip(&b.edge_bounds) {
+            if ba.distance(bb) >= best.distance {
+                continue;
+            }
+            best = best.min(segment_segment(*p, *q, *r, *s));
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit_box() -> (Polytope, Vec<Plane>) {
+        let (p, planes) = Polytope::cuboid(
+            &Aabb {
+                min: [0.0; 3],
+                max: [1.0; 3],
+            },
+            0,
+        );
+        (p, planes.to_vec())
+    }
+
+    #[test]
+    fn cuboid_volume_and_split() {
+        let (b, mut planes) = unit_box();
+        assert!((b.volume() - 1.0).abs() < 1e-12);
+        planes.push(Plane {
+            normal: [1.0, 0.0, 0.0],
+            offset: 0.25,
+        });
+        let (front, back) = b.split(6, &planes, 1e-9);
+        let (f, k) = (front.unwrap(), back.unwrap());
+        assert!((f.volume() - 0.75).abs() < 1e-12 && (k.volume() - 0.25).abs() < 1e-12);
+        assert_eq!(f.faces.len(), 6);
+        assert!(f.outside_by([0.5, 0.5, 0.5], &planes) < 0.0);
+        assert!(k.outside_by([0.5, 0.5, 0.5], &planes) > 0.0);
+        // A plane missing the box leaves one side empty.
+        planes.push(Plane {
+            normal: [0.0, 0.0, 1.0],
+            offset: 2.0,
+        });
+        let (above, below) = b.split(7, &planes, 1e-9);
+        assert!(above.is_none() && below.is_some());
+    }
+
+    #[test]
+    fn skew_edges_are_found() {
+        // Two unit squares' edges crossing at right angles, 1 apart: the
+        // closest pair is edge–edge, interior to both edges.
+        let a = Features::of_polygon(&[[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]], [0.0, 0.0, 1.0]);
+        let b = Features::of_polygon(&[[0.0, -1.0, 1.0], [0.0, 1.0, 1.0]], [0.0, 0.0, 1.0]);
+        let c = closest_features(&a, &b);
+        assert!((c.distance - 1.0).abs() < 1e-15);
+        assert!(distance(c.on_first, [0.0, 0.0, 0.0]) < 1e-15);
+    }
+}

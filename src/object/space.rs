@@ -1,0 +1,1131 @@
+//! Polyhedral objects: closed surface meshes checked, triangulated and
+//! oriented for the 3-D solver.
+//!
+//! The surface may have several connected components. They follow the
+//! even-odd rule, like the rings of a polygonal object: a component inside
+//! an odd number of other components bounds a cavity; separate outer
+//! components are separate solids moving as one rigid body. Components may
+//! not touch each other or themselves, so the object's interior is an open
+//! set whose closure's complement is the free space.
+//!
+//! Every accept/reject decision about intersections and degeneracy is exact
+//! for the input coordinates (Shewchuk's predicates via `robust`). Two
+//! measures use a tolerance instead, so that the rounding of a rigid motion
+//! does not change the answer: polygon planarity ([`PLANARITY_TOLERANCE`])
+//! and the reflex-edge count ([`FLAT_ANGLE_TOLERANCE`]). For the same
+//! reason polygon faces are triangulated avoiding slivers where possible: a
+//! face that was planar before rounding then yields triangles that clear
+//! their neighbours.
+
+use std::collections::HashMap;
+
+use rayon::prelude::*;
+
+use super::mesh_format::RawMesh;
+use crate::geometry::{
+    closest_on_segment, distance, dot, is_finite, orient, segments_meet, sub, Aabb, Point,
+};
+
+/// A polygon face (more than 3 vertices) is non-planar when a vertex lies
+/// farther than this fraction of the face's longest bounding-box side from
+/// the face's plane (Newell's normal through the vertex centroid).
+pub const PLANARITY_TOLERANCE: f64 = 1e-9;
+
+/// Two faces meeting at an edge count as coplanar, so the edge is not
+/// reflex, when the dihedral angle exceeds π by at most this many radians.
+pub const FLAT_ANGLE_TOLERANCE: f64 = 1e-9;
+
+/// Ear clipping prefers ears whose altitudes, and whose distances to every
+/// other vertex of the face, exceed this fraction of the face's longest
+/// bounding-box side (falling back to any valid ear when none does).
+const EAR_CLEARANCE: f64 = 1e-9;
+
+/// How many boundary edges [`MeshError::NotClosed`] lists.
+pub const LISTED_BOUNDARY_EDGES: usize = 10;
+
+/// What is wrong with a mesh. Vertex and face indices count from 0 in the
+/// order of the input [`RawMesh`]; edges are named by their two vertices.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MeshError {
+    #[error("the mesh has no vertices")]
+    NoVertices,
+    #[error("the mesh has no faces")]
+    NoFaces,
+    #[error("vertex {vertex} has a non-finite coordinate {point:?}")]
+    NonFinite { vertex: usize, point: [f64; 3] },
+    #[error("face {face} refers to vertex {index}, but the mesh has only {vertices} vertices (indices count from 0)")]
+    IndexOutOfRange {
+        face: usize,
+        index: usize,
+        vertices: usize,
+    },
+    #[error("face {face} has {distinct} distinct vertices; a face needs at least 3")]
+    TooFewVertices { face: usize, distinct: usize },
+    #[error("face {face} visits vertex {vertex} more than once")]
+    RepeatedVertex { face: usize, vertex: usize },
+    #[error(
+        "vertices {first} and {second} are both at {point:?}: the surface would touch itself there (share the vertex instead)"
+    )]
+    CoincidentVertices {
+        first: usize,
+        second: usize,
+        point: [f64; 3],
+    },
+    #[error("face {face} has zero area: its vertices are collinear")]
+    Degenerate { face: usize },
+    #[error("face {face} is not planar: a vertex lies {distance:e} off the face's plane")]
+    NonPlanar { face: usize, distance: f64 },
+    #[error("face {face} is not a simple polygon: its edges cross, touch or double back")]
+    NotSimple { face: usize },
+    #[error(
+        "edge {edge:?} is shared by {} faces {faces:?}; on a closed surface every edge has exactly 2",
+        faces.len()
+    )]
+    NonManifoldEdge { edge: [usize; 2], faces: Vec<usize> },
+    #[error(
+        "the mesh is not closed: {count} edges belong to only one face, among them {examples:?}"
+    )]
+    NotClosed {
+        count: usize,
+        examples: Vec<[usize; 2]>,
+    },
+    #[error(
+        "vertex {vertex} is non-manifold: its faces form {fans} separate fans instead of one cycle"
+    )]
+    NonManifoldVertex { vertex: usize, fans: usize },
+    #[error(
+        "faces {face_a} and {face_b} are inconsistently oriented: both traverse edge {edge:?} in the same direction"
+    )]
+    InconsistentOrientation {
+        face_a: usize,
+        face_b: usize,
+        edge: [usize; 2],
+    },
+    #[error("faces {face_a} and {face_b} intersect other than along a shared vertex or edge")]
+    SelfIntersection { face_a: usize, face_b: usize },
+}
+
+/// A validated polyhedral object: a closed, manifold, consistently oriented,
+/// non-self-intersecting triangle mesh.
+#[derive(Clone, Debug)]
+pub struct PolyhedralObject {
+    /// The input vertices some face uses, in input order.
+    vertices: Vec<Point<3>>,
+    /// Input index of each kept vertex.
+    vertex_sources: Vec<usize>,
+    /// Counter-clockwise seen from outside the solid (so cavity boundaries
+    /// face into their cavity).
+    triangles: Vec<[usize; 3]>,
+    /// Input face of each triangle.
+    triangle_sources: Vec<usize>,
+    components: usize,
+    cavities: usize,
+    volume: f64,
+    bounds: Aabb<3>,
+}
+
+impl PolyhedralObject {
+    /// Validates a mesh given with faces in any consistent orientation.
+    ///
+    /// Checks, in this order, each failure naming the input faces, vertices
+    /// or edges at fault: some vertices and some faces; finite coordinates;
+    /// face indices in range; at least 3 distinct and no repeated vertices
+    /// per face; no two used vertices at the same point; no face of zero
+    /// area (exactly collinear), polygon faces planar (up to
+    /// [`PLANARITY_TOLERANCE`]) and simple; every edge in exactly two faces;
+    /// the faces around every vertex forming one cycle; neighbouring faces
+    /// traversing their shared edge in opposite directions; no two faces
+    /// meeting except along shared vertices and edges (exact, after
+    /// triangulation).
+    ///
+    /// Unused vertices are dropped. Polygon faces are triangulated by ear
+    /// clipping in their plane (non-convex faces work). Each connected
+    /// component is then oriented by the even-odd rule: outward when inside
+    /// an even number of other components, into its cavity when inside an
+    /// odd number. The returned notes describe what was changed (dropped
+    /// vertices, triangulated faces, flipped components), for verbose output.
+    pub fn new(mesh: &RawMesh) -> Result<(Self, Vec<String>), MeshError> {
+        let points = &mesh.vertices;
+        let faces = &mesh.faces;
+        if points.is_empty() {
+            return Err(MeshError::NoVertices);
+        }
+        if faces.is_empty() {
+            return Err(MeshError::NoFaces);
+        }
+        if let Some((vertex, &point)) = points.iter().enumerate().find(|(_, p)| !is_finite(**p)) {
+            return Err(MeshError::NonFinite { vertex, point });
+        }
+        check_face_indices(faces, points.len())?;
+        check_coincident(points, faces)?;
+
+        let mut triangles: Vec<[usize; 3]> = Vec::with_capacity(faces.len());
+        let mut triangle_sources: Vec<usize> = Vec::with_capacity(faces.len());
+        let mut polygons = 0;
+        for (f, face) in faces.iter().enumerate() {
+            if let [a, b, c] = face[..] {
+                if collinear(points[a], points[b], points[c]) {
+                    return Err(MeshError::Degenerate { face: f });
+                }
+                triangles.push([a, b, c]);
+                triangle_sources.push(f);
+            } else {
+                polygons += 1;
+                for t in triangulate_polygon(f, face, points)? {
+                    triangles.push(t);
+                    triangle_sources.push(f);
+                }
+            }
+        }
+
+        let (face_component, components) = check_topology(faces)?;
+        if let Some((face_a, face_b)) =
+            find_self_intersection(points, &triangles, &triangle_sources)
+        {
+            return Err(MeshError::SelfIntersection { face_a, face_b });
+        }
+
+        let mut notes = Vec::new();
+        let used = compact_vertices(points.len(), &mut triangles);
+        let dropped = points.len() - used.len();
+        if dropped > 0 {
+            notes.push(format!("{dropped} unused vertices dropped"));
+        }
+        if polygons > 0 {
+            notes.push(format!(
+                "{polygons} polygon faces triangulated ({} triangles in all)",
+                triangles.len()
+            ));
+        }
+        let vertices: Vec<Point<3>> = used.iter().map(|&i| points[i]).collect();
+        let triangle_component: Vec<usize> = triangle_sources
+            .iter()
+            .map(|&f| face_component[f])
+            .collect();
+        let oriented = orient_components(
+            &vertices,
+            &mut triangles,
+            &triangle_component,
+            components,
+            &face_component,
+        );
+        notes.extend(oriented.notes);
+        let bounds = Aabb::of_points(vertices.iter().copied()).unwrap_or(Aabb {
+            min: [0.0; 3],
+            max: [0.0; 3],
+        });
+        Ok((
+            PolyhedralObject {
+                vertices,
+                vertex_sources: used,
+                triangles,
+                triangle_sources,
+                components,
+                cavities: oriented.cavities,
+                volume: oriented.volume,
+                bounds,
+            },
+            notes,
+        ))
+    }
+
+    /// The vertices some face uses, in input order (unused ones dropped).
+    pub fn vertices(&self) -> &[Point<3>] {
+        &self.vertices
+    }
+
+    /// The input index of each of [`Self::vertices`].
+    pub fn vertex_sources(&self) -> &[usize] {
+        &self.vertex_sources
+    }
+
+    /// Triangles indexing [`Self::vertices`], counter-clockwise seen from
+    /// outside the solid: normals point out of the solid everywhere, so
+    /// into the cavity on a cavity's boundary.
+    pub fn triangles(&self) -> &[[usize; 3]] {
+        &self.triangles
+    }
+
+    /// The input face each of [`Self::triangles`] comes from.
+    pub fn triangle_sources(&self) -> &[usize] {
+        &self.triangle_sources
+    }
+
+    /// Bounding box of the vertices.
+    pub fn bounds(&self) -> Aabb<3> {
+        self.bounds
+    }
+
+    /// Connected components of the surface (faces joined by shared edges),
+    /// cavity boundaries included.
+    pub fn component_count(&self) -> usize {
+        self.components
+    }
+
+    /// Components bounding a cavity (inside an odd number of others).
+    pub fn cavity_count(&self) -> usize {
+        self.cavities
+    }
+
+    /// Volume of the solid, cavities subtracted.
+    pub fn volume(&self) -> f64 {
+        self.volume
+    }
+
+    /// The generalized winding number of the surface around `p`: the sum of
+    /// the triangles' signed solid angles over 4π. Close to 1 in the solid,
+    /// close to 0 outside it and in cavities; anything on the surface.
+    pub fn winding_number(&self, p: Point<3>) -> f64 {
+        let total: f64 = self
+            .triangles
+            .iter()
+            .map(|t| {
+                solid_angle(
+                    p,
+                    self.vertices[t[0]],
+                    self.vertices[t[1]],
+                    self.vertices[t[2]],
+                )
+            })
+            .sum();
+        total / (4.0 * std::f64::consts::PI)
+    }
+
+    /// True when `p` lies in the open solid (cavities excluded), by the
+    /// winding number. On the surface, or within rounding of it, the answer
+    /// is unspecified; non-finite points are outside.
+    pub fn contains(&self, p: Point<3>) -> bool {
+        is_finite(p) && self.bounds.contains(p) && self.winding_number(p) > 0.5
+    }
+
+    /// The number of reflex (concave) edges: edges whose dihedral angle,
+    /// measured inside the solid, exceeds π by more than
+    /// [`FLAT_ANGLE_TOLERANCE`]. Diagonals added when triangulating a
+    /// polygon face, and edges between coplanar faces, are not reflex.
+    pub fn reflex_edge_count(&self) -> usize {
+        let mut across: HashMap<(usize, usize), (usize, usize)> =
+            HashMap::with_capacity(3 * self.triangles.len());
+        for (t, tri) in self.triangles.iter().enumerate() {
+            for k in 0..3 {
+                across.insert((tri[k], tri[(k + 1) % 3]), (t, tri[(k + 2) % 3]));
+            }
+        }
+        let v = &self.vertices;
+        let mut count = 0;
+        for (t, tri) in self.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b, c) = (tri[k], tri[(k + 1) % 3], tri[(k + 2) % 3]);
+                if a > b {
+                    continue;
+                }
+                let Some(&(s, d)) = across.get(&(b, a)) else {
+                    continue;
+                };
+                if self.triangle_sources[s] != self.triangle_sources[t]
+                    && is_reflex(v[a], v[b], v[c], v[d])
+                {
+                    count += 1;
+                }
+            }
+        }
+        count
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Small vector helpers and exact predicates.
+
+fn cross(a: Point<3>, b: Point<3>) -> Point<3> {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn norm(a: Point<3>) -> f64 {
+    dot(a, a).sqrt()
+}
+
+fn coord(p: Point<3>) -> robust::Coord3D<f64> {
+    robust::Coord3D {
+        x: p[0],
+        y: p[1],
+        z: p[2],
+    }
+}
+
+/// Exact orientation of `d` against the plane through `a, b, c`: negative
+/// when `d` is on the side the normal `(b − a) × (c − a)` points to,
+/// positive on the other side, zero when coplanar (`robust::orient3d`).
+fn orient3d(a: Point<3>, b: Point<3>, c: Point<3>, d: Point<3>) -> f64 {
+    robust::orient3d(coord(a), coord(b), coord(c), coord(d))
+}
+
+/// `p` projected along coordinate `axis` onto the plane of the other two,
+/// in cyclic order, so the projected orientation of a triangle has the sign
+/// of its normal's `axis` component. Exact.
+fn drop_axis(p: Point<3>, axis: usize) -> Point<2> {
+    match axis {
+        0 => [p[1], p[2]],
+        1 => [p[2], p[0]],
+        _ => [p[0], p[1]],
+    }
+}
+
+/// Exact: are three points collinear? (True when all three projections on
+/// the coordinate planes are.)
+fn collinear(a: Point<3>, b: Point<3>, c: Point<3>) -> bool {
+    (0..3).all(|k| orient(drop_axis(a, k), drop_axis(b, k), drop_axis(c, k)) == 0.0)
+}
+
+/// A coordinate axis along which the non-degenerate triangle `a, b, c`
+/// projects without degenerating (the one its normal is most aligned with,
+/// unless rounding says otherwise).
+fn projection_axis(a: Point<3>, b: Point<3>, c: Point<3>) -> usize {
+    let n = cross(sub(b, a), sub(c, a));
+    let mut axes = [0, 1, 2];
+    axes.sort_by(|&i, &j| n[j].abs().total_cmp(&n[i].abs()));
+    axes.into_iter()
+        .find(|&k| orient(drop_axis(a, k), drop_axis(b, k), drop_axis(c, k)) != 0.0)
+        .unwrap_or(axes[0])
+}
+
+/// Exact: is `p` in the closed planar triangle `a, b, c` (either
+/// orientation, non-degenerate)?
+fn in_triangle_2d(p: Point<2>, a: Point<2>, b: Point<2>, c: Point<2>) -> bool {
+    let d = [orient(a, b, p), orient(b, c, p), orient(c, a, p)];
+    !(d.iter().any(|&x| x < 0.0) && d.iter().any(|&x| x > 0.0))
+}
+
+/// Exact: does the closed segment `p q` meet the closed triangle `t`
+/// (non-degenerate; `p ≠ q`)?
+fn segment_meets_triangle(p: Point<3>, q: Point<3>, t: [Point<3>; 3]) -> bool {
+    let [a, b, c] = t;
+    let op = orient3d(a, b, c, p);
+    let oq = orient3d(a, b, c, q);
+    if (op > 0.0 && oq > 0.0) || (op < 0.0 && oq < 0.0) {
+        return false;
+    }
+    let axis = || projection_axis(a, b, c);
+    let inside = |x: Point<3>, k: usize| {
+        in_triangle_2d(
+            drop_axis(x, k),
+            drop_axis(a, k),
+            drop_axis(b, k),
+            drop_axis(c, k),
+        )
+    };
+    match (op == 0.0, oq == 0.0) {
+        (true, true) => {
+            // Coplanar: the segment meets the triangle iff an endpoint is
+            // inside or it crosses an edge.
+            let k = axis();
+            let (p2, q2) = (drop_axis(p, k), drop_axis(q, k));
+            inside(p, k)
+                || inside(q, k)
+                || [(a, b), (b, c), (c, a)]
+                    .iter()
+                    .any(|&(u, v)| segments_meet(p2, q2, drop_axis(u, k), drop_axis(v, k)))
+        }
+        (true, false) => inside(p, axis()),
+        (false, true) => inside(q, axis()),
+        (false, false) => {
+            // The segment crosses the plane at one point: inside the closed
+            // triangle iff the line p q passes no edge on the wrong side.
+            let s = [
+                orient3d(p, q, a, b),
+                orient3d(p, q, b, c),
+                orient3d(p, q, c, a),
+            ];
+            !(s.iter().any(|&x| x < 0.0) && s.iter().any(|&x| x > 0.0))
+        }
+    }
+}
+
+/// Exact: do the closed triangles `t` and `u` (non-degenerate) meet?
+fn triangles_meet(t: [Point<3>; 3], u: [Point<3>; 3]) -> bool {
+    let strictly_one_side = |plane: [Point<3>; 3], other: [Point<3>; 3]| {
+        let o = other.map(|p| orient3d(plane[0], plane[1], plane[2], p));
+        o.iter().all(|&x| x > 0.0) || o.iter().all(|&x| x < 0.0)
+    };
+    if strictly_one_side(t, u) || strictly_one_side(u, t) {
+        return false;
+    }
+    (0..3).any(|k| segment_meets_triangle(t[k], t[(k + 1) % 3], u))
+        || (0..3).any(|k| segment_meets_triangle(u[k], u[(k + 1) % 3], t))
+}
+
+/// Exact: do triangles `t` and `u` of one mesh (non-degenerate, no two
+/// distinct vertices at one point) meet anywhere other than in the vertices
+/// and edge they share by index?
+fn triangles_conflict(points: &[Point<3>], t: [usize; 3], u: [usize; 3]) -> bool {
+    let p = |i: usize| points[i];
+    let shared: Vec<usize> = t.iter().copied().filter(|i| u.contains(i)).collect();
+    match shared[..] {
+        [] => triangles_meet(t.map(p), u.map(p)),
+        [v] => {
+            // T = (v, a, b), U = (v, c, d). Beyond v they meet iff an edge
+            // opposite v meets the other triangle: the part of the common
+            // line in each triangle runs from v to its opposite edge.
+            let rest = |x: [usize; 3]| {
+                let k = x.iter().position(|&i| i == v).unwrap_or(0);
+                (x[(k + 1) % 3], x[(k + 2) % 3])
+            };
+            let (a, b) = rest(t);
+            let (c, d) = rest(u);
+            segment_meets_triangle(p(a), p(b), u.map(p))
+                || segment_meets_triangle(p(c), p(d), t.map(p))
+        }
+        [a, b] => {
+            // They meet beyond edge a b iff coplanar and on the same side.
+            let other = |x: [usize; 3]| x.iter().copied().find(|&i| i != a && i != b).unwrap_or(a);
+            let (c, d) = (other(t), other(u));
+            if orient3d(p(a), p(b), p(c), p(d)) != 0.0 {
+                return false;
+            }
+            let k = projection_axis(p(a), p(b), p(c));
+            let (a2, b2) = (drop_axis(p(a), k), drop_axis(p(b), k));
+            let sc = orient(a2, b2, drop_axis(p(c), k));
+            let sd = orient(a2, b2, drop_axis(p(d), k));
+            (sc > 0.0 && sd > 0.0) || (sc < 0.0 && sd < 0.0)
+        }
+        _ => true,
+    }
+}
+
+/// The signed solid angle of triangle `a, b, c` seen from `p` (Van
+/// Oosterom–Strackee): positive when the triangle is counter-clockwise seen
+/// from `p`.
+fn solid_angle(p: Point<3>, a: Point<3>, b: Point<3>, c: Point<3>) -> f64 {
+    let (a, b, c) = (sub(a, p), sub(b, p), sub(c, p));
+    let (la, lb, lc) = (norm(a), norm(b), norm(c));
+    let num = dot(a, cross(b, c));
+    let den = la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la;
+    2.0 * num.atan2(den)
+}
+
+/// Six times the signed volume of the tetrahedron `o, a, b, c`.
+fn tet6(o: Point<3>, a: Point<3>, b: Point<3>, c: Point<3>) -> f64 {
+    dot(sub(a, o), cross(sub(b, o), sub(c, o)))
+}
+
+/// Is the edge `a b` of the outward triangle `a, b, c` reflex, with `d` the
+/// far vertex of the triangle across it? Reflex when `d` is strictly on the
+/// outer side of `a, b, c`'s plane (exact) by more than
+/// [`FLAT_ANGLE_TOLERANCE`] radians.
+fn is_reflex(a: Point<3>, b: Point<3>, c: Point<3>, d: Point<3>) -> bool {
+    if orient3d(a, b, c, d) >= 0.0 {
+        return false;
+    }
+    let n = cross(sub(b, a), sub(c, a));
+    let e = sub(b, a);
+    let height = dot(n, sub(d, a)) / norm(n);
+    let reach = norm(cross(e, sub(d, a))) / norm(e);
+    height > FLAT_ANGLE_TOLERANCE * reach
+}
+
+// ---------------------------------------------------------------------------
+// The checks.
+
+fn check_face_indices(faces: &[Vec<usize>], vertices: usize) -> Result<(), MeshError> {
+    for (f, face) in faces.iter().enumerate() {
+        if let Some(&index) = face.iter().find(|&&i| i >= vertices) {
+            return Err(MeshError::IndexOutOfRange {
+                face: f,
+                index,
+                vertices,
+            });
+        }
+        let mut distinct = face.clone();
+        distinct.sort_unstable();
+        distinct.dedup();
+        if distinct.len() < 3 {
+            return Err(MeshError::TooFewVertices {
+                face: f,
+                distinct: distinct.len(),
+            });
+        }
+        if distinct.len() < face.len() {
+            let mut seen = std::collections::HashSet::new();
+            let vertex = face
+                .iter()
+                .copied()
+                .find(|&v| !seen.insert(v))
+                .unwrap_or(face[0]);
+            return Err(MeshError::RepeatedVertex { face: f, vertex });
+        }
+    }
+    Ok(())
+}
+
+/// Rejects two used vertices at one point.
+fn check_coincident(points: &[Point<3>], faces: &[Vec<usize>]) -> Result<(), MeshError> {
+    let mut used: Vec<usize> = faces.iter().flatten().copied().collect();
+    used.sort_unstable();
+    used.dedup();
+    // +0 merges −0 into +0, so total_cmp orders equal points together.
+    let key = |i: usize| points[i].map(|c| c + 0.0);
+    used.sort_by(|&i, &j| {
+        let (a, b) = (key(i), key(j));
+        a[0].total_cmp(&b[0])
+            .then(a[1].total_cmp(&b[1]))
+            .then(a[2].total_cmp(&b[2]))
+            .then(i.cmp(&j))
+    });
+    match used.windows(2).find(|w| key(w[0]) == key(w[1])) {
+        Some(w) => Err(MeshError::CoincidentVertices {
+            first: w[0],
+            second: w[1],
+            point: points[w[0]],
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Checks a polygon face (distinct vertices, more than 3) for degeneracy,
+/// planarity and simplicity, and triangulates it by ear clipping in its
+/// plane, keeping its orientation.
+fn triangulate_polygon(
+    f: usize,
+    face: &[usize],
+    points: &[Point<3>],
+) -> Result<Vec<[usize; 3]>, MeshError> {
+    let k = face.len();
+    let pts: Vec<Point<3>> = face.iter().map(|&i| points[i]).collect();
+    let Some(apex) = (2..k).find(|&j| !collinear(pts[0], pts[1], pts[j])) else {
+        return Err(MeshError::Degenerate { face: f });
+    };
+    // Newell's normal about the centroid; the apex triangle's if it vanishes
+    // (a self-overlapping face, rejected below anyway).
+    let centroid: Point<3> =
+        std::array::from_fn(|c| pts.iter().map(|p| p[c]).sum::<f64>() / k as f64);
+    let mut normal = [0.0; 3];
+    for i in 0..k {
+        let p = sub(pts[i], centroid);
+        let q = sub(pts[(i + 1) % k], centroid);
+        normal[0] += (p[1] - q[1]) * (p[2] + q[2]);
+        normal[1] += (p[2] - q[2]) * (p[0] + q[0]);
+        normal[2] += (p[0] - q[0]) * (p[1] + q[1]);
+    }
+    let size = Aabb::of_points(pts.iter().copied()).map_or(0.0, |b| b.longest_side());
+    if norm(normal) <= 1e-12 * size * size {
+        normal = cross(sub(pts[1], pts[0]), sub(pts[apex], pts[0]));
+    }
+    let unit = normal.map(|c| c / norm(normal));
+    let off_plane = pts
+        .iter()
+        .map(|&p| dot(unit, sub(p, centroid)).abs())
+        .fold(0.0, f64::max);
+    if off_plane > PLANARITY_TOLERANCE * size {
+        return Err(MeshError::NonPlanar {
+            face: f,
+            distance: off_plane,
+        });
+    }
+    let axis = (0..3)
+        .max_by(|&i, &j| normal[i].abs().total_cmp(&normal[j].abs()))
+        .unwrap_or(2);
+    let q: Vec<Point<2>> = pts.iter().map(|&p| drop_axis(p, axis)).collect();
+    let not_simple = MeshError::NotSimple { face: f };
+    // Simple: non-adjacent edges disjoint, adjacent ones not doubling back.
+    for i in 0..k {
+        let (a, b, c) = (q[i], q[(i + 1) % k], q[(i + 2) % k]);
+        if a == b || (orient(a, b, c) == 0.0 && dot(sub(b, a), sub(c, b)) <= 0.0) {
+            return Err(not_simple);
+        }
+        for j in i + 2..k {
+            if i == 0 && j == k - 1 {
+                continue;
+            }
+            if segments_meet(a, b, q[j], q[(j + 1) % k]) {
+                return Err(not_simple);
+            }
+        }
+    }
+    // The lowest vertex (lexicographically) of a simple polygon is strictly
+    // convex, so its turn gives the orientation exactly.
+    let low = (0..k)
+        .min_by(|&i, &j| {
+            q[i][0]
+                .total_cmp(&q[j][0])
+                .then(q[i][1].total_cmp(&q[j][1]))
+        })
+        .unwrap_or(0);
+    let sign = orient(q[(low + k - 1) % k], q[low], q[(low + 1) % k]);
+    if sign == 0.0 {
+        return Err(not_simple);
+    }
+    let turn = |a: usize, b: usize, c: usize| sign * orient(q[a], q[b], q[c]);
+    let clearance = EAR_CLEARANCE * size;
+    let near = |r: usize, a: usize, b: usize| {
+        distance(q[r], closest_on_segment(q[r], q[a], q[b])) <= clearance
+    };
+
+    // Ear clipping. An ear's tip turns strictly convex and no other vertex
+    // lies in its closed triangle (exact). First choice: ears whose three
+    // altitudes exceed `clearance` and whose triangle every other vertex
+    // clears by as much, so no sliver hugs a vertex (in a face made slightly
+    // non-planar by rounding, such a sliver can poke through a neighbouring
+    // face); only when none is left is any exact ear taken, so every simple
+    // polygon triangulates.
+    let mut next: Vec<usize> = (0..k).map(|i| (i + 1) % k).collect();
+    let mut prev: Vec<usize> = (0..k).map(|i| (i + k - 1) % k).collect();
+    let mut out = Vec::with_capacity(k - 2);
+    let mut remaining = k;
+    let mut cur = 0;
+    let mut misses = 0;
+    let mut strict = true;
+    while remaining > 3 {
+        let (p, n) = (prev[cur], next[cur]);
+        let thin = || near(cur, p, n) || near(p, cur, n) || near(n, p, cur);
+        let mut ear = turn(p, cur, n) > 0.0 && !(strict && thin());
+        let mut r = next[n];
+        while ear && r != p {
+            let inside = turn(p, cur, r) >= 0.0 && turn(cur, n, r) >= 0.0 && turn(n, p, r) >= 0.0;
+            if inside || (strict && (near(r, p, cur) || near(r, cur, n) || near(r, n, p))) {
+                ear = false;
+            }
+            r = next[r];
+        }
+        if ear {
+            out.push([face[p], face[cur], face[n]]);
+            next[p] = n;
+            prev[n] = p;
+            remaining -= 1;
+            misses = 0;
+            strict = true;
+        } else {
+            misses += 1;
+            if misses > remaining {
+                if !strict {
+                    return Err(not_simple);
+                }
+                strict = false;
+                misses = 0;
+            }
+        }
+        cur = n;
+    }
+    out.push([face[prev[cur]], face[cur], face[next[cur]]]);
+    Ok(out)
+}
+
+/// Union-find with path halving.
+struct Sets(Vec<usize>);
+
+impl Sets {
+    fn new(n: usize) -> Self {
+        Sets((0..n).collect())
+    }
+
+    fn find(&mut self, mut x: usize) -> usize {
+        while self.0[x] != x {
+            self.0[x] = self.0[self.0[x]];
+            x = self.0[x];
+        }
+        x
+    }
+
+    fn union(&mut self, a: usize, b: usize) {
+        let (a, b) = (self.find(a), self.find(b));
+        if a != b {
+            self.0[a.max(b)] = a.min(b);
+        }
+    }
+}
+
+/// One face's traversal of one edge.
+#[derive(Clone, Copy)]
+struct EdgeUse {
+    /// The edge's vertices, smaller first.
+    key: (usize, usize),
+    face: usize,
+    from: usize,
+    to: usize,
+    /// Corner (face, position) ids of `from` and `to` in this face.
+    corner_from: usize,
+    corner_to: usize,
+}
+
+impl EdgeUse {
+    /// This face's corner at vertex `v` (one of the edge's ends).
+    fn corner_at(&self, v: usize) -> usize {
+        if self.from == v {
+            self.corner_from
+        } else {
+            self.corner_to
+        }
+    }
+}
+
+/// Checks that the faces form closed, manifold, consistently oriented
+/// surfaces. Returns each face's component (numbered in order of first
+/// face) and the component count.
+fn check_topology(faces: &[Vec<usize>]) -> Result<(Vec<usize>, usize), MeshError> {
+    let mut uses: Vec<EdgeUse> = Vec::new();
+    let mut corner_vertex: Vec<usize> = Vec::new();
+    for (f, face) in faces.iter().enumerate() {
+        let base = corner_vertex.len();
+        let k = face.len();
+        corner_vertex.extend_from_slice(face);
+        for i in 0..k {
+            let (from, to) = (face[i], face[(i + 1) % k]);
+            uses.push(EdgeUse {
+                key: (from.min(to), from.max(to)),
+                face: f,
+                from,
+                to,
+                corner_from: base + i,
+                corner_to: base + (i + 1) % k,
+            });
+        }
+    }
+    uses.sort_by_key(|u| (u.key, u.face));
+    let groups: Vec<&[EdgeUse]> = uses.chunk_by(|a, b| a.key == b.key).collect();
+
+    if let Some(g) = groups.iter().find(|g| g.len() > 2) {
+        return Err(MeshError::NonManifoldEdge {
+            edge: [g[0].key.0, g[0].key.1],
+            faces: g.iter().map(|u| u.face).collect(),
+        });
+    }
+    let open: Vec<[usize; 2]> = groups
+        .iter()
+        .filter(|g| g.len() == 1)
+        .map(|g| [g[0].key.0, g[0].key.1])
+        .collect();
+    if !open.is_empty() {
+        return Err(MeshError::NotClosed {
+            count: open.len(),
+            examples: open.into_iter().take(LISTED_BOUNDARY_EDGES).collect(),
+        });
+    }
+
+    // Around each vertex, join the corners of faces sharing an edge there;
+    // a manifold vertex ends with one fan.
+    let mut corners = Sets::new(corner_vertex.len());
+    for g in &groups {
+        let (x, y) = (g[0], g[1]);
+        for v in [x.key.0, x.key.1] {
+            corners.union(x.corner_at(v), y.corner_at(v));
+        }
+    }
+    let mut fans: Vec<(usize, usize)> = (0..corner_vertex.len())
+        .map(|c| (corner_vertex[c], corners.find(c)))
+        .collect();
+    fans.sort_unstable();
+    fans.dedup();
+    if let Some(w) = fans.windows(2).find(|w| w[0].0 == w[1].0) {
+        let vertex = w[0].0;
+        let count = fans.iter().filter(|f| f.0 == vertex).count();
+        return Err(MeshError::NonManifoldVertex {
+            vertex,
+            fans: count,
+        });
+    }
+
+    if let Some(g) = groups.iter().find(|g| g[0].from == g[1].from) {
+        return Err(MeshError::InconsistentOrientation {
+            face_a: g[0].face,
+            face_b: g[1].face,
+            edge: [g[0].from, g[0].to],
+        });
+    }
+
+    let mut sets = Sets::new(faces.len());
+    for g in &groups {
+        sets.union(g[0].face, g[1].face);
+    }
+    let mut id = vec![usize::MAX; faces.len()];
+    let mut count = 0;
+    let mut component = Vec::with_capacity(faces.len());
+    for f in 0..faces.len() {
+        let root = sets.find(f);
+        if id[root] == usize::MAX {
+            id[root] = count;
+            count += 1;
+        }
+        component.push(id[root]);
+    }
+    Ok((component, count))
+}
+
+/// The lexicographically least pair of input faces (different faces) whose
+/// triangles conflict, if any: an AABB sort-and-sweep along x, pairs tested
+/// exactly in parallel.
+fn find_self_intersection(
+    points: &[Point<3>],
+    triangles: &[[usize; 3]],
+    sources: &[usize],
+) -> Option<(usize, usize)> {
+    let boxes: Vec<Aabb<3>> = triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| points[i]);
+            Aabb {
+                min: std::array::from_fn(|k| a[k].min(b[k]).min(c[k])),
+                max: std::array::from_fn(|k| a[k].max(b[k]).max(c[k])),
+            }
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..triangles.len()).collect();
+    order.sort_by(|&i, &j| boxes[i].min[0].total_cmp(&boxes[j].min[0]));
+    (0..order.len())
+        .into_par_iter()
+        .with_min_len(64)
+        .filter_map(|oi| {
+            let i = order[oi];
+            let bi = &boxes[i];
+            let mut best: Option<(usize, usize)> = None;
+            for &j in &order[oi + 1..] {
+                let bj = &boxes[j];
+                if bj.min[0] > bi.max[0] {
+                    break;
+                }
+                let overlap = (1..3).all(|k| bj.min[k] <= bi.max[k] && bi.min[k] <= bj.max[k]);
+                if !overlap || sources[i] == sources[j] {
+                    continue;
+                }
+                let pair = (sources[i].min(sources[j]), sources[i].max(sources[j]));
+                if best.is_some_and(|b| b <= pair) {
+                    continue;
+                }
+                if triangles_conflict(points, triangles[i], triangles[j]) {
+                    best = Some(pair);
+                }
+            }
+            best
+        })
+        .min()
+}
+
+/// Renumbers the used vertices in input order; returns the input index of
+/// each kept vertex.
+fn compact_vertices(count: usize, triangles: &mut [[usize; 3]]) -> Vec<usize> {
+    let mut map = vec![usize::MAX; count];
+    for t in triangles.iter() {
+        for &v in t {
+            map[v] = 0;
+        }
+    }
+    let mut used = Vec::new();
+    for (v, slot) in map.iter_mut().enumerate() {
+        if *slot == 0 {
+            *slot = used.len();
+            used.push(v);
+        }
+    }
+    for t in triangles.iter_mut() {
+        *t = t.map(|v| map[v]);
+    }
+    used
+}
+
+struct Oriented {
+    volume: f64,
+    cavities: usize,
+    notes: Vec<String>,
+}
+
+/// Orients each component by the even-odd rule (flipping those that face
+/// the wrong way) and sums the solid's volume.
+fn orient_components(
+    vertices: &[Point<3>],
+    triangles: &mut [[usize; 3]],
+    triangle_component: &[usize],
+    components: usize,
+    face_component: &[usize],
+) -> Oriented {
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); components];
+    for (t, &c) in triangle_component.iter().enumerate() {
+        members[c].push(t);
+    }
+    let all = Aabb::of_points(vertices.iter().copied()).unwrap_or(Aabb {
+        min: [0.0; 3],
+        max: [0.0; 3],
+    });
+    let origin: Point<3> = std::array::from_fn(|k| 0.5 * (all.min[k] + all.max[k]));
+    let corners = |t: usize| triangles[t].map(|v| vertices[v]);
+    let signed: Vec<f64> = members
+        .iter()
+        .map(|m| {
+            m.iter()
+                .map(|&t| {
+                    let [a, b, c] = corners(t);
+                    tet6(origin, a, b, c)
+                })
+                .sum::<f64>()
+                / 6.0
+        })
+        .collect();
+    let boxes: Vec<Option<Aabb<3>>> = members
+        .iter()
+        .map(|m| Aabb::of_points(m.iter().flat_map(|&t| corners(t))))
+        .collect();
+    // Components do not touch, so any vertex of one is strictly inside or
+    // outside each other; the winding number tells which.
+    let depth: Vec<usize> = (0..components)
+        .map(|inner| {
+            let sample = vertices[triangles[members[inner][0]][0]];
+            (0..components)
+                .filter(|&outer| {
+                    outer != inner && boxes[outer].is_some_and(|b| b.contains(sample)) && {
+                        let w: f64 = members[outer]
+                            .iter()
+                            .map(|&t| {
+                                let [a, b, c] = corners(t);
+                                solid_angle(sample, a, b, c)
+                            })
+                            .sum();
+                        w.abs() > 2.0 * std::f64::consts::PI
+                    }
+                })
+                .count()
+        })
+        .collect();
+
+    let mut notes = Vec::new();
+    let mut volume = 0.0;
+    let mut cavities = 0;
+    for c in 0..components {
+        let cavity = depth[c] % 2 == 1;
+        cavities += usize::from(cavity);
+        let outward = signed[c] > 0.0;
+        let flip = outward == cavity;
+        if flip {
+            for &t in &members[c] {
+                triangles[t].swap(1, 2);
+            }
+        }
+        volume += if flip { -signed[c] } else { signed[c] };
+        if flip {
+            let first = face_component.iter().position(|&x| x == c).unwrap_or(0);
+            let faces = face_component.iter().filter(|&&x| x == c).count();
+            notes.push(if components == 1 {
+                "faces were oriented inward; all flipped".to_string()
+            } else if cavity {
+                format!(
+                    "component {c} ({faces} faces from face {first}) bounds a cavity but faced into the solid; flipped"
+                )
+            } else {
+                format!(
+                    "component {c} ({faces} faces from face {first}) was oriented inward; flipped"
+                )
+            });
+        }
+    }
+    if components > 1 {
+        notes.push(format!(
+            "{components} components: {} solid, {cavities} cavity boundaries",
+            components - cavities
+        ));
+    }
+    Oriented {
+        volume,
+        cavities,
+        notes,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PTS: [Point<3>; 8] = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.2, 0.2, 0.0],
+        [0.2, 0.2, 1.0],
+        [0.5, 0.0, 0.0],
+        [0.2, 0.2, -1.0],
+    ];
+
+    #[test]
+    fn shared_edge_conflicts_only_when_folded_flat() {
+        // 0 1 2 and 1 0 3 are coplanar with 2 and 3 on the same side of
+        // edge 0-1: they overlap.
+        assert!(triangles_conflict(&PTS, [0, 1, 2], [1, 0, 3]));
+        // 0 1 5: not coplanar, meets 0 1 2 only along the edge.
+        assert!(!triangles_conflict(&PTS, [0, 1, 2], [1, 0, 5]));
+        let mut p = PTS.to_vec();
+        p.push([0.5, -1.0, 0.0]);
+        // Coplanar, across the edge: fine.
+        assert!(!triangles_conflict(&p, [0, 1, 2], [1, 0, 8]));
+    }
+
+    #[test]
+    fn shared_vertex_conflicts() {
+        // Coplanar, 0 2 4 inside-ish 0 1 2's corner: overlapping wedges.
+        assert!(triangles_conflict(&PTS, [0, 1, 2], [0, 4, 6]));
+        // A triangle through 0 standing upright, meeting the first only at 0.
+        let mut p = PTS.to_vec();
+        p.push([-1.0, 0.0, 1.0]);
+        p.push([0.0, -1.0, 1.0]);
+        assert!(!triangles_conflict(&p, [0, 1, 2], [0, 8, 9]));
+        // Upright through 0 and piercing the first triangle's interior.
+        assert!(triangles_conflict(&PTS, [0, 1, 2], [0, 5, 7]));
+    }
+
+    #[test]
+    fn disjoint_triangles_and_touching() {
+        let mut p = PTS.to_vec();
+        p.extend([[0.5, 0.5, 0.0], [2.0, 2.0, 1.0], [2.0, 2.0, -1.0]]);
+        // Touches edge 1-2 of the first at its midpoint (8): a T-junction.
+        assert!(triangles_meet([p[0], p[1], p[2]], [p[8], p[9], p[10]]));
+        p[8] = [0.6, 0.6, 0.0];
+        assert!(!triangles_meet([p[0], p[1], p[2]], [p[8], p[9], p[10]]));
+    }
+
+    #[test]
+    fn ear_clipping_keeps_orientation_of_a_non_convex_face() {
+        let l: Vec<Point<3>> = [
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [2.0, 1.0],
+            [1.0, 1.0],
+            [1.0, 2.0],
+            [0.0, 2.0],
+        ]
+        .iter()
+        .map(|p| [p[0], p[1], 0.0])
+        .collect();
+        let face: Vec<usize> = (0..6).collect();
+        // Start the clipping at every vertex: the reflex one must never be
+        // taken as an ear.
+        for s in 0..6 {
+            let mut f = face.clone();
+            f.rotate_left(s);
+            let tris = triangulate_polygon(0, &f, &l).unwrap();
+            assert_eq!(tris.len(), 4);
+            let mut area = 0.0;
+            for t in tris {
+                let n = cross(sub(l[t[1]], l[t[0]]), sub(l[t[2]], l[t[0]]));
+                assert!(n[2] > 0.0, "{t:?}");
+                area += n[2] / 2.0;
+            }
+            assert_eq!(area, 3.0);
+        }
+    }
+
+    #[test]
+    fn ear_clipping_falls_back_when_every_ear_is_thin() {
+        // A 1 × 1e-12 rectangle with a vertex mid-edge: no ear clears 1e-9
+        // of the size, yet it triangulates.
+        let pts: Vec<Point<3>> = vec![
+            [0.0, 0.0, 0.0],
+            [0.5, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1e-12, 0.0],
+            [0.0, 1e-12, 0.0],
+        ];
+        let tris = triangulate_polygon(0, &[0, 1, 2, 3, 4], &pts).unwrap();
+        assert_eq!(tris.len(), 3);
+        for t in tris {
+            let n = cross(sub(pts[t[1]], pts[t[0]]), sub(pts[t[2]], pts[t[0]]));
+            assert!(n[2] > 0.0, "{t:?}");
+        }
+    }
+}
