@@ -79,6 +79,9 @@ pub struct Answer {
     pub separation: f64,
     /// δ*(x) = max([x], δ*_ν).
     pub critical_distance: f64,
+    /// δ*_ν of the node holding x: x is caged exactly when its separation is
+    /// below this.
+    pub node_critical_distance: f64,
     /// [x] < δ*_ν (by more than the tie tolerance): no motion keeping the
     /// separation at most [x] frees the object.
     pub caged: bool,
@@ -276,6 +279,7 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
         Ok(Answer {
             separation,
             critical_distance: separation.max(d),
+            node_critical_distance: d,
             caged,
             cage_set: (caged && set != NO_SET).then_some(set as usize),
         })
@@ -294,7 +298,10 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
             waypoints.push(inside);
         }
         let mut cur = inside;
-        while let Some(step) = self.critical.step(node) {
+        while cur.a != cur.b {
+            let Some(step) = self.critical.step(node) else {
+                break;
+            };
             let portal = self.graph.portals()[step.portal as usize];
             let from = step.from as usize;
             let a_moves = portal.cells.contains(&ca) && node_index(portal.other(ca), cb) == from;
@@ -316,7 +323,6 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
             waypoints.push(cur);
             node = from;
         }
-        debug_assert_eq!(ca, cb);
         if cur.a != cur.b {
             waypoints.push(Placement { a: cur.a, b: cur.a });
         }

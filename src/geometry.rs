@@ -23,9 +23,19 @@ pub fn dot<const D: usize>(a: Point<D>, b: Point<D>) -> f64 {
     (0..D).map(|i| a[i] * b[i]).sum()
 }
 
-/// Euclidean distance between two points.
+/// Euclidean distance between two points, without overflow or underflow
+/// for any finite coordinates.
 pub fn distance<const D: usize>(a: Point<D>, b: Point<D>) -> f64 {
-    dot(sub(a, b), sub(a, b)).sqrt()
+    let d = sub(a, b);
+    let m = d.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    if m == 0.0 || !m.is_finite() {
+        return m;
+    }
+    if (1e-150..1e150).contains(&m) {
+        return dot(d, d).sqrt();
+    }
+    let s = d.map(|c| c / m);
+    m * dot(s, s).sqrt()
 }
 
 /// `(1 - t) a + t b`, returning the endpoints exactly at `t = 0` and `t = 1`.

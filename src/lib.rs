@@ -18,9 +18,14 @@
 //!
 //! The graph, search, cage sets and queries never mention a dimension: they
 //! are generic over [`free_space::FreeSpace`], which only geometry implements.
-//! The library does no I/O.
+//!
+//! The answer is then held against physics: [`sim`] runs the object
+//! perturbed between two round fingers in rapier (2-D or 3-D), [`compare`]
+//! classifies each trial against its prediction, [`validation`] runs a whole
+//! scenario's plan, and [`report`] writes it up. The library does no I/O.
 
 pub mod cage;
+pub mod compare;
 pub mod critical;
 pub mod decompose;
 pub mod free_space;
@@ -29,4 +34,6 @@ pub mod graph;
 pub mod object;
 pub mod report;
 pub mod scenario;
+pub mod sim;
 pub mod solve;
+pub mod validation;

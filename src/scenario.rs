@@ -50,6 +50,16 @@ pub enum ScenarioError {
     Mesh { key: String, source: MeshError },
     #[error("[fingers].radius = {0}: the radius must be finite and at least 0")]
     Radius(f64),
+    #[error("[physics].{key} = {value}: {why}")]
+    Physics {
+        key: &'static str,
+        value: f64,
+        why: &'static str,
+    },
+    #[error(transparent)]
+    Trials(#[from] crate::sim::plan::PlanError),
+    #[error("[expect].max_invalid_share = {0}: must lie in [0, 1]")]
+    InvalidShare(f64),
     #[error("[solver].{key} = {value}: {why}")]
     Solver {
         key: &'static str,
@@ -71,6 +81,12 @@ pub struct Scenario {
     pub fingers: Fingers,
     #[serde(default)]
     pub solver: SolverOptions,
+    #[serde(default)]
+    pub physics: crate::sim::PhysicsParams,
+    #[serde(default)]
+    pub trials: crate::sim::plan::TrialOptions,
+    #[serde(default)]
+    pub expect: crate::compare::Expectations,
 }
 
 /// The `[object]` table as written.
@@ -223,6 +239,13 @@ impl Scenario {
             return Err(ScenarioError::Radius(s.fingers.radius));
         }
         s.solver.check()?;
+        s.physics
+            .check()
+            .map_err(|(key, value, why)| ScenarioError::Physics { key, value, why })?;
+        s.trials.check()?;
+        if !(0.0..=1.0).contains(&s.expect.max_invalid_share) {
+            return Err(ScenarioError::InvalidShare(s.expect.max_invalid_share));
+        }
         s.object_keys()?;
         Ok(s)
     }

@@ -77,25 +77,7 @@ impl PlanarFreeSpace {
         {
             return Err(DecomposeError::BoxTooSmall { bounds });
         }
-        let mut vertices = Vec::with_capacity(object.vertex_count() + 4);
-        let mut edges = Vec::with_capacity(object.vertex_count() + 4);
-        for ring in object.rings() {
-            let base = vertices.len();
-            let n = ring.len();
-            vertices.extend(ring.iter().map(|p| Point2::new(p[0], p[1])));
-            edges.extend((0..n).map(|i| [base + i, base + (i + 1) % n]));
-        }
-        let base = vertices.len();
-        let (lo, hi) = (bounds.min, bounds.max);
-        vertices.extend([
-            Point2::new(lo[0], lo[1]),
-            Point2::new(hi[0], lo[1]),
-            Point2::new(hi[0], hi[1]),
-            Point2::new(lo[0], hi[1]),
-        ]);
-        edges.extend((0..4).map(|i| [base + i, base + (i + 1) % 4]));
-        let cdt = Cdt::bulk_load_cdt(vertices, edges)
-            .map_err(|e| DecomposeError::Range(format!("{e:?}")))?;
+        let cdt = triangulate(object, &bounds)?;
 
         let faces = cdt.all_faces().len();
         let (free, component, components) = classify_faces(&cdt, faces);
@@ -252,6 +234,70 @@ impl PlanarFreeSpace {
         }
         worst
     }
+}
+
+/// The constrained Delaunay triangulation of the box with the object's
+/// rings and the box's sides as constraints.
+fn triangulate(object: &PolygonalObject, bounds: &Aabb<2>) -> Result<Cdt, DecomposeError> {
+    let mut vertices = Vec::with_capacity(object.vertex_count() + 4);
+    let mut edges = Vec::with_capacity(object.vertex_count() + 4);
+    for ring in object.rings() {
+        let base = vertices.len();
+        let n = ring.len();
+        vertices.extend(ring.iter().map(|p| Point2::new(p[0], p[1])));
+        edges.extend((0..n).map(|i| [base + i, base + (i + 1) % n]));
+    }
+    let base = vertices.len();
+    let (lo, hi) = (bounds.min, bounds.max);
+    vertices.extend([
+        Point2::new(lo[0], lo[1]),
+        Point2::new(hi[0], lo[1]),
+        Point2::new(hi[0], hi[1]),
+        Point2::new(lo[0], hi[1]),
+    ]);
+    edges.extend((0..4).map(|i| [base + i, base + (i + 1) % 4]));
+    Cdt::bulk_load_cdt(vertices, edges).map_err(|e| DecomposeError::Range(format!("{e:?}")))
+}
+
+/// The object's interior as convex polygons (counter-clockwise): its
+/// triangles merged by Hertel–Mehlhorn. For the physics engine's colliders.
+pub fn convex_pieces(object: &PolygonalObject) -> Result<Vec<Vec<Point<2>>>, DecomposeError> {
+    let ob = object.bounds();
+    let cdt = triangulate(object, &ob.expanded(ob.longest_side().max(1.0)))?;
+    let faces = cdt.all_faces().len();
+    let (free, _, _) = classify_faces(&cdt, faces);
+    let mut solid = vec![false; faces];
+    for f in cdt.inner_faces() {
+        solid[f.fix().index()] = !free[f.fix().index()];
+    }
+    let removed = hertel_mehlhorn(&cdt, &solid);
+    let mut seen = vec![false; faces];
+    let mut pieces = Vec::new();
+    for face in cdt.inner_faces() {
+        let f = face.fix().index();
+        if !solid[f] || seen[f] {
+            continue;
+        }
+        seen[f] = true;
+        let mut stack = vec![face.fix()];
+        let mut points = Vec::new();
+        while let Some(h) = stack.pop() {
+            let fh = cdt.face(h);
+            points.extend(fh.positions().iter().map(|p| [p.x, p.y]));
+            for e in fh.adjacent_edges() {
+                if removed[e.as_undirected().index()] {
+                    if let Some(nb) = e.rev().face().as_inner() {
+                        if !seen[nb.fix().index()] {
+                            seen[nb.fix().index()] = true;
+                            stack.push(nb.fix());
+                        }
+                    }
+                }
+            }
+        }
+        pieces.push(convex_hull(&points));
+    }
+    Ok(pieces)
 }
 
 /// Cell indices sorted by the Z-order (Morton) code of their vertex means.

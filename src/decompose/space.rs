@@ -566,6 +566,20 @@ fn grown_pieces(
     bounds: &Aabb<3>,
     eps: f64,
 ) -> Vec<(Polytope, Vec<Plane>)> {
+    let (pieces, planes) = solid_pieces(object, bounds, eps);
+    pieces
+        .iter()
+        .map(|c| minkowski(c, &planes, ball, eps))
+        .collect()
+}
+
+/// A convex decomposition of the object: the solid leaves of its partition,
+/// merged while convex, over one plane table.
+fn solid_pieces(
+    object: &PolyhedralObject,
+    bounds: &Aabb<3>,
+    eps: f64,
+) -> (Vec<Polytope>, Vec<Plane>) {
     let v = object.vertices();
     let polygons: Vec<Vec<P3>> = object
         .triangles()
@@ -586,10 +600,19 @@ fn grown_pieces(
         .map(|l| l.0)
         .collect();
     let (shape, _, _) = merge_leaves(solid, &planes, eps);
-    shape
-        .into_iter()
-        .flatten()
-        .map(|c| minkowski(&c, &planes, ball, eps))
+    (shape.into_iter().flatten().collect(), planes)
+}
+
+/// The object's interior as convex polytopes, each given by its vertices.
+/// For the physics engine's colliders.
+pub fn convex_pieces(object: &PolyhedralObject) -> Vec<Vec<P3>> {
+    let b = object.bounds();
+    let bounds = b.expanded(b.longest_side().max(1.0));
+    let eps = 1e-10 * bounds.longest_side();
+    solid_pieces(object, &bounds, eps)
+        .0
+        .iter()
+        .map(|p| p.vertices(eps))
         .collect()
 }
 

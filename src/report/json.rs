@@ -17,7 +17,7 @@ pub fn distance(d: f64) -> Value {
 }
 
 fn placement<const D: usize>(x: &Placement<D>) -> Value {
-    json!({ "a": x.a.to_vec(), "b": x.b.to_vec(), "separation": x.separation() })
+    json!({ "a": x.a.to_vec(), "b": x.b.to_vec(), "separation": distance(x.separation()) })
 }
 
 fn millis(d: std::time::Duration) -> f64 {
@@ -125,7 +125,7 @@ pub fn spatial_solution(s: &SpatialSolution) -> Value {
 /// One query answer.
 pub fn answer(a: &Answer) -> Value {
     json!({
-        "separation": a.separation,
+        "separation": distance(a.separation),
         "critical_distance": distance(a.critical_distance),
         "caged": a.caged,
         "cage_set": a.cage_set,
@@ -135,8 +135,8 @@ pub fn answer(a: &Answer) -> Value {
 /// An escape path.
 pub fn escape_path<const D: usize>(p: &EscapePath<D>) -> Value {
     json!({
-        "critical_distance": p.max_separation,
-        "max_separation": p.max_separation,
+        "critical_distance": distance(p.max_separation),
+        "max_separation": distance(p.max_separation),
         "waypoints": p.waypoints.iter().map(placement).collect::<Vec<_>>(),
     })
 }

@@ -4,3 +4,4 @@
 pub mod json;
 pub mod obj;
 pub mod svg;
+pub mod validation;

@@ -1,0 +1,296 @@
+//! Prediction against outcome.
+//!
+//! A placement of separation d in node ν is predicted caged when d < δ*_ν
+//! (its critical distance is then δ*_ν, and d itself otherwise). With a band
+//! τ (the round-finger approximation's error plus the engine's contact
+//! tolerance) it is *clearly caged* when d < δ* − τ, *clearly free* when
+//! d > δ* + τ, and *borderline* otherwise. A clearly caged placement that
+//! escaped, in any mode, is a *violation*; a clearly free one that escaped,
+//! or whose escape path replayed without penetrating, is *confirmed*.
+
+use serde::{Deserialize, Serialize};
+
+use crate::sim::{Mode, Outcome, TrialResult};
+
+/// The band a prediction is judged with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Class {
+    ClearlyCaged,
+    ClearlyFree,
+    Borderline,
+}
+
+/// Classifies a separation against a critical distance with band `tau`.
+pub fn classify(separation: f64, critical_distance: f64, tau: f64) -> Class {
+    if separation < critical_distance - tau {
+        Class::ClearlyCaged
+    } else if separation > critical_distance + tau {
+        Class::ClearlyFree
+    } else {
+        Class::Borderline
+    }
+}
+
+/// One simulated trial with its prediction: what a report keeps, and what
+/// shard reports are merged from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrialRecord {
+    /// Index in the scenario's plan.
+    pub trial: usize,
+    /// Index of the placement in the plan.
+    pub placement: usize,
+    pub a: Vec<f64>,
+    pub b: Vec<f64>,
+    pub mode: Mode,
+    pub seed: u64,
+    pub separation: f64,
+    /// δ*_ν of the placement's node (caged when the separation is below
+    /// it); `None` stands for ∞.
+    pub critical_distance: Option<f64>,
+    pub cage_set: Option<usize>,
+    /// Cage set the placement was swept from, if any.
+    pub swept_from: Option<usize>,
+    pub class: Class,
+    #[serde(flatten)]
+    pub result: TrialResult,
+}
+
+/// The escape path of a clearly free placement, replayed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ReplayRecord {
+    pub placement: usize,
+    pub separation: f64,
+    pub critical_distance: f64,
+    /// Deepest penetration along the path, in finger radii.
+    pub max_penetration: f64,
+    pub confirmed: bool,
+}
+
+/// Per cage set: the predicted critical distance against what the sweep saw.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CageSetSummary {
+    pub id: usize,
+    /// `None` stands for ∞.
+    pub critical_distance: Option<f64>,
+    pub trials: usize,
+    pub min_escaped_separation: Option<f64>,
+    pub max_held_separation: Option<f64>,
+    pub min_escaped_ratio: Option<f64>,
+    pub max_held_ratio: Option<f64>,
+    /// Escape rate per swept separation: (d / δ*, escaped, trials), by mode.
+    pub escape_rate: Vec<RatePoint>,
+}
+
+/// Escapes at one swept separation and mode.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RatePoint {
+    pub mode: Mode,
+    pub ratio: f64,
+    pub escaped: usize,
+    pub trials: usize,
+}
+
+/// What a validation found.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub trials: usize,
+    pub valid: usize,
+    pub invalid: usize,
+    pub invalid_share: f64,
+    pub escaped: usize,
+    pub held: usize,
+    pub borderline: usize,
+    /// Clearly caged yet escaped.
+    pub violations: Vec<TrialRecord>,
+    /// Clearly free and escaped.
+    pub confirmed_by_escape: usize,
+    /// Clearly free placements whose escape path replayed clear.
+    pub confirmed_by_replay: usize,
+    /// Clearly free, yet held (in fixed mode possibly a stretching cage).
+    pub unconfirmed: usize,
+    /// Deepest replayed penetration, in finger radii.
+    pub replay_max_penetration: f64,
+    pub cage_sets: Vec<CageSetSummary>,
+}
+
+/// Summarises trial and replay records. `sets` gives each cage set's id and
+/// critical distance.
+pub fn summarize(
+    records: &[TrialRecord],
+    replays: &[ReplayRecord],
+    sets: &[(usize, f64)],
+) -> Summary {
+    let invalid = records
+        .iter()
+        .filter(|r| matches!(r.result.outcome, Outcome::Invalid { .. }))
+        .count();
+    let escaped_of = |r: &TrialRecord| matches!(r.result.outcome, Outcome::Escaped { .. });
+    let held_of = |r: &TrialRecord| matches!(r.result.outcome, Outcome::Held);
+    let violations: Vec<TrialRecord> = records
+        .iter()
+        .filter(|r| r.class == Class::ClearlyCaged && escaped_of(r))
+        .cloned()
+        .collect();
+    let cage_sets = sets
+        .iter()
+        .map(|&(id, d)| {
+            let swept: Vec<&TrialRecord> = records
+                .iter()
+                .filter(|r| {
+                    r.swept_from == Some(id) && !matches!(r.result.outcome, Outcome::Invalid { .. })
+                })
+                .collect();
+            let min_escaped = swept
+                .iter()
+                .filter(|r| escaped_of(r))
+                .map(|r| r.separation)
+                .fold(None, |m: Option<f64>, s| Some(m.map_or(s, |m| m.min(s))));
+            let max_held = swept
+                .iter()
+                .filter(|r| held_of(r))
+                .map(|r| r.separation)
+                .fold(None, |m: Option<f64>, s| Some(m.map_or(s, |m| m.max(s))));
+            let finite = d.is_finite().then_some(d);
+            let mut rate: Vec<RatePoint> = Vec::new();
+            for r in &swept {
+                let ratio = finite.map_or(f64::NAN, |d| r.separation / d);
+                match rate.iter_mut().find(|p| {
+                    p.mode == r.mode && (p.ratio - ratio).abs() <= 1e-9 * ratio.abs().max(1.0)
+                }) {
+                    Some(p) => {
+                        p.trials += 1;
+                        p.escaped += usize::from(escaped_of(r));
+                    }
+                    None => rate.push(RatePoint {
+                        mode: r.mode,
+                        ratio,
+                        escaped: usize::from(escaped_of(r)),
+                        trials: 1,
+                    }),
+                }
+            }
+            rate.sort_by(|x, y| x.mode.cmp(&y.mode).then(x.ratio.total_cmp(&y.ratio)));
+            CageSetSummary {
+                id,
+                critical_distance: finite,
+                trials: swept.len(),
+                min_escaped_separation: min_escaped,
+                max_held_separation: max_held,
+                min_escaped_ratio: finite.and_then(|d| min_escaped.map(|s| s / d)),
+                max_held_ratio: finite.and_then(|d| max_held.map(|s| s / d)),
+                escape_rate: if finite.is_some() { rate } else { Vec::new() },
+            }
+        })
+        .collect();
+    Summary {
+        trials: records.len(),
+        valid: records.len() - invalid,
+        invalid,
+        invalid_share: if records.is_empty() {
+            0.0
+        } else {
+            invalid as f64 / records.len() as f64
+        },
+        escaped: records.iter().filter(|r| escaped_of(r)).count(),
+        held: records.iter().filter(|r| held_of(r)).count(),
+        borderline: records
+            .iter()
+            .filter(|r| r.class == Class::Borderline)
+            .count(),
+        violations,
+        confirmed_by_escape: records
+            .iter()
+            .filter(|r| r.class == Class::ClearlyFree && escaped_of(r))
+            .count(),
+        confirmed_by_replay: replays.iter().filter(|r| r.confirmed).count(),
+        unconfirmed: records
+            .iter()
+            .filter(|r| r.class == Class::ClearlyFree && held_of(r))
+            .count(),
+        replay_max_penetration: replays
+            .iter()
+            .map(|r| r.max_penetration)
+            .fold(0.0, f64::max),
+        cage_sets,
+    }
+}
+
+/// The scenario's `[expect]`: what a passing validation looks like.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Expectations {
+    /// Most violations allowed.
+    pub violations: usize,
+    /// Largest share of invalid (physics-failure) trials allowed.
+    pub max_invalid_share: f64,
+    /// Fewest confirmations (by escape or replay) required.
+    pub min_confirmed: usize,
+    /// If set: every finite cage set's smallest escaping swept separation
+    /// must be at most this many critical distances (and one must escape).
+    pub max_escape_ratio: Option<f64>,
+}
+
+impl Default for Expectations {
+    fn default() -> Self {
+        Expectations {
+            violations: 0,
+            max_invalid_share: 0.02,
+            min_confirmed: 0,
+            max_escape_ratio: None,
+        }
+    }
+}
+
+impl Expectations {
+    /// What fails, one line each; empty when the expectations hold.
+    pub fn failures(&self, s: &Summary) -> Vec<String> {
+        let mut out = Vec::new();
+        if s.violations.len() > self.violations {
+            out.push(format!(
+                "{} violations (at most {} expected)",
+                s.violations.len(),
+                self.violations
+            ));
+        }
+        if s.invalid_share > self.max_invalid_share {
+            out.push(format!(
+                "invalid share {:.3} above {:.3}",
+                s.invalid_share, self.max_invalid_share
+            ));
+        }
+        let confirmed = s.confirmed_by_escape + s.confirmed_by_replay;
+        if confirmed < self.min_confirmed {
+            out.push(format!(
+                "{confirmed} confirmations (at least {} expected)",
+                self.min_confirmed
+            ));
+        }
+        if let Some(max) = self.max_escape_ratio {
+            for c in s.cage_sets.iter().filter(|c| c.critical_distance.is_some()) {
+                match c.min_escaped_ratio {
+                    Some(r) if r <= max => {}
+                    Some(r) => out.push(format!(
+                        "cage set {}: smallest escape at {r:.3} δ*, above {max}",
+                        c.id
+                    )),
+                    None => out.push(format!("cage set {}: no swept placement escaped", c.id)),
+                }
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bands() {
+        assert_eq!(classify(0.9, 1.0, 0.05), Class::ClearlyCaged);
+        assert_eq!(classify(0.97, 1.0, 0.05), Class::Borderline);
+        assert_eq!(classify(1.06, 1.0, 0.05), Class::ClearlyFree);
+        assert_eq!(classify(5.0, f64::INFINITY, 0.05), Class::ClearlyCaged);
+    }
+}

@@ -1,0 +1,265 @@
+//! The trial plan: which placements, modes and seeds a validation runs.
+//!
+//! Placements come from the scenario's `[trials]`: an explicit list,
+//! uniform samples over the free space, and a sweep per cage set from its
+//! tightest separation up to `sweep_max` × its critical distance, moving
+//! the fingers apart along the tightest grasp's line. Every placement runs
+//! `per_placement` trials in each mode; each trial's seed is derived from
+//! the scenario seed and the trial's index, so a plan (and a shard of it) is
+//! the same on every machine.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::cage::{Answer, CageMap, Placement};
+use crate::free_space::FreeSpace;
+use crate::geometry::{distance, Point};
+use crate::sim::{Mode, TrialSpec};
+
+/// The scenario's `[trials]` table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrialOptions {
+    /// Finger modes to run.
+    pub modes: Vec<Mode>,
+    /// Seed of the whole plan.
+    pub seed: u64,
+    /// Trials per placement and mode.
+    pub per_placement: usize,
+    /// Uniform random placements over the free space.
+    pub uniform: usize,
+    /// Placements per cage set in the sweep.
+    pub sweep: usize,
+    /// The sweep's largest separation, in critical distances.
+    pub sweep_max: f64,
+    /// How many cage sets are swept: the first ones (strongest first).
+    pub sweep_sets: usize,
+    /// Explicit placements: `[ax, ay, bx, by]` (or six numbers in 3-D).
+    pub explicit: Vec<Vec<f64>>,
+    /// Replay the escape path of every clearly free placement.
+    pub replay: bool,
+}
+
+impl Default for TrialOptions {
+    fn default() -> Self {
+        TrialOptions {
+            modes: vec![Mode::Fixed, Mode::Squeeze],
+            seed: 1,
+            per_placement: 4,
+            uniform: 16,
+            sweep: 8,
+            sweep_max: 1.3,
+            sweep_sets: 8,
+            explicit: Vec::new(),
+            replay: true,
+        }
+    }
+}
+
+/// Where a placement came from.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum Source {
+    Explicit { index: usize },
+    Uniform,
+    Sweep { cage_set: usize },
+}
+
+/// A placement to test, with the solver's prediction for it.
+#[derive(Clone, Debug)]
+pub struct Planned<const D: usize> {
+    pub placement: Placement<D>,
+    pub source: Source,
+    pub predicted: Answer,
+}
+
+/// One trial of the plan.
+#[derive(Clone, Debug)]
+pub struct PlannedTrial<const D: usize> {
+    /// Index in the whole plan (shards split on it).
+    pub index: usize,
+    /// Index of its placement.
+    pub placement: usize,
+    pub spec: TrialSpec<D>,
+}
+
+/// Why a plan cannot be made.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    #[error("[trials].explicit[{index}]: expected {expected} numbers, found {found}")]
+    ExplicitLength {
+        index: usize,
+        expected: usize,
+        found: usize,
+    },
+    #[error("[trials].explicit[{index}]: {why}")]
+    ExplicitPlacement { index: usize, why: String },
+    #[error("[trials].{key}: {why}")]
+    Option {
+        key: &'static str,
+        why: &'static str,
+    },
+}
+
+impl TrialOptions {
+    /// Checks ranges; errors name the key.
+    pub fn check(&self) -> Result<(), PlanError> {
+        if self.modes.is_empty() {
+            return Err(PlanError::Option {
+                key: "modes",
+                why: "give at least one of \"fixed\", \"squeeze\"",
+            });
+        }
+        if self.per_placement == 0 {
+            return Err(PlanError::Option {
+                key: "per_placement",
+                why: "must be at least 1",
+            });
+        }
+        if !(self.sweep_max.is_finite() && self.sweep_max > 1.0) {
+            return Err(PlanError::Option {
+                key: "sweep_max",
+                why: "must be finite and greater than 1",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// SplitMix64: a well-mixed seed for trial `k` of a plan seeded `seed`.
+fn mix(seed: u64, k: u64) -> u64 {
+    let mut z = seed ^ k.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Builds the plan for a solved scenario.
+pub fn plan<const D: usize, F: FreeSpace<D>>(
+    map: &CageMap<D, F>,
+    options: &TrialOptions,
+) -> Result<(Vec<Planned<D>>, Vec<PlannedTrial<D>>), PlanError> {
+    let mut placements: Vec<Planned<D>> = Vec::new();
+    let add =
+        |x: Placement<D>, source: Source, placements: &mut Vec<Planned<D>>| -> Result<(), String> {
+            let predicted = map.query(&x).map_err(|e| e.to_string())?;
+            placements.push(Planned {
+                placement: x,
+                source,
+                predicted,
+            });
+            Ok(())
+        };
+    for (index, v) in options.explicit.iter().enumerate() {
+        if v.len() != 2 * D {
+            return Err(PlanError::ExplicitLength {
+                index,
+                expected: 2 * D,
+                found: v.len(),
+            });
+        }
+        let x = Placement {
+            a: std::array::from_fn(|i| v[i]),
+            b: std::array::from_fn(|i| v[D + i]),
+        };
+        add(x, Source::Explicit { index }, &mut placements)
+            .map_err(|why| PlanError::ExplicitPlacement { index, why })?;
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(mix(options.seed, u64::MAX));
+    let b = map.space().bounds();
+    let mut made = 0;
+    let mut tries = 0;
+    while made < options.uniform && tries < 1000 * (options.uniform + 1) {
+        tries += 1;
+        let mut p = || -> Point<D> {
+            std::array::from_fn(|i| b.min[i] + rng.random::<f64>() * (b.max[i] - b.min[i]))
+        };
+        let x = Placement { a: p(), b: p() };
+        if add(x, Source::Uniform, &mut placements).is_ok() {
+            made += 1;
+        }
+    }
+    let size = b.longest_side();
+    for set in map.cage_sets().iter().take(options.sweep_sets) {
+        let t = set.tightest;
+        let s0 = t.separation();
+        if s0 <= 0.0 {
+            continue;
+        }
+        let u: Point<D> = std::array::from_fn(|i| (t.a[i] - t.b[i]) / s0);
+        let top = if set.critical_distance.is_finite() {
+            options.sweep_max * set.critical_distance
+        } else {
+            s0 + 0.3 * size
+        };
+        let start = s0 + 1e-3 * size;
+        for k in 0..options.sweep {
+            let s = if options.sweep > 1 {
+                start + (top - start) * k as f64 / (options.sweep - 1) as f64
+            } else {
+                start
+            };
+            let h = (s - s0) / 2.0;
+            let x = Placement {
+                a: std::array::from_fn(|i| t.a[i] + h * u[i]),
+                b: std::array::from_fn(|i| t.b[i] - h * u[i]),
+            };
+            if distance(x.a, x.b) > 0.0 {
+                // Fingers pushed into the object by the sweep are skipped.
+                let _ = add(x, Source::Sweep { cage_set: set.id }, &mut placements);
+            }
+        }
+    }
+    let mut trials = Vec::new();
+    for (pi, planned) in placements.iter().enumerate() {
+        for &mode in &options.modes {
+            for _ in 0..options.per_placement {
+                let index = trials.len();
+                trials.push(PlannedTrial {
+                    index,
+                    placement: pi,
+                    spec: TrialSpec {
+                        placement: planned.placement,
+                        mode,
+                        seed: mix(options.seed, index as u64),
+                    },
+                });
+            }
+        }
+    }
+    Ok((placements, trials))
+}
+
+/// A share `K/N` of a plan: trials whose index is `K − 1` modulo `N`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    /// Parses `K/N` with 1 ≤ K ≤ N.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let (k, n) = text
+            .split_once('/')
+            .ok_or_else(|| format!("`{text}` is not K/N"))?;
+        let (k, n): (usize, usize) = (
+            k.trim()
+                .parse()
+                .map_err(|_| format!("`{k}` is not a number"))?,
+            n.trim()
+                .parse()
+                .map_err(|_| format!("`{n}` is not a number"))?,
+        );
+        if n == 0 || k == 0 || k > n {
+            return Err(format!("shard {k}/{n}: need 1 <= K <= N"));
+        }
+        Ok(Shard { index: k, count: n })
+    }
+
+    /// True when trial `i` belongs to this shard.
+    pub fn holds(&self, i: usize) -> bool {
+        i % self.count == self.index - 1
+    }
+}

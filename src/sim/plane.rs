@@ -1,0 +1,28 @@
+//! The planar engine: rapier2d, the object as convex polygons.
+
+use crate::sim::rapier::rapier_engine;
+
+fn vector(p: [f64; 2]) -> rapier2d_f64::math::Vector {
+    rapier2d_f64::math::Vector::new(p[0], p[1])
+}
+
+fn array(v: rapier2d_f64::math::Vector) -> [f64; 2] {
+    [v.x, v.y]
+}
+
+/// A torque about the plane's normal.
+fn angular(t: [f64; 3]) -> f64 {
+    t[2]
+}
+
+/// Gravity of magnitude `g` along −y.
+fn down(g: f64) -> rapier2d_f64::math::Vector {
+    rapier2d_f64::math::Vector::new(0.0, -g)
+}
+
+/// A convex polygon (counter-clockwise) as a rapier shape.
+fn piece_shape(points: &[[f64; 2]]) -> Option<rapier2d_f64::prelude::SharedShape> {
+    rapier2d_f64::prelude::SharedShape::convex_polyline(points.iter().map(|&p| vector(p)).collect())
+}
+
+rapier_engine!(rapier2d_f64, 2);
