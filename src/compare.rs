@@ -226,7 +226,7 @@ pub struct Expectations {
     pub max_invalid_share: f64,
     /// Fewest confirmations (by escape or replay) required.
     pub min_confirmed: usize,
-    /// If set: every finite cage set's smallest escaping swept separation
+    /// If set: every swept finite cage set's smallest escaping separation
     /// must be at most this many critical distances (and one must escape).
     pub max_escape_ratio: Option<f64>,
 }
@@ -267,7 +267,11 @@ impl Expectations {
             ));
         }
         if let Some(max) = self.max_escape_ratio {
-            for c in s.cage_sets.iter().filter(|c| c.critical_distance.is_some()) {
+            for c in s
+                .cage_sets
+                .iter()
+                .filter(|c| c.critical_distance.is_some() && c.trials > 0)
+            {
                 match c.min_escaped_ratio {
                     Some(r) if r <= max => {}
                     Some(r) => out.push(format!(

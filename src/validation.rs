@@ -11,7 +11,7 @@ use crate::compare::{
 };
 use crate::free_space::FreeSpace;
 use crate::sim::plan::{plan, PlanError, Shard, Source, TrialOptions};
-use crate::sim::{escape_direction, replay, run_trial, Engine, PhysicsParams};
+use crate::sim::{escape_motion, replay, run_trial, Engine, PhysicsParams};
 use crate::solve::Solution;
 
 /// Wall-clock figures of a run.
@@ -85,7 +85,7 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
             .map
             .escape_path(x)
             .ok()
-            .and_then(|p| escape_direction(&p))
+            .and_then(|p| escape_motion(&p))
     };
     let clock = Instant::now();
     let records: Vec<TrialRecord> = chosen

@@ -67,7 +67,8 @@ pub struct PhysicsParams {
     /// Share of each push along the escape direction (0: random only).
     pub bias: f64,
     /// Squeeze mode: closing force, in units of the object's mass × size / s²
-    /// (each squeezing finger weighs a tenth of the object).
+    /// (each squeezing finger weighs half the object and is damped, as if
+    /// held by a hand).
     pub closing: f64,
     /// Penetration (in finger radii) past which a trial is a physics failure.
     pub penetration_tolerance: f64,
@@ -87,13 +88,13 @@ impl Default for PhysicsParams {
         PhysicsParams {
             timestep: 1.0 / 240.0,
             duration: 3.0,
-            solver_iterations: 4,
+            solver_iterations: 6,
             density: 1.0,
             gravity: 0.0,
             damping: 0.0,
-            strength: 1.0,
+            strength: 3.0,
             interval: 0.25,
-            bias: 0.3,
+            bias: 0.7,
             closing: 0.05,
             penetration_tolerance: 0.5,
             allowed_error: 2.5e-4,
@@ -194,6 +195,8 @@ pub trait World<const D: usize> {
     fn fingers_local(&self) -> [Point<D>; 2];
     /// A direction in the object's frame, turned into the world frame.
     fn to_world(&self, v: Point<D>) -> Point<D>;
+    /// A rotation vector in the object's frame, turned into the world frame.
+    fn to_world_angular(&self, w: [f64; 3]) -> [f64; 3];
     /// Replay: moves the (kinematic) fingers to these object-frame points.
     fn place_fingers(&mut self, a: Point<D>, b: Point<D>);
 }
@@ -224,10 +227,18 @@ pub struct TrialSpec<const D: usize> {
     pub seed: u64,
 }
 
-/// Tells, for the fingers' current placement in the object's frame, the
-/// direction (object frame) the object should move to escape; `None` when
-/// there is none.
-pub type Guide<'a, const D: usize> = &'a (dyn Fn(&Placement<D>) -> Option<Point<D>> + Sync);
+/// How the object should move (in its own frame) for the fingers to follow
+/// an escape path: a unit translation direction and a rotation vector (the
+/// z component in 2-D), either possibly zero.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Motion<const D: usize> {
+    pub translation: Point<D>,
+    pub rotation: [f64; 3],
+}
+
+/// Tells, for the fingers' current placement in the object's frame, how the
+/// object should move to escape; `None` when there is no escape.
+pub type Guide<'a, const D: usize> = &'a (dyn Fn(&Placement<D>) -> Option<Motion<D>> + Sync);
 
 fn random_unit<const D: usize>(rng: &mut ChaCha8Rng) -> Point<D> {
     loop {
@@ -266,24 +277,18 @@ pub fn run_trial<const D: usize, E: Engine<D>>(
         if k % redraw == 0 {
             let random: Point<D> = random_unit(&mut rng);
             let [a, b] = world.fingers_local();
-            let dir = match (p.bias > 0.0).then(|| guide(&Placement { a, b })).flatten() {
-                Some(e) => {
-                    let w = world.to_world(e);
-                    let v: Point<D> =
-                        std::array::from_fn(|i| (1.0 - p.bias) * random[i] + p.bias * w[i]);
-                    let l = dot(v, v).sqrt();
-                    if l > 0.0 {
-                        v.map(|c| c / l)
-                    } else {
-                        random
-                    }
-                }
-                None => random,
-            };
-            let f = m * p.strength * size * (0.5 + 0.5 * rng.random::<f64>());
-            force = dir.map(|c| c * f);
-            let t = m * p.strength * size * size * (1.0 - p.bias) * 0.25;
-            torque = std::array::from_fn(|_| t * (rng.random::<f64>() * 2.0 - 1.0));
+            let guided = (p.bias > 0.0).then(|| guide(&Placement { a, b })).flatten();
+            let scale = m * p.strength * size * (0.5 + 0.5 * rng.random::<f64>());
+            let spin: [f64; 3] = std::array::from_fn(|_| rng.random::<f64>() * 2.0 - 1.0);
+            let (mut dir, mut turn) = (random, spin);
+            if let Some(g) = guided {
+                let t = world.to_world(g.translation);
+                let w = world.to_world_angular(g.rotation);
+                dir = std::array::from_fn(|i| (1.0 - p.bias) * random[i] + p.bias * t[i]);
+                turn = std::array::from_fn(|i| (1.0 - p.bias) * spin[i] + p.bias * w[i]);
+            }
+            force = dir.map(|c| c * scale);
+            torque = turn.map(|c| c * scale * size * 0.25);
         }
         world.push(force, torque);
         if spec.mode == Mode::Squeeze {
@@ -338,19 +343,48 @@ pub fn run_trial<const D: usize, E: Engine<D>>(
     }
 }
 
-/// The direction (object frame) the object must move for the fingers to
-/// follow the first move of an escape path: against the fingers' mean
-/// displacement.
-pub fn escape_direction<const D: usize>(path: &EscapePath<D>) -> Option<Point<D>> {
+/// How the object must move (object frame) for the fingers to follow the
+/// first move of an escape path: the fingers' midpoint moving by Δ and their
+/// axis turning by φ means the object moving by −Δ and turning by −φ.
+pub fn escape_motion<const D: usize>(path: &EscapePath<D>) -> Option<Motion<D>> {
     for w in path.waypoints.windows(2) {
-        let m: Point<D> =
-            std::array::from_fn(|i| -0.5 * ((w[1].a[i] - w[0].a[i]) + (w[1].b[i] - w[0].b[i])));
-        let l = dot(m, m).sqrt();
-        if l > 1e-12 {
-            return Some(m.map(|c| c / l));
+        let (p, q) = (w[0], w[1]);
+        let shift: Point<D> =
+            std::array::from_fn(|i| -0.5 * ((q.a[i] - p.a[i]) + (q.b[i] - p.b[i])));
+        let (u, v): (Point<D>, Point<D>) = (
+            std::array::from_fn(|i| p.b[i] - p.a[i]),
+            std::array::from_fn(|i| q.b[i] - q.a[i]),
+        );
+        let (lu, lv) = (dot(u, u).sqrt(), dot(v, v).sqrt());
+        let mut rotation = [0.0; 3];
+        if lu > 0.0 && lv > 0.0 {
+            let (u3, v3) = (lift(u, lu), lift(v, lv));
+            let c = [
+                u3[1] * v3[2] - u3[2] * v3[1],
+                u3[2] * v3[0] - u3[0] * v3[2],
+                u3[0] * v3[1] - u3[1] * v3[0],
+            ];
+            let sin = dot(c, c).sqrt();
+            let angle = sin.atan2(dot(u3, v3));
+            if sin > 1e-12 {
+                rotation = c.map(|x| -x / sin * angle);
+            }
+        }
+        let l = dot(shift, shift).sqrt();
+        let translation = if l > 0.0 { shift.map(|c| c / l) } else { shift };
+        if l > 1e-12 || rotation.iter().any(|c| c.abs() > 1e-12) {
+            return Some(Motion {
+                translation,
+                rotation,
+            });
         }
     }
     None
+}
+
+/// A unit vector of a `D`-dimensional vector of length `l`, in 3-D.
+fn lift<const D: usize>(v: Point<D>, l: f64) -> [f64; 3] {
+    std::array::from_fn(|i| if i < D { v[i] / l } else { 0.0 })
 }
 
 /// Replays an escape path: the object held still, the fingers driven along

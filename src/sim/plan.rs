@@ -188,18 +188,27 @@ pub fn plan<const D: usize, F: FreeSpace<D>>(
             continue;
         }
         let u: Point<D> = std::array::from_fn(|i| (t.a[i] - t.b[i]) / s0);
-        let top = if set.critical_distance.is_finite() {
-            options.sweep_max * set.critical_distance
-        } else {
-            s0 + 0.3 * size
-        };
+        // Separations: a third of the sweep spread below δ*, the rest
+        // above it, crowded towards δ* (quadratic spacing) where the
+        // threshold is to be found.
         let start = s0 + 1e-3 * size;
-        for k in 0..options.sweep {
-            let s = if options.sweep > 1 {
-                start + (top - start) * k as f64 / (options.sweep - 1) as f64
-            } else {
-                start
-            };
+        let n = options.sweep;
+        let below = n / 3;
+        let separations: Vec<f64> = if set.critical_distance.is_finite() {
+            let d = set.critical_distance;
+            let low =
+                (0..below).map(|k| start + (0.98 * d - start) * k as f64 / below.max(1) as f64);
+            let high = (0..n - below).map(|j| {
+                d * (1.0
+                    + (options.sweep_max - 1.0) * ((j as f64 + 0.5) / (n - below) as f64).powi(2))
+            });
+            low.chain(high).collect()
+        } else {
+            (0..n)
+                .map(|k| start + 0.3 * size * k as f64 / n.max(1) as f64)
+                .collect()
+        };
+        for s in separations {
             let h = (s - s0) / 2.0;
             let x = Placement {
                 a: std::array::from_fn(|i| t.a[i] + h * u[i]),

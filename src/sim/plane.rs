@@ -15,6 +15,11 @@ fn angular(t: [f64; 3]) -> f64 {
     t[2]
 }
 
+/// Rotation vectors about the plane's normal are the same in every frame.
+fn angular_to_world(_: &rapier2d_f64::math::Pose, w: [f64; 3]) -> [f64; 3] {
+    w
+}
+
 /// Gravity of magnitude `g` along −y.
 fn down(g: f64) -> rapier2d_f64::math::Vector {
     rapier2d_f64::math::Vector::new(0.0, -g)

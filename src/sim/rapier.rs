@@ -14,6 +14,10 @@ macro_rules! rapier_engine {
         use crate::geometry::{distance, Point};
         use crate::sim::{Engine, Mode, PhysicsParams, World};
 
+        /// Linear damping (1/s) of squeezing fingers: the hand holding them,
+        /// so that the object moves against them rather than dragging them.
+        const SQUEEZE_DAMPING: f64 = 10.0;
+
         /// One trial's rapier world.
         pub struct RapierWorld {
             pipeline: PhysicsPipeline,
@@ -83,6 +87,10 @@ macro_rules! rapier_engine {
             fn to_world(&self, v: Point<$dim>) -> Point<$dim> {
                 let pose = *self.bodies[self.object].position();
                 array(pose.rotation * vector(v))
+            }
+
+            fn to_world_angular(&self, w: [f64; 3]) -> [f64; 3] {
+                angular_to_world(self.bodies[self.object].position(), w)
             }
 
             fn place_fingers(&mut self, a: Point<$dim>, b: Point<$dim>) {
@@ -198,6 +206,7 @@ macro_rules! rapier_engine {
                             .can_sleep(false)
                             .gravity_scale(0.0)
                             .ccd_enabled(true)
+                            .linear_damping(SQUEEZE_DAMPING)
                     } else {
                         RigidBodyBuilder::kinematic_position_based()
                     };
@@ -205,7 +214,7 @@ macro_rules! rapier_engine {
                     let ball = ColliderBuilder::ball(self.radius).friction(0.5);
                     // A squeezing finger weighs a tenth of the object (when known).
                     let ball = if self.mass > 0.0 {
-                        ball.mass(0.1 * self.mass)
+                        ball.mass(0.5 * self.mass)
                     } else {
                         ball.density(p.density)
                     };

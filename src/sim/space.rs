@@ -15,6 +15,11 @@ fn angular(t: [f64; 3]) -> rapier3d_f64::math::Vector {
     vector(t)
 }
 
+/// A rotation vector in the object's frame, in the world frame.
+fn angular_to_world(pose: &rapier3d_f64::math::Pose, w: [f64; 3]) -> [f64; 3] {
+    array(pose.rotation * vector(w))
+}
+
 /// Gravity of magnitude `g` along −z.
 fn down(g: f64) -> rapier3d_f64::math::Vector {
     rapier3d_f64::math::Vector::new(0.0, 0.0, -g)

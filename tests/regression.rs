@@ -1,0 +1,129 @@
+//! Physics regression over every shipped scenario, quick settings and fixed
+//! seeds: no violations (clearly caged placements never escape), invalid
+//! trials within the scenario's allowance, and outcome counts within
+//! tolerance of the baselines in `reports/<scenario>/baseline.json`.
+//!
+//! `CAGECHECK_BLESS=1 cargo test --release --test regression` rewrites the
+//! baselines after a deliberate change.
+
+use std::path::Path;
+
+use cagecheck::compare::Summary;
+use cagecheck::decompose::{plane, space};
+use cagecheck::scenario::{Object, Scenario};
+use cagecheck::sim::{plane as sim2, space as sim3};
+use cagecheck::solve::{solve_planar, solve_spatial};
+use cagecheck::validation::{validate, Validation};
+use serde_json::{json, Value};
+
+fn quick(path: &Path) -> Validation {
+    let dir = path.parent().unwrap();
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut s = Scenario::parse(&text).unwrap();
+    s.trials.per_placement = 1;
+    s.trials.uniform = s.trials.uniform.min(4);
+    s.trials.sweep = s.trials.sweep.min(6);
+    s.trials.sweep_sets = s.trials.sweep_sets.min(2);
+    s.physics.duration = s.physics.duration.min(1.5);
+    let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+    let object = s
+        .object(|p| std::fs::read(dir.join(p)).map_err(|e| e.to_string()))
+        .unwrap();
+    let (p, t, e) = (s.physics, s.trials.clone(), s.expect);
+    match object {
+        Object::Planar(o) => {
+            let r = if s.fingers.radius > 0.0 {
+                s.fingers.radius
+            } else {
+                p.finger_radius.unwrap_or(0.01 * o.bounds().longest_side())
+            };
+            let sol = solve_planar(&o, r, &s.solver).unwrap();
+            let engine =
+                sim2::RapierEngine::new(&plane::convex_pieces(&o).unwrap(), o.bounds(), r, p)
+                    .unwrap();
+            validate(&name, &sol, &engine, &p, &t, &e, None, &|| {}).unwrap()
+        }
+        Object::Spatial(o, _) => {
+            let r = if s.fingers.radius > 0.0 {
+                s.fingers.radius
+            } else {
+                p.finger_radius.unwrap_or(0.01 * o.bounds().longest_side())
+            };
+            let sol = solve_spatial(&o, r, &s.solver).unwrap();
+            let engine =
+                sim3::RapierEngine::new(&space::convex_pieces(&o), o.bounds(), r, p).unwrap();
+            validate(&name, &sol, &engine, &p, &t, &e, None, &|| {}).unwrap()
+        }
+    }
+}
+
+fn figures(s: &Summary) -> Value {
+    json!({ "trials": s.trials, "escaped": s.escaped, "held": s.held, "invalid": s.invalid, "confirmed_by_escape": s.confirmed_by_escape, "confirmed_by_replay": s.confirmed_by_replay })
+}
+
+#[test]
+fn every_scenario_holds_against_physics() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let bless = std::env::var_os("CAGECHECK_BLESS").is_some();
+    let mut files: Vec<_> = std::fs::read_dir(root.join("scenarios"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    let mut problems = Vec::new();
+    for path in files {
+        let v = quick(&path);
+        let name = v.scenario.clone();
+        let s = &v.summary;
+        if !s.violations.is_empty() {
+            problems.push(format!(
+                "{name}: {} violations, first seed {}",
+                s.violations.len(),
+                s.violations[0].seed
+            ));
+        }
+        if s.invalid_share > v.expect.max_invalid_share.max(0.1) {
+            problems.push(format!("{name}: invalid share {:.3}", s.invalid_share));
+        }
+        let baseline = root.join("reports").join(&name).join("baseline.json");
+        let now = figures(s);
+        if bless {
+            std::fs::create_dir_all(baseline.parent().unwrap()).unwrap();
+            std::fs::write(
+                &baseline,
+                serde_json::to_string_pretty(&now).unwrap() + "\n",
+            )
+            .unwrap();
+            continue;
+        }
+        let Ok(text) = std::fs::read_to_string(&baseline) else {
+            problems.push(format!(
+                "{name}: no baseline at {} (run with CAGECHECK_BLESS=1)",
+                baseline.display()
+            ));
+            continue;
+        };
+        let base: Value = serde_json::from_str(&text).unwrap();
+        for key in [
+            "trials",
+            "escaped",
+            "held",
+            "invalid",
+            "confirmed_by_escape",
+            "confirmed_by_replay",
+        ] {
+            let (a, b) = (
+                now[key].as_u64().unwrap() as f64,
+                base[key].as_u64().unwrap_or(0) as f64,
+            );
+            // Counts may drift with the platform's floating point: allow 10%
+            // of the trials, and at least 2.
+            let slack = (0.1 * base["trials"].as_u64().unwrap_or(0) as f64).max(2.0);
+            if key == "trials" && a != b || (a - b).abs() > slack {
+                problems.push(format!("{name}: {key} {a} against baseline {b}"));
+            }
+        }
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
