@@ -103,6 +103,8 @@ pub struct Summary {
     pub borderline: usize,
     /// Clearly caged yet escaped.
     pub violations: Vec<TrialRecord>,
+    /// Confirmations of either kind.
+    pub confirmed: usize,
     /// Clearly free and escaped.
     pub confirmed_by_escape: usize,
     /// Clearly free placements whose escape path replayed clear.
@@ -183,7 +185,13 @@ pub fn summarize(
             }
         })
         .collect();
+    let confirmed_by_escape = records
+        .iter()
+        .filter(|r| r.class == Class::ClearlyFree && escaped_of(r))
+        .count();
+    let confirmed_by_replay = replays.iter().filter(|r| r.confirmed).count();
     Summary {
+        confirmed: confirmed_by_escape + confirmed_by_replay,
         trials: records.len(),
         valid: records.len() - invalid,
         invalid,

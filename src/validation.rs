@@ -36,8 +36,10 @@ pub struct Validation {
     pub options: TrialOptions,
     pub expect: Expectations,
     pub shard: Option<Shard>,
-    /// Every cage set: (id, critical distance; ∞ as `null`).
-    pub cage_sets: Vec<(usize, Option<f64>)>,
+    /// Every predicted cage set: (id, critical distance; ∞ as `null`).
+    pub predicted_sets: Vec<(usize, Option<f64>)>,
+    /// The figures, at the top level of the report.
+    #[serde(flatten)]
     pub summary: Summary,
     pub failures: Vec<String>,
     pub timings: RunTimings,
@@ -161,7 +163,7 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
         options: options.clone(),
         expect: *expect,
         shard,
-        cage_sets: sets
+        predicted_sets: sets
             .iter()
             .map(|&(i, d)| (i, d.is_finite().then_some(d)))
             .collect(),
@@ -224,7 +226,7 @@ pub fn merge(parts: Vec<Validation>) -> Result<Validation, MergeError> {
     out.replays.sort_by_key(|r| r.placement);
     out.replays.dedup_by_key(|r| r.placement);
     let sets: Vec<(usize, f64)> = out
-        .cage_sets
+        .predicted_sets
         .iter()
         .map(|&(i, d)| (i, d.unwrap_or(f64::INFINITY)))
         .collect();

@@ -1,0 +1,246 @@
+//! The `validate` binary: report contents, determinism, shards and merge,
+//! and exit codes (0 pass, 1 regression, 2 bad input).
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use common::TempDir;
+use serde_json::Value;
+
+const BEAM: &str = r#"
+[object]
+polygon = [[-2, -1.5], [2, -1.5], [2, -1], [0.5, -1], [0.5, 1], [2, 1], [2, 1.5], [-2, 1.5], [-2, 1], [-0.5, 1], [-0.5, -1], [-2, -1]]
+
+[fingers]
+radius = 0.04
+
+[physics]
+duration = 1.0
+
+[trials]
+per_placement = 1
+uniform = 3
+sweep = 4
+sweep_sets = 1
+explicit = [[-1.0, 0.0, 1.0, 0.0], [-3.0, 0.0, 3.0, 0.0]]
+"#;
+
+fn validate(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_validate"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("validate runs")
+}
+
+fn report(dir: &Path, name: &str) -> Value {
+    let text =
+        std::fs::read_to_string(dir.join(name).join("report.json")).expect("report.json written");
+    serde_json::from_str(&text).expect("report.json parses")
+}
+
+fn outcomes(v: &Value) -> Vec<(u64, String, u64)> {
+    let mut o: Vec<(u64, String, u64)> = v["records"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            (
+                r["trial"].as_u64().unwrap(),
+                r["outcome"].as_str().unwrap().to_string(),
+                r["seed"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    o.sort();
+    o
+}
+
+#[test]
+fn a_run_writes_a_full_report_and_passes() {
+    let dir = TempDir::new("validate-run");
+    dir.write("beam.toml", BEAM);
+    let out = validate(&["beam.toml", "--out", "out"], &dir.path(""));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v = report(&dir.path("out"), "beam");
+    for key in [
+        "scenario",
+        "trials",
+        "violations",
+        "confirmed",
+        "unconfirmed",
+        "cage_sets",
+        "timings",
+        "tau",
+        "invalid_share",
+    ] {
+        assert!(v.get(key).is_some(), "report lacks {key}");
+    }
+    assert_eq!(v["scenario"], "beam");
+    assert_eq!(v["violations"].as_array().unwrap().len(), 0);
+    let trials = v["trials"].as_u64().unwrap();
+    // 2 explicit + 3 uniform + 4 swept placements (some sweeps may be
+    // skipped) × 2 modes × 1 trial.
+    assert!(trials >= 2 * 5 && trials <= 2 * 9, "{trials}");
+    let set = &v["cage_sets"][0];
+    for key in [
+        "id",
+        "critical_distance",
+        "min_escaped_separation",
+        "max_held_separation",
+        "escape_rate",
+    ] {
+        assert!(set.get(key).is_some(), "cage set lacks {key}");
+    }
+    // The explicit caged placement (fingers either side of the web) held in
+    // both modes; the far-apart one escaped.
+    let records = v["records"].as_array().unwrap();
+    for r in records.iter().filter(|r| r["placement"] == 0) {
+        assert_eq!(r["class"], "clearly_caged");
+        assert_ne!(r["outcome"], "escaped");
+    }
+    assert!(v["timings"]["trials_per_second"].as_f64().unwrap() > 0.0);
+    for f in ["report.md", "escape-rate.svg", "placements.svg"] {
+        let text = std::fs::read_to_string(dir.path("out").join("beam").join(f)).unwrap();
+        assert!(!text.is_empty());
+    }
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("0 violations") && stdout.contains("ok"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn runs_are_deterministic_and_shards_merge_to_the_whole() {
+    let dir = TempDir::new("validate-shards");
+    dir.write("beam.toml", BEAM);
+    let cwd = dir.path("");
+    assert_eq!(
+        validate(&["beam.toml", "--out", "a"], &cwd).status.code(),
+        Some(0)
+    );
+    assert_eq!(
+        validate(&["beam.toml", "--out", "b"], &cwd).status.code(),
+        Some(0)
+    );
+    let (a, b) = (
+        report(&dir.path("a"), "beam"),
+        report(&dir.path("b"), "beam"),
+    );
+    assert_eq!(outcomes(&a), outcomes(&b), "same seeds, same outcomes");
+    for k in ["1/3", "2/3", "3/3"] {
+        let out = format!("s{}", &k[..1]);
+        let o = validate(&["beam.toml", "--shard", k, "--out", &out], &cwd);
+        assert!(
+            o.status.code() == Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let parts: Vec<String> = ["s1", "s2", "s3"]
+        .iter()
+        .map(|s| format!("{s}/beam/report.json"))
+        .collect();
+    let mut args = vec!["merge"];
+    args.extend(parts.iter().map(String::as_str));
+    args.extend(["--out", "merged/report.json"]);
+    let o = validate(&args, &cwd);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let m: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path("merged/report.json")).unwrap())
+            .unwrap();
+    assert_eq!(
+        outcomes(&m),
+        outcomes(&a),
+        "merged shards hold every trial once, with the same outcomes"
+    );
+    for key in [
+        "trials",
+        "confirmed",
+        "unconfirmed",
+        "escaped",
+        "held",
+        "invalid",
+    ] {
+        assert_eq!(m[key], a[key], "{key}");
+    }
+}
+
+#[test]
+fn an_unmet_expectation_exits_1() {
+    let dir = TempDir::new("validate-expect");
+    dir.write(
+        "beam.toml",
+        &format!("{BEAM}\n[expect]\nmin_confirmed = 100000\n"),
+    );
+    let out = validate(&["beam.toml", "--out", "out"], &dir.path(""));
+    assert_eq!(out.status.code(), Some(1));
+    let v = report(&dir.path("out"), "beam");
+    assert!(v["failures"][0].as_str().unwrap().contains("confirmations"));
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_problem() {
+    let dir = TempDir::new("validate-bad");
+    let cwd = dir.path("");
+    let cases = [
+        (
+            BEAM.replace("duration = 1.0", "duration = 1.0\nstrenght = 2"),
+            "strenght",
+        ),
+        (
+            BEAM.replace("duration = 1.0", "duration = -1.0"),
+            "duration",
+        ),
+        (
+            BEAM.replace("per_placement = 1", "per_placement = 0"),
+            "per_placement",
+        ),
+        (
+            BEAM.replace("[-3.0, 0.0, 3.0, 0.0]", "[-3.0, 0.0, 3.0]"),
+            "explicit[1]",
+        ),
+        (
+            BEAM.replace("[-3.0, 0.0, 3.0, 0.0]", "[0.0, 0.0, 3.0, 0.0]"),
+            "explicit[1]",
+        ),
+        (
+            BEAM.replace("sweep = 4", "sweep = 4\nmodes = [\"wobble\"]"),
+            "wobble",
+        ),
+    ];
+    for (i, (text, needle)) in cases.iter().enumerate() {
+        let name = format!("bad{i}.toml");
+        dir.write(&name, text);
+        let out = validate(&[&name, "--out", "out"], &cwd);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "case {i}: {err}");
+        assert!(
+            err.contains(needle) && !err.contains("panicked"),
+            "case {i}: {err}"
+        );
+    }
+    dir.write("beam.toml", BEAM);
+    let out = validate(&["beam.toml", "--shard", "3/2"], &cwd);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--shard"));
+    let out = validate(&["missing.toml"], &cwd);
+    assert_eq!(out.status.code(), Some(2));
+    dir.write("junk.json", "{\"not\": \"a report\"}");
+    let out = validate(&["merge", "junk.json", "--out", "m.json"], &cwd);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("junk.json"));
+}
