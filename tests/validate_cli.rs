@@ -88,7 +88,7 @@ fn a_run_writes_a_full_report_and_passes() {
     let trials = v["trials"].as_u64().unwrap();
     // 2 explicit + 3 uniform + 4 swept placements (some sweeps may be
     // skipped) × 2 modes × 1 trial.
-    assert!(trials >= 2 * 5 && trials <= 2 * 9, "{trials}");
+    assert!((2 * 5..=2 * 9).contains(&trials), "{trials}");
     let set = &v["cage_sets"][0];
     for key in [
         "id",
