@@ -71,3 +71,24 @@ pub trait FreeSpace<const D: usize>: Sync {
     /// cell: every query answer is the same for both.
     fn locate(&self, p: Point<D>) -> Option<usize>;
 }
+
+/// Point location over candidate cells: the first that holds the point
+/// (`outside_by` at most 0), else the nearest within `tolerance`, else
+/// `None`. Shared by the planar and spatial free spaces.
+pub fn nearest_holder(
+    candidates: impl Iterator<Item = usize>,
+    outside_by: impl Fn(usize) -> f64,
+    tolerance: f64,
+) -> Option<usize> {
+    let mut best: Option<(f64, usize)> = None;
+    for cell in candidates {
+        let out = outside_by(cell);
+        if out <= 0.0 {
+            return Some(cell);
+        }
+        if best.is_none_or(|(b, _)| out < b) {
+            best = Some((out, cell));
+        }
+    }
+    best.filter(|&(out, _)| out <= tolerance).map(|(_, c)| c)
+}

@@ -14,11 +14,13 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use cagecheck::decompose::{plane, space};
+use cagecheck::free_space::FreeSpace;
 use cagecheck::report::validation::{escape_rate_svg, markdown, placements_svg};
 use cagecheck::scenario::{Object, Scenario};
-use cagecheck::sim::plan::Shard;
+use cagecheck::sim::plan::{plan, Shard};
+use cagecheck::sim::Engine;
 use cagecheck::sim::{plane as sim2, space as sim3};
-use cagecheck::solve::{solve_planar, solve_spatial};
+use cagecheck::solve::{solve_planar, solve_spatial, Solution};
 use cagecheck::validation::{merge, validate, Validation};
 use cli::{load_object, write_atomic, Failure};
 
@@ -134,47 +136,68 @@ fn run_scenario(
     if quick {
         quicken(&mut scenario);
     }
-    let (p, t, e) = (scenario.physics, scenario.trials.clone(), scenario.expect);
+    let run = Run {
+        name: &name,
+        scenario: &scenario,
+        shard,
+    };
     let (validation, outline) = match object {
         Object::Planar(o) => {
             let s = solve_planar(&o, r, &scenario.solver).map_err(|e| bad(e.to_string()))?;
             let pieces = plane::convex_pieces(&o).map_err(|e| bad(e.to_string()))?;
-            let engine = sim2::RapierEngine::new(&pieces, o.bounds(), r, p).map_err(bad)?;
-            let (_, trials) =
-                cagecheck::sim::plan::plan(&s.map, &t).map_err(|e| bad(e.to_string()))?;
-            let bar = progress_bar(
-                trials
-                    .iter()
-                    .filter(|x| shard.is_none_or(|s| s.holds(x.index)))
-                    .count(),
-                &name,
-            );
-            let v = validate(&name, &s, &engine, &p, &t, &e, shard, &|| bar.inc(1))
-                .map_err(|e| bad(e.to_string()))?;
-            bar.finish_and_clear();
-            (v, outline_2d(&o))
+            let engine =
+                sim2::RapierEngine::new(&pieces, o.bounds(), r, scenario.physics).map_err(bad)?;
+            (run.trials(&s, &engine).map_err(bad)?, outline_2d(&o))
         }
         Object::Spatial(o, _) => {
             let s = solve_spatial(&o, r, &scenario.solver).map_err(|e| bad(e.to_string()))?;
             let pieces = space::convex_pieces(&o);
-            let engine = sim3::RapierEngine::new(&pieces, o.bounds(), r, p).map_err(bad)?;
-            let (_, trials) =
-                cagecheck::sim::plan::plan(&s.map, &t).map_err(|e| bad(e.to_string()))?;
-            let bar = progress_bar(
-                trials
-                    .iter()
-                    .filter(|x| shard.is_none_or(|s| s.holds(x.index)))
-                    .count(),
-                &name,
-            );
-            let v = validate(&name, &s, &engine, &p, &t, &e, shard, &|| bar.inc(1))
-                .map_err(|e| bad(e.to_string()))?;
-            bar.finish_and_clear();
-            (v, outline_3d(&o))
+            let engine =
+                sim3::RapierEngine::new(&pieces, o.bounds(), r, scenario.physics).map_err(bad)?;
+            (run.trials(&s, &engine).map_err(bad)?, outline_3d(&o))
         }
     };
     write_report(&validation, &out_dir.join(&name), Some(&outline))?;
     Ok(validation)
+}
+
+/// One scenario's validation, in either dimension.
+struct Run<'a> {
+    name: &'a str,
+    scenario: &'a Scenario,
+    shard: Option<Shard>,
+}
+
+impl Run<'_> {
+    /// Plans and runs the trials with a progress bar.
+    fn trials<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
+        &self,
+        s: &Solution<D, O, F>,
+        engine: &E,
+    ) -> Result<Validation, String> {
+        let sc = self.scenario;
+        let (_, trials) = plan(&s.map, &sc.trials).map_err(|e| e.to_string())?;
+        let bar = progress_bar(
+            trials
+                .iter()
+                .filter(|x| self.shard.is_none_or(|s| s.holds(x.index)))
+                .count(),
+            self.name,
+        );
+        let v = validate(
+            self.name,
+            s,
+            engine,
+            &sc.physics,
+            &sc.trials,
+            &sc.expect,
+            self.shard,
+            &|| bar.inc(1),
+        )
+        .map_err(|e| e.to_string())?;
+        bar.finish_and_clear();
+        Ok(v)
+    }
 }
 
 /// `--quick`: one trial per placement and mode, few placements, short trials.

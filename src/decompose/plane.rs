@@ -10,7 +10,7 @@ use rstar::{RTree, RTreeObject, AABB};
 use spade::handles::{FixedFaceHandle, InnerTag};
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
-use crate::free_space::{FreeSpace, Portal};
+use crate::free_space::{nearest_holder, FreeSpace, Portal};
 use crate::geometry::{convex_convex, convex_hull, dot, orient, sub, Aabb, Closest, Point};
 use crate::object::plane::PolygonalObject;
 
@@ -479,20 +479,10 @@ impl FreeSpace<2> for PlanarFreeSpace {
     }
 
     fn locate(&self, p: Point<2>) -> Option<usize> {
-        let mut best: Option<(f64, usize)> = None;
-        for candidate in self
+        let candidates = self
             .index
             .locate_in_envelope_intersecting(&AABB::from_point(p))
-        {
-            let out = self.outside_by(candidate.cell, p);
-            if out == 0.0 {
-                return Some(candidate.cell);
-            }
-            if best.is_none_or(|(b, _)| out < b) {
-                best = Some((out, candidate.cell));
-            }
-        }
-        best.filter(|&(out, _)| out <= self.tolerance)
-            .map(|(_, c)| c)
+            .map(|c| c.cell);
+        nearest_holder(candidates, |c| self.outside_by(c, p), self.tolerance)
     }
 }

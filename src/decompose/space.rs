@@ -15,7 +15,7 @@ use rstar::{RTree, RTreeObject, AABB};
 use crate::decompose::polytope::{
     area, clip_polygon, closest_features, cross, planar_hull, Features, Plane, Polytope, P3,
 };
-use crate::free_space::{FreeSpace, Portal};
+use crate::free_space::{nearest_holder, FreeSpace, Portal};
 use crate::geometry::{dot, sub, Aabb, Closest, Point};
 use crate::object::space::PolyhedralObject;
 
@@ -580,12 +580,7 @@ fn solid_pieces(
     bounds: &Aabb<3>,
     eps: f64,
 ) -> (Vec<Polytope>, Vec<Plane>) {
-    let v = object.vertices();
-    let polygons: Vec<Vec<P3>> = object
-        .triangles()
-        .iter()
-        .map(|t| vec![v[t[0]], v[t[1]], v[t[2]]])
-        .collect();
+    let polygons = triangle_polygons(object);
     let (mut planes, plane_of) = polygon_planes(&polygons, eps);
     let (box_poly, box_planes) = Polytope::cuboid(bounds, planes.len());
     planes.extend(box_planes);
@@ -601,6 +596,16 @@ fn solid_pieces(
         .collect();
     let (shape, _, _) = merge_leaves(solid, &planes, eps);
     (shape.into_iter().flatten().collect(), planes)
+}
+
+/// The object's triangles as polygons.
+fn triangle_polygons(object: &PolyhedralObject) -> Vec<Vec<P3>> {
+    let v = object.vertices();
+    object
+        .triangles()
+        .iter()
+        .map(|t| vec![v[t[0]], v[t[1]], v[t[2]]])
+        .collect()
 }
 
 /// The object's interior as convex polytopes, each given by its vertices.
@@ -734,16 +739,7 @@ impl SpatialFreeSpace {
         let size = ob.longest_side();
         let eps = 1e-10 * bounds.longest_side();
         let (polygons, solid): (Vec<Vec<P3>>, Solidity<'_>) = match obstacle {
-            Obstacle::Object(o) => {
-                let v = o.vertices();
-                (
-                    o.triangles()
-                        .iter()
-                        .map(|t| vec![v[t[0]], v[t[1]], v[t[2]]])
-                        .collect(),
-                    Box::new(|p| o.contains(p)),
-                )
-            }
+            Obstacle::Object(o) => (triangle_polygons(o), Box::new(|p| o.contains(p))),
             Obstacle::Grown(o, ball) => {
                 let pieces = grown_pieces(o, ball, &bounds, eps);
                 let polygons = pieces
@@ -999,21 +995,15 @@ impl FreeSpace<3> for SpatialFreeSpace {
     }
 
     fn locate(&self, p: Point<3>) -> Option<usize> {
-        let mut best: Option<(f64, usize)> = None;
-        for candidate in self
+        let candidates = self
             .index
             .locate_in_envelope_intersecting(&AABB::from_point(p))
-        {
-            let out = self.cells[candidate.cell].outside_by(p, &self.planes);
-            if out <= 0.0 {
-                return Some(candidate.cell);
-            }
-            if best.is_none_or(|(b, _)| out < b) {
-                best = Some((out, candidate.cell));
-            }
-        }
-        best.filter(|&(out, _)| out <= self.tolerance)
-            .map(|(_, c)| c)
+            .map(|c| c.cell);
+        nearest_holder(
+            candidates,
+            |c| self.cells[c].outside_by(p, &self.planes),
+            self.tolerance,
+        )
     }
 }
 
