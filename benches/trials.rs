@@ -173,6 +173,94 @@ fn bare_3d(seed: u64) -> f64 {
     bodies[object].translation().x
 }
 
+/// Recording on against off on the planar scene: trials per second of the
+/// bare harness, of the harness keeping a frame every 8 steps, and of that
+/// plus encoding .rrd and .mcap; bytes per recorded trial.
+fn recording(engine: &cagecheck::sim::plane::RapierEngine, p: &PhysicsParams) {
+    use cagecheck::compare::{Class, TrialRecord};
+    use cagecheck::record::{mcap::mcap, rerun::rrd, trace, Scene};
+    let beam = vec![vec![
+        [-2.0, -1.5],
+        [2.0, -1.5],
+        [2.0, -1.0],
+        [0.5, -1.0],
+        [0.5, 1.0],
+        [2.0, 1.0],
+        [2.0, 1.5],
+        [-2.0, 1.5],
+        [-2.0, 1.0],
+        [-0.5, 1.0],
+        [-0.5, -1.0],
+        [-2.0, -1.0],
+    ]];
+    let o = PolygonalObject::new(&beam).expect("the I-beam is valid");
+    let s = cagecheck::solve::solve_planar(&o, 0.04, &Default::default()).expect("solvable");
+    let scene = Scene::planar(&s, 0.04);
+    let n = 100;
+    let record = |seed: u64| TrialRecord {
+        trial: seed as usize,
+        placement: 0,
+        a: vec![-0.6, 0.0],
+        b: vec![0.6, 0.0],
+        mode: Mode::Fixed,
+        seed,
+        separation: 1.2,
+        critical_distance: Some(2.6),
+        cage_set: Some(0),
+        swept_from: None,
+        class: Class::ClearlyCaged,
+        result: cagecheck::sim::TrialResult {
+            outcome: cagecheck::sim::Outcome::Held,
+            max_penetration: 0.0,
+            steps: 0,
+        },
+    };
+    let none = |_: &Placement<2>| None;
+    let clock = Instant::now();
+    for seed in 0..n {
+        std::hint::black_box(run_trial(
+            engine,
+            &TrialSpec {
+                placement: Placement {
+                    a: [-0.6, 0.0],
+                    b: [0.6, 0.0],
+                },
+                mode: Mode::Fixed,
+                seed,
+            },
+            p,
+            &none,
+        ));
+    }
+    let off = n as f64 / clock.elapsed().as_secs_f64();
+    let clock = Instant::now();
+    let traces: Vec<_> = (0..n)
+        .map(|seed| trace(engine, &record(seed), p, &none, 8, None))
+        .collect();
+    let traced = n as f64 / clock.elapsed().as_secs_f64();
+    let clock = Instant::now();
+    let (r, m) = (
+        rrd("bench", &scene, &traces).expect("rrd"),
+        mcap(&scene, &traces).expect("mcap"),
+    );
+    let encode = clock.elapsed().as_secs_f64();
+    let (r0, m0) = (
+        rrd("bench", &scene, &[]).expect("rrd").len(),
+        mcap(&scene, &[]).expect("mcap").len(),
+    );
+    println!("| planar I-beam, 1 thread | trials/s | bytes per recorded trial |");
+    println!("|---|---:|---:|");
+    println!("| recording off | {off:.0} | – |");
+    println!("| frames kept every 8 steps | {traced:.0} | – |");
+    println!(
+        "| frames kept and encoded | {:.0} | .rrd {:.0}, .mcap {:.0} |",
+        n as f64 / (n as f64 / traced + encode),
+        (r.len() - r0) as f64 / n as f64,
+        (m.len() - m0) as f64 / n as f64
+    );
+    println!();
+}
+
 /// Trials per second of `f` over `TRIALS` seeds, on `threads` threads.
 fn rate(threads: usize, f: &(dyn Fn(u64) -> f64 + Sync)) -> f64 {
     let pool = rayon::ThreadPoolBuilder::new()
@@ -268,6 +356,7 @@ fn main() {
         r.steps as f64
     };
 
+    recording(&e2, &p);
     println!("| scene | threads | bare rapier trials/s | harness trials/s | harness / bare |");
     println!("|---|---:|---:|---:|---:|");
     for threads in [1, 2] {

@@ -22,7 +22,8 @@
 //! The answer is then held against physics: [`sim`] runs the object
 //! perturbed between two round fingers in rapier (2-D or 3-D), [`compare`]
 //! classifies each trial against its prediction, [`validation`] runs a whole
-//! scenario's plan, and [`report`] writes it up. The library does no I/O.
+//! scenario's plan, [`report`] writes it up and [`record`] makes recordings
+//! for the rerun viewer and Foxglove. The library does no I/O.
 
 pub mod cage;
 pub mod compare;
@@ -32,6 +33,7 @@ pub mod free_space;
 pub mod geometry;
 pub mod graph;
 pub mod object;
+pub mod record;
 pub mod report;
 pub mod scenario;
 pub mod sim;

@@ -45,6 +45,9 @@ pub struct Validation {
     pub timings: RunTimings,
     pub records: Vec<TrialRecord>,
     pub replays: Vec<ReplayRecord>,
+    /// Recording files of this run, as written by the caller.
+    #[serde(default)]
+    pub recordings: Vec<String>,
 }
 
 /// The band τ: the widest round-finger bracket plus the engine's contact
@@ -182,7 +185,56 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
         },
         records,
         replays,
+        recordings: Vec::new(),
     })
+}
+
+/// Runs the trials `selection` picks again, recording them; each replayed
+/// placement's trace carries the solver's escape path.
+pub fn record_traces<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
+    solution: &Solution<D, O, F>,
+    engine: &E,
+    v: &Validation,
+    selection: crate::record::Selection,
+) -> Vec<crate::record::TrialTrace> {
+    let guide = |x: &crate::cage::Placement<D>| {
+        solution
+            .map
+            .escape_path(x)
+            .ok()
+            .and_then(|p| escape_motion(&p))
+    };
+    let up = |q: [f64; D]| -> [f64; 3] { std::array::from_fn(|i| if i < D { q[i] } else { 0.0 }) };
+    let chosen = crate::record::select(&v.records, &v.summary.violations, selection);
+    chosen
+        .par_iter()
+        .map(|&i| {
+            let r = &v.records[i];
+            let path = v
+                .replays
+                .iter()
+                .any(|p| p.placement == r.placement)
+                .then(|| {
+                    let x = crate::cage::Placement {
+                        a: std::array::from_fn(|k| r.a[k]),
+                        b: std::array::from_fn(|k| r.b[k]),
+                    };
+                    solution
+                        .map
+                        .escape_path(&x)
+                        .ok()
+                        .map(|p| p.waypoints.iter().map(|w| (up(w.a), up(w.b))).collect())
+                });
+            crate::record::trace(
+                engine,
+                r,
+                &v.physics,
+                &guide,
+                v.options.record_every,
+                path.flatten(),
+            )
+        })
+        .collect()
 }
 
 /// Why shard reports cannot be merged.

@@ -244,3 +244,54 @@ fn bad_input_exits_2_naming_the_problem() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("junk.json"));
 }
+
+#[test]
+fn record_writes_rrd_and_mcap_beside_the_report() {
+    let dir = TempDir::new("validate-record");
+    dir.write("beam.toml", BEAM);
+    let cwd = dir.path("");
+    // Recording is off unless asked for.
+    assert_eq!(
+        validate(&["beam.toml", "--out", "out"], &cwd).status.code(),
+        Some(0)
+    );
+    assert!(!dir.path("recordings").exists());
+    let o = validate(&["beam.toml", "--out", "out", "--record"], &cwd);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let (rrd, mcap) = (
+        dir.path("recordings/beam/seed-1.rrd"),
+        dir.path("recordings/beam/seed-1.mcap"),
+    );
+    assert!(
+        std::fs::metadata(&rrd).unwrap().len() > 0 && std::fs::metadata(&mcap).unwrap().len() > 0
+    );
+    let v = report(&dir.path("out"), "beam");
+    let files: Vec<&str> = v["recordings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_str().unwrap())
+        .collect();
+    assert!(
+        files.iter().any(|f| f.ends_with("seed-1.rrd"))
+            && files.iter().any(|f| f.ends_with("seed-1.mcap")),
+        "{files:?}"
+    );
+    let md = std::fs::read_to_string(dir.path("out/beam/report.md")).unwrap();
+    assert!(md.contains("seed-1.rrd") && md.contains("seed-1.mcap"));
+    // A scenario key turns it on too.
+    dir.write(
+        "rec.toml",
+        &BEAM.replace("per_placement = 1", "per_placement = 1\nrecord = \"all\""),
+    );
+    assert_eq!(
+        validate(&["rec.toml", "--out", "out"], &cwd).status.code(),
+        Some(0)
+    );
+    assert!(dir.path("recordings/rec/seed-1.mcap").exists());
+}

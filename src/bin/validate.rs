@@ -15,13 +15,14 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use cagecheck::decompose::{plane, space};
 use cagecheck::free_space::FreeSpace;
+use cagecheck::record::{self, Scene, Selection};
 use cagecheck::report::validation::{escape_rate_svg, markdown, placements_svg};
 use cagecheck::scenario::{Object, Scenario};
 use cagecheck::sim::plan::{plan, Shard};
 use cagecheck::sim::Engine;
 use cagecheck::sim::{plane as sim2, space as sim3};
 use cagecheck::solve::{solve_planar, solve_spatial, Solution};
-use cagecheck::validation::{merge, validate, Validation};
+use cagecheck::validation::{merge, record_traces, validate, Validation};
 use cli::{load_object, write_atomic, Failure};
 
 #[derive(Parser)]
@@ -45,6 +46,24 @@ struct Args {
     /// Fewer trials (one per placement and mode, 4 uniform, 4 per sweep).
     #[arg(long)]
     quick: bool,
+    /// Record trials for rerun and Foxglove: `default` (every violation and a
+    /// few held and escaped trials per cage set) or `all`.
+    #[arg(long, value_name = "WHICH", num_args = 0..=1, default_missing_value = "default", value_parser = ["default", "all", "off"])]
+    record: Option<String>,
+    /// Where recordings go: DIR/<scenario>/<run>.rrd and .mcap.
+    #[arg(long, value_name = "DIR", default_value = "recordings")]
+    recordings: PathBuf,
+    /// Stream the rerun recording to a running viewer (at URL, or the
+    /// default local one) instead of writing the .rrd file.
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = "")]
+    connect: Option<String>,
+}
+
+/// Where and how to record.
+struct RecordTo {
+    selection: Option<Selection>,
+    dir: PathBuf,
+    connect: Option<String>,
 }
 
 #[derive(Subcommand)]
@@ -116,6 +135,7 @@ fn run_scenario(
     out_dir: &Path,
     shard: Option<Shard>,
     quick: bool,
+    rec: &RecordTo,
 ) -> Result<Validation, Failure> {
     let (mut scenario, object) = load_object(path)?;
     let name = path
@@ -140,6 +160,7 @@ fn run_scenario(
         name: &name,
         scenario: &scenario,
         shard,
+        rec,
     };
     let (validation, outline) = match object {
         Object::Planar(o) => {
@@ -147,14 +168,22 @@ fn run_scenario(
             let pieces = plane::convex_pieces(&o).map_err(|e| bad(e.to_string()))?;
             let engine =
                 sim2::RapierEngine::new(&pieces, o.bounds(), r, scenario.physics).map_err(bad)?;
-            (run.trials(&s, &engine).map_err(bad)?, outline_2d(&o))
+            (
+                run.trials(&s, &engine, &|| Scene::planar(&s, r))
+                    .map_err(bad)?,
+                outline_2d(&o),
+            )
         }
         Object::Spatial(o, _) => {
             let s = solve_spatial(&o, r, &scenario.solver).map_err(|e| bad(e.to_string()))?;
             let pieces = space::convex_pieces(&o);
             let engine =
                 sim3::RapierEngine::new(&pieces, o.bounds(), r, scenario.physics).map_err(bad)?;
-            (run.trials(&s, &engine).map_err(bad)?, outline_3d(&o))
+            (
+                run.trials(&s, &engine, &|| Scene::spatial(&s, r))
+                    .map_err(bad)?,
+                outline_3d(&o),
+            )
         }
     };
     write_report(&validation, &out_dir.join(&name), Some(&outline))?;
@@ -166,14 +195,17 @@ struct Run<'a> {
     name: &'a str,
     scenario: &'a Scenario,
     shard: Option<Shard>,
+    rec: &'a RecordTo,
 }
 
 impl Run<'_> {
-    /// Plans and runs the trials with a progress bar.
+    /// Plans and runs the trials with a progress bar, then records the
+    /// chosen trials.
     fn trials<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
         &self,
         s: &Solution<D, O, F>,
         engine: &E,
+        scene: &dyn Fn() -> Scene,
     ) -> Result<Validation, String> {
         let sc = self.scenario;
         let (_, trials) = plan(&s.map, &sc.trials).map_err(|e| e.to_string())?;
@@ -184,7 +216,7 @@ impl Run<'_> {
                 .count(),
             self.name,
         );
-        let v = validate(
+        let mut v = validate(
             self.name,
             s,
             engine,
@@ -196,6 +228,57 @@ impl Run<'_> {
         )
         .map_err(|e| e.to_string())?;
         bar.finish_and_clear();
+        let selection = self.rec.selection.unwrap_or(sc.trials.record);
+        if selection == Selection::Off {
+            return Ok(v);
+        }
+        let traces = record_traces(s, engine, &v, selection);
+        let scene = scene();
+        let run = match self.shard {
+            Some(sh) => format!("seed-{}-shard-{}-of-{}", sc.trials.seed, sh.index, sh.count),
+            None => format!("seed-{}", sc.trials.seed),
+        };
+        let base = self.rec.dir.join(self.name).join(&run);
+        let failure = |e: Failure| e.message;
+        match &self.rec.connect {
+            Some(url) => {
+                let builder =
+                    rerun::RecordingStreamBuilder::new("cagecheck").recording_name(self.name);
+                let stream = if url.is_empty() {
+                    builder.connect_grpc()
+                } else {
+                    builder.connect_grpc_opts(url.clone())
+                }
+                .map_err(|e| format!("--connect: {e}"))?;
+                record::rerun::log(&stream, &scene, &traces).map_err(|e| e.to_string())?;
+                stream
+                    .flush_blocking()
+                    .map_err(|e| format!("--connect: {e}"))?;
+            }
+            None => {
+                let rrd =
+                    record::rerun::rrd(self.name, &scene, &traces).map_err(|e| e.to_string())?;
+                let file = base.with_extension("rrd");
+                write_atomic(&file, &rrd).map_err(failure)?;
+                v.recordings.push(file.display().to_string());
+            }
+        }
+        if let Some(t) = traces
+            .iter()
+            .find(|t| matches!(t.outcome, cagecheck::sim::Outcome::Escaped { .. }))
+            .or(traces.first())
+        {
+            let file = base.with_extension("svg");
+            write_atomic(
+                &file,
+                cagecheck::report::validation::trace_svg(&scene, t).as_bytes(),
+            )
+            .map_err(failure)?;
+        }
+        let bytes = record::mcap::mcap(&scene, &traces).map_err(|e| e.to_string())?;
+        let file = base.with_extension("mcap");
+        write_atomic(&file, &bytes).map_err(failure)?;
+        v.recordings.push(file.display().to_string());
         Ok(v)
     }
 }
@@ -218,12 +301,17 @@ fn write_report(
         message: format!("cannot encode the report: {e}"),
     })?;
     write_atomic(&dir.join("report.json"), json.as_bytes())?;
-    let mut links = vec![("escape rate against d/δ*", "escape-rate.svg")];
+    let mut links = vec![("escape rate against d/δ*", "escape-rate.svg".to_string())];
+    for r in &v.recordings {
+        let abs = std::path::absolute(r).unwrap_or_else(|_| PathBuf::from(r));
+        links.push(("recording", abs.display().to_string()));
+    }
     write_atomic(&dir.join("escape-rate.svg"), escape_rate_svg(v).as_bytes())?;
     if let Some(o) = outline {
         write_atomic(&dir.join("placements.svg"), placements_svg(v, o).as_bytes())?;
-        links.push(("tested placements", "placements.svg"));
+        links.push(("tested placements", "placements.svg".to_string()));
     }
+    let links: Vec<(&str, &str)> = links.iter().map(|(a, b)| (*a, b.as_str())).collect();
     write_atomic(&dir.join("report.md"), markdown(v, &links).as_bytes())
 }
 
@@ -296,9 +384,18 @@ fn main() {
             .transpose()
             .map_err(|e| Failure::input(format!("--shard: {e}")))?;
         let files = scenario_files(&args.scenarios)?;
+        let rec = RecordTo {
+            selection: args.record.as_deref().map(|w| match w {
+                "all" => Selection::All,
+                "off" => Selection::Off,
+                _ => Selection::Default,
+            }),
+            dir: args.recordings.clone(),
+            connect: args.connect.clone(),
+        };
         let mut failed = false;
         for f in &files {
-            let v = run_scenario(f, &args.out, shard, args.quick)?;
+            let v = run_scenario(f, &args.out, shard, args.quick, &rec)?;
             println!("{}", screen(&v, &args.out.join(&v.scenario)));
             failed |= !v.failures.is_empty();
         }

@@ -264,3 +264,103 @@ pub fn placements_svg(v: &Validation, outline: &[[[f64; 2]; 2]]) -> String {
     out.push_str("</svg>\n");
     out
 }
+
+/// A rendered frame strip of a recorded trial, in the world frame (the
+/// plane z = 0, or the xy projection in 3-D): the object outline at up to
+/// eight instants, fading from light to dark, and the fingers.
+pub fn trace_svg(scene: &crate::record::Scene, t: &crate::record::TrialTrace) -> String {
+    let picks: Vec<&crate::record::Frame> = if t.frames.len() <= 8 {
+        t.frames.iter().collect()
+    } else {
+        (0..8)
+            .map(|k| &t.frames[k * (t.frames.len() - 1) / 7])
+            .collect()
+    };
+    let place = |f: &crate::record::Frame, p: [f64; 3]| -> [f64; 2] {
+        let (tr, q) = f.object;
+        let (x, y, z, w) = (q[0], q[1], q[2], q[3]);
+        let r = [
+            [
+                1.0 - 2.0 * (y * y + z * z),
+                2.0 * (x * y - w * z),
+                2.0 * (x * z + w * y),
+            ],
+            [
+                2.0 * (x * y + w * z),
+                1.0 - 2.0 * (x * x + z * z),
+                2.0 * (y * z - w * x),
+            ],
+        ];
+        [
+            r[0][0] * p[0] + r[0][1] * p[1] + r[0][2] * p[2] + tr[0],
+            r[1][0] * p[0] + r[1][1] * p[1] + r[1][2] * p[2] + tr[1],
+        ]
+    };
+    let mut pts: Vec<[f64; 2]> = Vec::new();
+    for f in &picks {
+        for l in &scene.object_lines {
+            pts.extend(l.iter().map(|&p| place(f, p)));
+        }
+        pts.extend(f.fingers.iter().map(|p| [p[0], p[1]]));
+    }
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in &pts {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-9);
+    let (w, m) = (720.0, 24.0);
+    let s = (w - 2.0 * m) / span;
+    let h = (hi[1] - lo[1]) * s + 2.0 * m + 20.0;
+    let tx = |p: [f64; 2]| (m + (p[0] - lo[0]) * s, h - m - (p[1] - lo[1]) * s);
+    let mut out = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h:.0}" font-family="sans-serif" font-size="13"><rect width="{w}" height="{h:.0}" fill="white"/>"#
+    );
+    let n = picks.len().max(1);
+    for (k, f) in picks.iter().enumerate() {
+        let shade = 200 - (150 * k / n.max(2).saturating_sub(1).max(1)).min(150);
+        for l in &scene.object_lines {
+            let d: Vec<String> = l
+                .iter()
+                .map(|&p| {
+                    let q = tx(place(f, p));
+                    format!("{:.1},{:.1}", q.0, q.1)
+                })
+                .collect();
+            let _ = write!(
+                out,
+                r#"<polyline points="{}" fill="none" stroke="rgb({shade},{shade},{shade})" stroke-width="1.5"/>"#,
+                d.join(" ")
+            );
+        }
+    }
+    for f in picks.iter().take(1).chain(picks.last()) {
+        for p in &f.fingers {
+            let q = tx([p[0], p[1]]);
+            let _ = write!(
+                out,
+                r##"<circle cx="{:.1}" cy="{:.1}" r="{:.1}" fill="#1f3fdc"/>"##,
+                q.0,
+                q.1,
+                (scene.finger_radius * s).max(3.0)
+            );
+        }
+    }
+    let outcome = match &t.outcome {
+        Outcome::Escaped { time } => format!("escaped at {time:.2} s"),
+        Outcome::Held => "held".to_string(),
+        Outcome::Invalid { reason, .. } => format!("invalid: {reason}"),
+    };
+    let ratio = t
+        .critical_distance
+        .map_or(String::new(), |d| format!(" = {:.3} δ*", t.separation / d));
+    let _ = write!(
+        out,
+        r##"<text x="{m}" y="16" fill="#333">trial {}, {} fingers {:.4} apart{ratio}: {outcome} (outline at 8 instants, light to dark)</text>"##,
+        t.trial, t.mode, t.separation
+    );
+    out.push_str("</svg>\n");
+    out
+}

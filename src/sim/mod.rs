@@ -199,6 +199,14 @@ pub trait World<const D: usize> {
     fn to_world_angular(&self, w: [f64; 3]) -> [f64; 3];
     /// Replay: moves the (kinematic) fingers to these object-frame points.
     fn place_fingers(&mut self, a: Point<D>, b: Point<D>);
+    /// The object's pose in the world: translation and rotation quaternion
+    /// `[x, y, z, w]` (2-D: in the z = 0 plane, about z).
+    fn object_pose(&self) -> ([f64; 3], [f64; 4]);
+    /// The finger centres in the world (2-D: z = 0).
+    fn fingers_world(&self) -> [[f64; 3]; 2];
+    /// Active contact points between the fingers and the object (world
+    /// frame), with their penetration depth (negative when apart).
+    fn contacts(&self) -> Vec<([f64; 3], f64)>;
 }
 
 /// A scenario's object in the engine, from which worlds are built.
@@ -262,6 +270,18 @@ pub fn run_trial<const D: usize, E: Engine<D>>(
     p: &PhysicsParams,
     guide: Guide<'_, D>,
 ) -> TrialResult {
+    run_observed(engine, spec, p, guide, &mut |_, _| {})
+}
+
+/// [`run_trial`], calling `observe(time, world)` after every step: the same
+/// trial, step for step, for recording.
+pub fn run_observed<const D: usize, E: Engine<D>>(
+    engine: &E,
+    spec: &TrialSpec<D>,
+    p: &PhysicsParams,
+    guide: Guide<'_, D>,
+    observe: &mut dyn FnMut(f64, &E::World),
+) -> TrialResult {
     let mut world = engine.world(&spec.placement, spec.mode, false);
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
     let steps = p.steps();
@@ -295,6 +315,7 @@ pub fn run_trial<const D: usize, E: Engine<D>>(
             world.close(p.closing * m * size);
         }
         world.step();
+        observe((k + 1) as f64 * p.timestep, &world);
         if k % p.check_every == 0 || k + 1 == steps {
             let time = (k + 1) as f64 * p.timestep;
             let fingers = world.fingers_local();

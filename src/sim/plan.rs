@@ -39,6 +39,10 @@ pub struct TrialOptions {
     pub explicit: Vec<Vec<f64>>,
     /// Replay the escape path of every clearly free placement.
     pub replay: bool,
+    /// Which trials to record for rerun and Foxglove.
+    pub record: crate::record::Selection,
+    /// Steps between recorded frames.
+    pub record_every: usize,
 }
 
 impl Default for TrialOptions {
@@ -53,6 +57,8 @@ impl Default for TrialOptions {
             sweep_sets: 8,
             explicit: Vec::new(),
             replay: true,
+            record: crate::record::Selection::Off,
+            record_every: 8,
         }
     }
 }
@@ -114,6 +120,12 @@ impl TrialOptions {
         if self.per_placement == 0 {
             return Err(PlanError::Option {
                 key: "per_placement",
+                why: "must be at least 1",
+            });
+        }
+        if self.record_every == 0 {
+            return Err(PlanError::Option {
+                key: "record_every",
                 why: "must be at least 1",
             });
         }

@@ -8,6 +8,7 @@
 macro_rules! rapier_engine {
     ($rapier:ident, $dim:literal) => {
         use $rapier::math::{Pose, Vector};
+        use $rapier::parry::utils::PoseOpt;
         use $rapier::prelude::*;
 
         use crate::cage::Placement;
@@ -91,6 +92,36 @@ macro_rules! rapier_engine {
 
             fn to_world_angular(&self, w: [f64; 3]) -> [f64; 3] {
                 angular_to_world(self.bodies[self.object].position(), w)
+            }
+
+            fn object_pose(&self) -> ([f64; 3], [f64; 4]) {
+                pose_parts(self.bodies[self.object].position())
+            }
+
+            fn fingers_world(&self) -> [[f64; 3]; 2] {
+                self.fingers
+                    .map(|f| lift3(array(self.bodies[f].translation())))
+            }
+
+            fn contacts(&self) -> Vec<([f64; 3], f64)> {
+                let mut out = Vec::new();
+                for f in self.fingers {
+                    for &c in self.bodies[f].colliders() {
+                        for pair in self.narrow.contact_pairs_with(c) {
+                            if !pair.has_any_active_contact() {
+                                continue;
+                            }
+                            let co1 = &self.colliders[pair.collider1];
+                            for m in pair.manifolds() {
+                                let w1 = m.subshape_pos1().prepend_to(co1.position());
+                                for pt in &m.points {
+                                    out.push((lift3(array(w1 * pt.local_p1)), -pt.dist));
+                                }
+                            }
+                        }
+                    }
+                }
+                out
             }
 
             fn place_fingers(&mut self, a: Point<$dim>, b: Point<$dim>) {

@@ -1,0 +1,244 @@
+//! MCAP recordings with Foxglove's well-known schemas (JSON encoding), so
+//! that Foxglove's 3-D panel shows them with no set-up.
+//!
+//! Channels:
+//! - `/scene` (`foxglove.SceneUpdate`): the object, the cells and portals
+//!   and each cage set's tightest grasp (labelled with δ*), in frame
+//!   `object`, once at the start;
+//! - `/tf` (`foxglove.FrameTransform`): per recorded trial, `world` →
+//!   `trial_<id>/object` over time;
+//! - `/trials` (`foxglove.SceneUpdate`): per frame, the trial's object (in
+//!   its moving frame), its fingers and contacts (in `world`);
+//! - `/outcomes` (`cagecheck.TrialOutcome`): one message per trial.
+//!
+//! Trials follow one another on the log clock, each starting half a second
+//! after the previous one ended, so every channel is in time order.
+
+use std::collections::BTreeMap;
+use std::io::Cursor;
+
+use serde_json::{json, Value};
+
+use super::{Frame, RecordError, Scene, TrialTrace, P3};
+
+const SCENE_UPDATE: &str = include_str!("schemas/SceneUpdate.json");
+const FRAME_TRANSFORM: &str = include_str!("schemas/FrameTransform.json");
+const OUTCOME: &str = include_str!("schemas/TrialOutcome.json");
+
+fn time(t: f64) -> Value {
+    let ns = (t * 1e9).round().max(0.0) as u64;
+    json!({ "sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000 })
+}
+
+fn point(p: P3) -> Value {
+    json!({ "x": p[0], "y": p[1], "z": p[2] })
+}
+
+fn identity() -> Value {
+    json!({ "position": point([0.0; 3]), "orientation": { "x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0 } })
+}
+
+fn colour(r: f64, g: f64, b: f64, a: f64) -> Value {
+    json!({ "r": r, "g": g, "b": b, "a": a })
+}
+
+fn line(points: &[P3], kind: u8, thickness: f64, c: Value) -> Value {
+    json!({ "type": kind, "pose": identity(), "thickness": thickness, "scale_invariant": true, "points": points.iter().map(|&p| point(p)).collect::<Vec<_>>(), "color": c, "colors": [], "indices": [] })
+}
+
+fn entity(
+    t: f64,
+    frame: &str,
+    id: &str,
+    lines: Vec<Value>,
+    triangles: Vec<Value>,
+    spheres: Vec<Value>,
+    texts: Vec<Value>,
+) -> Value {
+    json!({
+        "timestamp": time(t), "frame_id": frame, "id": id, "lifetime": time(0.0), "frame_locked": true, "metadata": [],
+        "arrows": [], "cubes": [], "spheres": spheres, "cylinders": [], "lines": lines, "triangles": triangles, "texts": texts, "models": [],
+    })
+}
+
+const PALETTE: [(f64, f64, f64); 6] = [
+    (0.84, 0.15, 0.16),
+    (0.12, 0.47, 0.71),
+    (0.17, 0.63, 0.17),
+    (0.58, 0.40, 0.74),
+    (1.0, 0.50, 0.05),
+    (0.09, 0.75, 0.81),
+];
+
+fn object_geometry(scene: &Scene) -> (Vec<Value>, Vec<Value>) {
+    let grey = || colour(0.35, 0.35, 0.35, 1.0);
+    let lines = scene
+        .object_lines
+        .iter()
+        .map(|l| line(l, 0, 2.0, grey()))
+        .collect();
+    let triangles = match &scene.object_mesh {
+        Some((v, t)) => vec![json!({
+            "pose": identity(),
+            "points": t.iter().flat_map(|tri| tri.iter().map(|&i| point(v[i as usize]))).collect::<Vec<_>>(),
+            "color": colour(0.6, 0.6, 0.6, 0.8), "colors": [], "indices": [],
+        })],
+        None => Vec::new(),
+    };
+    (lines, triangles)
+}
+
+fn scene_update(scene: &Scene) -> Value {
+    let (lines, triangles) = object_geometry(scene);
+    let mut entities = vec![entity(
+        0.0,
+        "object",
+        "object",
+        lines,
+        triangles,
+        vec![],
+        vec![],
+    )];
+    let cells: Vec<Value> = scene
+        .cells
+        .iter()
+        .flatten()
+        .map(|l| line(l, 0, 1.0, colour(0.7, 0.7, 0.7, 0.6)))
+        .collect();
+    entities.push(entity(
+        0.0,
+        "object",
+        "cells",
+        cells,
+        vec![],
+        vec![],
+        vec![],
+    ));
+    let portals: Vec<Value> = scene
+        .portals
+        .iter()
+        .map(|l| line(l, 0, 1.0, colour(0.42, 0.62, 0.83, 0.8)))
+        .collect();
+    entities.push(entity(
+        0.0,
+        "object",
+        "portals",
+        portals,
+        vec![],
+        vec![],
+        vec![],
+    ));
+    for s in &scene.cage_sets {
+        let (r, g, b) = PALETTE[s.id % PALETTE.len()];
+        let label = if s.critical_distance.is_finite() {
+            format!("set {} δ*={:.4}", s.id, s.critical_distance)
+        } else {
+            format!("set {} δ*=inf", s.id)
+        };
+        let grasp = line(&[s.tightest.0, s.tightest.1], 0, 3.0, colour(r, g, b, 1.0));
+        let text = json!({ "pose": { "position": point(s.tightest.0), "orientation": { "x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0 } }, "billboard": true, "font_size": 14.0, "scale_invariant": true, "color": colour(r, g, b, 1.0), "text": label });
+        entities.push(entity(
+            0.0,
+            "object",
+            &format!("cage_set_{}", s.id),
+            vec![grasp],
+            vec![],
+            vec![],
+            vec![text],
+        ));
+    }
+    json!({ "deletions": [], "entities": entities })
+}
+
+fn sphere(p: P3, radius: f64, c: Value) -> Value {
+    json!({ "pose": { "position": point(p), "orientation": { "x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0 } }, "size": point([2.0 * radius; 3]), "color": c })
+}
+
+fn frame_messages(scene: &Scene, t: &TrialTrace, f: &Frame, at: f64) -> (Value, Value) {
+    let child = format!("trial_{}/object", t.trial);
+    let (tr, q) = f.object;
+    let tf = json!({ "timestamp": time(at), "parent_frame_id": "world", "child_frame_id": child, "translation": point(tr), "rotation": { "x": q[0], "y": q[1], "z": q[2], "w": q[3] } });
+    let (lines, triangles) = object_geometry(scene);
+    let fingers: Vec<Value> = f
+        .fingers
+        .iter()
+        .map(|&p| sphere(p, scene.finger_radius, colour(0.1, 0.1, 0.9, 1.0)))
+        .collect();
+    let contacts: Vec<Value> = f
+        .contacts
+        .iter()
+        .map(|&(p, _)| sphere(p, 0.3 * scene.finger_radius, colour(1.0, 0.6, 0.0, 1.0)))
+        .collect();
+    let update = json!({ "deletions": [], "entities": [
+        entity(at, &child, &format!("trial_{}/object", t.trial), lines, triangles, vec![], vec![]),
+        entity(at, "world", &format!("trial_{}/fingers", t.trial), vec![], vec![], fingers.into_iter().chain(contacts).collect(), vec![]),
+    ]});
+    (tf, update)
+}
+
+/// The recording as MCAP bytes.
+pub fn mcap(scene: &Scene, traces: &[TrialTrace]) -> Result<Vec<u8>, RecordError> {
+    let err = |e: mcap::McapError| RecordError::Mcap(e.to_string());
+    let mut w = mcap::Writer::new(Cursor::new(Vec::new())).map_err(err)?;
+    let su = w
+        .add_schema(
+            "foxglove.SceneUpdate",
+            "jsonschema",
+            SCENE_UPDATE.as_bytes(),
+        )
+        .map_err(err)?;
+    let ft = w
+        .add_schema(
+            "foxglove.FrameTransform",
+            "jsonschema",
+            FRAME_TRANSFORM.as_bytes(),
+        )
+        .map_err(err)?;
+    let oc = w
+        .add_schema("cagecheck.TrialOutcome", "jsonschema", OUTCOME.as_bytes())
+        .map_err(err)?;
+    let none = BTreeMap::new();
+    let scene_ch = w.add_channel(su, "/scene", "json", &none).map_err(err)?;
+    let tf_ch = w.add_channel(ft, "/tf", "json", &none).map_err(err)?;
+    let trials_ch = w.add_channel(su, "/trials", "json", &none).map_err(err)?;
+    let outcome_ch = w.add_channel(oc, "/outcomes", "json", &none).map_err(err)?;
+    let mut seq = 0u32;
+    let mut put = |w: &mut mcap::Writer<Cursor<Vec<u8>>>,
+                   channel: u16,
+                   at: f64,
+                   v: &Value|
+     -> Result<(), RecordError> {
+        seq += 1;
+        let ns = (at * 1e9).round().max(0.0) as u64;
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: seq,
+            log_time: ns,
+            publish_time: ns,
+        };
+        w.write_to_known_channel(&header, v.to_string().as_bytes())
+            .map_err(err)
+    };
+    put(&mut w, scene_ch, 0.0, &scene_update(scene))?;
+    let mut start = 0.5;
+    for t in traces {
+        for f in &t.frames {
+            let at = start + f.time;
+            let (tf, update) = frame_messages(scene, t, f, at);
+            put(&mut w, tf_ch, at, &tf)?;
+            put(&mut w, trials_ch, at, &update)?;
+        }
+        let end = start + t.frames.last().map_or(0.0, |f| f.time);
+        let outcome = serde_json::to_value(&t.outcome).unwrap_or(Value::Null);
+        let msg = json!({
+            "timestamp": time(end), "trial": t.trial, "mode": t.mode.to_string(), "seed": t.seed,
+            "outcome": outcome, "separation": t.separation,
+            "critical_distance": t.critical_distance.map_or(json!("inf"), |d| json!(d)),
+            "cage_set": t.cage_set, "start": time(start),
+        });
+        put(&mut w, outcome_ch, end, &msg)?;
+        start = end + 0.5;
+    }
+    w.finish().map_err(err)?;
+    Ok(w.into_inner().into_inner())
+}

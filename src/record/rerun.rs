@@ -1,0 +1,188 @@
+//! Recordings for the rerun viewer.
+//!
+//! Entity paths:
+//! - `object`, `cells/<k>`, `portals`, `cage_sets/<id>` (static, object frame;
+//!   each cage set's cells and tightest grasp coloured, labelled with δ*);
+//! - `trials/<id>/world/object` (the object's pose over `sim_time`, with its
+//!   geometry under it) and `trials/<id>/world/fingers`, `…/contacts`;
+//! - `trials/<id>/object_frame/fingers` (the fingers seen from the object)
+//!   and `…/escape_path` (the solver's path, when replayed);
+//! - `trials/<id>/outcome` (text) and `trials/<id>/critical_distance`
+//!   (scalar).
+
+use ::rerun as rr;
+
+use super::{RecordError, Scene, TrialTrace, P3};
+
+const PALETTE: [[u8; 3]; 6] = [
+    [214, 39, 40],
+    [31, 119, 180],
+    [44, 160, 44],
+    [148, 103, 189],
+    [255, 127, 14],
+    [23, 190, 207],
+];
+
+fn f32s(p: P3) -> [f32; 3] {
+    [p[0] as f32, p[1] as f32, p[2] as f32]
+}
+
+fn err(e: impl std::fmt::Display) -> RecordError {
+    RecordError::Rerun(e.to_string())
+}
+
+fn object(rec: &rr::RecordingStream, path: &str, scene: &Scene) -> Result<(), RecordError> {
+    let strips: Vec<Vec<[f32; 3]>> = scene
+        .object_lines
+        .iter()
+        .map(|l| l.iter().map(|&p| f32s(p)).collect())
+        .collect();
+    rec.log_static(
+        format!("{path}/outline"),
+        &rr::LineStrips3D::new(strips).with_colors([rr::Color::from_rgb(60, 60, 60)]),
+    )
+    .map_err(err)?;
+    if let Some((v, t)) = &scene.object_mesh {
+        let mesh = rr::Mesh3D::new(v.iter().map(|&p| f32s(p)))
+            .with_triangle_indices(t.iter().map(|t| rr::components::TriangleIndices::from(*t)))
+            .with_albedo_factor(rr::datatypes::Rgba32::from_unmultiplied_rgba(
+                150, 150, 150, 200,
+            ));
+        rec.log_static(format!("{path}/surface"), &mesh)
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// Logs a whole recording into `rec` (a file, memory or a live viewer).
+pub fn log(
+    rec: &rr::RecordingStream,
+    scene: &Scene,
+    traces: &[TrialTrace],
+) -> Result<(), RecordError> {
+    object(rec, "object", scene)?;
+    for (k, cell) in scene.cells.iter().enumerate() {
+        let strips: Vec<Vec<[f32; 3]>> = cell
+            .iter()
+            .map(|l| l.iter().map(|&p| f32s(p)).collect())
+            .collect();
+        rec.log_static(
+            format!("cells/{k}"),
+            &rr::LineStrips3D::new(strips).with_colors([rr::Color::from_rgb(180, 180, 180)]),
+        )
+        .map_err(err)?;
+    }
+    let portals: Vec<Vec<[f32; 3]>> = scene
+        .portals
+        .iter()
+        .map(|l| l.iter().map(|&p| f32s(p)).collect())
+        .collect();
+    rec.log_static(
+        "portals",
+        &rr::LineStrips3D::new(portals).with_colors([rr::Color::from_rgb(106, 159, 212)]),
+    )
+    .map_err(err)?;
+    for s in &scene.cage_sets {
+        let [r, g, b] = PALETTE[s.id % PALETTE.len()];
+        let label = if s.critical_distance.is_finite() {
+            format!("set {} δ*={:.4}", s.id, s.critical_distance)
+        } else {
+            format!("set {} δ*=inf", s.id)
+        };
+        let grasp = rr::LineStrips3D::new([vec![f32s(s.tightest.0), f32s(s.tightest.1)]])
+            .with_colors([rr::Color::from_rgb(r, g, b)])
+            .with_labels([label]);
+        rec.log_static(format!("cage_sets/{}/grasp", s.id), &grasp)
+            .map_err(err)?;
+        let strips: Vec<Vec<[f32; 3]>> = s
+            .cells
+            .iter()
+            .flat_map(|&c| scene.cells[c].iter())
+            .map(|l| l.iter().map(|&p| f32s(p)).collect())
+            .collect();
+        rec.log_static(
+            format!("cage_sets/{}/cells", s.id),
+            &rr::LineStrips3D::new(strips).with_colors([rr::Color::from_rgb(r, g, b)]),
+        )
+        .map_err(err)?;
+        if s.critical_distance.is_finite() {
+            rec.log_static(
+                format!("cage_sets/{}/critical_distance", s.id),
+                &rr::Scalars::single(s.critical_distance),
+            )
+            .map_err(err)?;
+        }
+    }
+    let radius = scene.finger_radius as f32;
+    for t in traces {
+        let base = format!("trials/{}", t.trial);
+        object(rec, &format!("{base}/world/object"), scene)?;
+        if let Some(path) = &t.escape_path {
+            let strips = vec![
+                path.iter().map(|w| f32s(w.0)).collect::<Vec<_>>(),
+                path.iter().map(|w| f32s(w.1)).collect::<Vec<_>>(),
+            ];
+            rec.log_static(
+                format!("{base}/object_frame/escape_path"),
+                &rr::LineStrips3D::new(strips).with_colors([rr::Color::from_rgb(230, 120, 20)]),
+            )
+            .map_err(err)?;
+        }
+        for f in &t.frames {
+            rec.set_duration_secs("sim_time", f.time);
+            let (tr, q) = f.object;
+            let pose = rr::Transform3D::from_translation_rotation(
+                f32s(tr),
+                rr::Quaternion::from_xyzw([q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32]),
+            );
+            rec.log(format!("{base}/world/object"), &pose)
+                .map_err(err)?;
+            rec.log(
+                format!("{base}/world/fingers"),
+                &rr::Points3D::new(f.fingers.map(f32s))
+                    .with_radii([radius])
+                    .with_colors([rr::Color::from_rgb(30, 30, 220)]),
+            )
+            .map_err(err)?;
+            rec.log(
+                format!("{base}/object_frame/fingers"),
+                &rr::Points3D::new(f.fingers_local.map(f32s))
+                    .with_radii([radius])
+                    .with_colors([rr::Color::from_rgb(30, 30, 220)]),
+            )
+            .map_err(err)?;
+            let contacts: Vec<[f32; 3]> = f.contacts.iter().map(|c| f32s(c.0)).collect();
+            rec.log(
+                format!("{base}/world/contacts"),
+                &rr::Points3D::new(contacts)
+                    .with_radii([0.3 * radius])
+                    .with_colors([rr::Color::from_rgb(255, 150, 0)]),
+            )
+            .map_err(err)?;
+        }
+        let end = t.frames.last().map_or(0.0, |f| f.time);
+        rec.set_duration_secs("sim_time", end);
+        let critical = t
+            .critical_distance
+            .map_or("inf".to_string(), |d| format!("{d:.6}"));
+        let text = format!("trial {} ({} mode, seed {}): {:?}; separation {:.6}, predicted critical distance {critical}", t.trial, t.mode, t.seed, t.outcome, t.separation);
+        rec.log(format!("{base}/outcome"), &rr::TextLog::new(text))
+            .map_err(err)?;
+        if let Some(d) = t.critical_distance {
+            rec.log(format!("{base}/critical_distance"), &rr::Scalars::single(d))
+                .map_err(err)?;
+        }
+    }
+    Ok(())
+}
+
+/// The recording as `.rrd` bytes.
+pub fn rrd(name: &str, scene: &Scene, traces: &[TrialTrace]) -> Result<Vec<u8>, RecordError> {
+    let (rec, storage) = rr::RecordingStreamBuilder::new("cagecheck")
+        .recording_name(name)
+        .memory()
+        .map_err(err)?;
+    log(&rec, scene, traces)?;
+    rec.flush_blocking().map_err(err)?;
+    rr::sink::MemorySinkStorage::concat_memory_sinks_as_bytes(&[&storage]).map_err(err)
+}
