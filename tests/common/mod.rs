@@ -291,57 +291,11 @@ impl Oracle {
                 }
             }
         }
-        // Grid points connected to the border are in the unbounded region.
-        let mut outer = vec![false; g];
-        let mut stack = border.clone();
-        for &b in &border {
-            outer[b] = true;
-        }
-        while let Some(u) = stack.pop() {
-            for &v in &adj[u] {
-                if !outer[v as usize] {
-                    outer[v as usize] = true;
-                    stack.push(v as usize);
-                }
-            }
-        }
         let sep = |u: usize, v: usize| {
             let (p, q) = (points[u], points[v]);
             ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
         };
-        let mut value = vec![f64::INFINITY; g * g];
-        let mut heap = BinaryHeap::new();
-        for u in 0..g {
-            if outer[u] {
-                value[u * g + u] = 0.0;
-                heap.push(Reverse((0u64, (u * g + u) as u64)));
-            }
-        }
-        let key = |d: f64| d.to_bits();
-        while let Some(Reverse((bits, node))) = heap.pop() {
-            let d = f64::from_bits(bits);
-            let node = node as usize;
-            if d > value[node] {
-                continue;
-            }
-            let (u, v) = (node / g, node % g);
-            for &u2 in &adj[u] {
-                let n2 = u2 as usize * g + v;
-                let nd = d.max(sep(u2 as usize, v));
-                if nd < value[n2] {
-                    value[n2] = nd;
-                    heap.push(Reverse((key(nd), n2 as u64)));
-                }
-            }
-            for &v2 in &adj[v] {
-                let n2 = u * g + v2 as usize;
-                let nd = d.max(sep(u, v2 as usize));
-                if nd < value[n2] {
-                    value[n2] = nd;
-                    heap.push(Reverse((key(nd), n2 as u64)));
-                }
-            }
-        }
+        let value = pair_bottleneck(&adj, &border, sep);
         Oracle {
             points,
             value,
@@ -358,6 +312,58 @@ impl Oracle {
     pub fn at(&self, u: usize, v: usize) -> f64 {
         self.value[u * self.points.len() + v]
     }
+}
+
+/// The oracle's search over ordered pairs of grid points (u, v): one finger
+/// moves along a grid edge at a time; a path's value is its largest
+/// separation `sep`. Starts at the pairs (u, u) of points connected to the
+/// border (the unbounded region); unreached pairs stay ∞.
+pub fn pair_bottleneck(
+    adj: &[Vec<u32>],
+    border: &[usize],
+    sep: impl Fn(usize, usize) -> f64,
+) -> Vec<f64> {
+    let g = adj.len();
+    let mut outer = vec![false; g];
+    let mut stack = border.to_vec();
+    for &b in border {
+        outer[b] = true;
+    }
+    while let Some(u) = stack.pop() {
+        for &v in &adj[u] {
+            if !outer[v as usize] {
+                outer[v as usize] = true;
+                stack.push(v as usize);
+            }
+        }
+    }
+    let mut value = vec![f64::INFINITY; g * g];
+    let mut heap = BinaryHeap::new();
+    for u in (0..g).filter(|&u| outer[u]) {
+        value[u * g + u] = 0.0;
+        heap.push(Reverse((0u64, (u * g + u) as u64)));
+    }
+    while let Some(Reverse((bits, node))) = heap.pop() {
+        let d = f64::from_bits(bits);
+        let node = node as usize;
+        if d > value[node] {
+            continue;
+        }
+        let (u, v) = (node / g, node % g);
+        let moves = adj[u]
+            .iter()
+            .map(|&u2| (u2 as usize, v))
+            .chain(adj[v].iter().map(|&v2| (u, v2 as usize)));
+        for (a, b) in moves {
+            let next = a * g + b;
+            let nd = d.max(sep(a, b));
+            if nd < value[next] {
+                value[next] = nd;
+                heap.push(Reverse((nd.to_bits(), next as u64)));
+            }
+        }
+    }
+    value
 }
 
 /// Compares the solver with the oracle at every grid placement. Returns the

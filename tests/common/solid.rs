@@ -7,9 +7,6 @@
 //! at a time along 26-neighbourhood grid edges.
 #![allow(dead_code)]
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
-
 use cagecheck::object::mesh_format::RawMesh;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -308,53 +305,9 @@ impl Oracle3 {
                 }
             }
         }
-        let mut outer = vec![false; g];
-        let mut stack = border.clone();
-        for &b in &border {
-            outer[b] = true;
-        }
-        while let Some(u) = stack.pop() {
-            for &v in &adj[u] {
-                if !outer[v as usize] {
-                    outer[v as usize] = true;
-                    stack.push(v as usize);
-                }
-            }
-        }
         let sep =
             |u: usize, v: usize| dot(sub(points[u], points[v]), sub(points[u], points[v])).sqrt();
-        let mut value = vec![f64::INFINITY; g * g];
-        let mut heap = BinaryHeap::new();
-        for u in 0..g {
-            if outer[u] {
-                value[u * g + u] = 0.0;
-                heap.push(Reverse((0u64, (u * g + u) as u64)));
-            }
-        }
-        while let Some(Reverse((bits, node))) = heap.pop() {
-            let d = f64::from_bits(bits);
-            let node = node as usize;
-            if d > value[node] {
-                continue;
-            }
-            let (u, v) = (node / g, node % g);
-            for &u2 in &adj[u] {
-                let n2 = u2 as usize * g + v;
-                let nd = d.max(sep(u2 as usize, v));
-                if nd < value[n2] {
-                    value[n2] = nd;
-                    heap.push(Reverse((nd.to_bits(), n2 as u64)));
-                }
-            }
-            for &v2 in &adj[v] {
-                let n2 = u * g + v2 as usize;
-                let nd = d.max(sep(u, v2 as usize));
-                if nd < value[n2] {
-                    value[n2] = nd;
-                    heap.push(Reverse((nd.to_bits(), n2 as u64)));
-                }
-            }
-        }
+        let value = super::pair_bottleneck(&adj, &border, sep);
         Oracle3 {
             points,
             value,
