@@ -5,14 +5,13 @@
 //! solve to the same cage sets as the cleaned polygon.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use serde_json::Value;
 
 mod common;
+use common::cage_cli::*;
 use common::TempDir;
-
-const CAGE: &str = env!("CARGO_BIN_EXE_cage");
 
 /// The I-beam of `scenarios/i-beam.toml`.
 const I_BEAM: &str = "[[-2, -1.5], [2, -1.5], [2, -1], [0.5, -1], [0.5, 1], [2, 1], [2, 1.5], [-2, 1.5], [-2, 1], [-0.5, 1], [-0.5, -1], [-2, -1]]";
@@ -20,18 +19,6 @@ const I_BEAM: &str = "[[-2, -1.5], [2, -1.5], [2, -1], [0.5, -1], [0.5, 1], [2, 
 /// A valid ring far from the origin, so that a bad ring placed after it has
 /// index 1 and the message must name ring 1.
 const FAR_RING: &str = "[[10, 10], [11, 10], [11, 11]]";
-
-fn run(args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(CAGE).args(args).output().expect("run cage")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn stdout(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
 
 /// Asserts a bad-input failure: exit code 2, no panic, every `needles` in
 /// stderr. Returns stderr.

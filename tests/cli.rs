@@ -11,14 +11,12 @@
 //! squeeze is across the web, separation w = 1.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use serde_json::Value;
 
 mod common;
+use common::cage_cli::*;
 use common::TempDir;
-
-const CAGE: &str = env!("CARGO_BIN_EXE_cage");
 
 const HOLE: &str =
     "[object]\npolygons = [[[0, 0], [4, 0], [4, 4], [0, 4]], [[1, 1], [3, 1], [3, 3], [1, 3]]]\n";
@@ -33,62 +31,6 @@ fn i_beam() -> PathBuf {
         .join("i-beam.toml")
 }
 
-/// Runs `cage` and asserts success; returns stdout.
-#[track_caller]
-fn run_ok(args: &[&std::ffi::OsStr]) -> String {
-    let out = run(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(0), "cage {args:?} failed:\n{err}");
-    assert!(!err.contains("panicked"), "{err}");
-    String::from_utf8(out.stdout).expect("UTF-8 stdout")
-}
-
-fn run(args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(CAGE).args(args).output().expect("run cage")
-}
-
-fn solve_json(scenario: &Path) -> Value {
-    let text = run_ok(&["solve".as_ref(), scenario.as_os_str(), "--json".as_ref()]);
-    assert_eq!(
-        text.trim().lines().count(),
-        1,
-        "one JSON object on one line:\n{text}"
-    );
-    serde_json::from_str(text.trim()).expect("valid JSON")
-}
-
-fn query(scenario: &Path, placements: &str) -> Vec<Value> {
-    let dir = TempDir::new("query");
-    let file = dir.write("placements.txt", placements);
-    let text = run_ok(&[
-        "query".as_ref(),
-        scenario.as_os_str(),
-        "--placements".as_ref(),
-        file.as_os_str(),
-    ]);
-    text.lines()
-        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("bad JSON line {l:?}: {e}")))
-        .collect()
-}
-
-fn path_json(scenario: &Path, a: &str, b: &str) -> Value {
-    let text = run_ok(&[
-        "path".as_ref(),
-        scenario.as_os_str(),
-        "--a".as_ref(),
-        a.as_ref(),
-        "--b".as_ref(),
-        b.as_ref(),
-        "--json".as_ref(),
-    ]);
-    assert_eq!(text.trim().lines().count(), 1, "{text}");
-    serde_json::from_str(text.trim()).expect("valid JSON")
-}
-
-fn num(v: &Value) -> f64 {
-    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
-}
-
 fn point(v: &Value) -> [f64; 2] {
     let a = v.as_array().unwrap_or_else(|| panic!("not an array: {v}"));
     assert_eq!(a.len(), 2, "{v}");
@@ -97,22 +39,6 @@ fn point(v: &Value) -> [f64; 2] {
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
-}
-
-#[track_caller]
-fn assert_close(got: f64, want: f64) {
-    assert!((got - want).abs() < 1e-9, "{got} != {want}");
-}
-
-fn keys(v: &Value) -> Vec<String> {
-    let mut k: Vec<String> = v
-        .as_object()
-        .unwrap_or_else(|| panic!("not an object: {v}"))
-        .keys()
-        .cloned()
-        .collect();
-    k.sort();
-    k
 }
 
 // --- solve ----------------------------------------------------------------

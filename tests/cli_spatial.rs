@@ -16,17 +16,15 @@
 //! δ* = sqrt(((W + w)/2)² + p²) = sqrt(2.5² + 0.3²). The tightest squeeze
 //! is across the web, separation w = 1.
 
-use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use cagecheck::object::mesh_format::{parse_obj, RawMesh};
 use serde_json::Value;
 
 mod common;
+use common::cage_cli::*;
 use common::TempDir;
-
-const CAGE: &str = env!("CARGO_BIN_EXE_cage");
 
 type P = [f64; 3];
 
@@ -48,45 +46,6 @@ fn repo_scenario(name: &str) -> PathBuf {
 // ---------------------------------------------------------------------------
 // Running the binary.
 
-fn run(args: &[&OsStr]) -> Output {
-    Command::new(CAGE).args(args).output().expect("run cage")
-}
-
-fn run_in(dir: &Path, args: &[&OsStr]) -> Output {
-    Command::new(CAGE)
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run cage")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn stdout(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-/// Asserts success and no panic; returns stdout.
-#[track_caller]
-fn assert_ok(out: &Output) -> String {
-    let err = stderr(out);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "exit code\nstdout:\n{}\nstderr:\n{err}",
-        stdout(out)
-    );
-    assert!(!err.contains("panicked"), "panic in stderr:\n{err}");
-    stdout(out)
-}
-
-#[track_caller]
-fn run_ok(args: &[&OsStr]) -> String {
-    assert_ok(&run(args))
-}
-
 /// Asserts a bad-input failure: exit code 2, no panic, nothing on stdout,
 /// every needle in stderr. Returns stderr.
 #[track_caller]
@@ -106,46 +65,8 @@ fn assert_rejected(out: &Output, needles: &[&str]) -> String {
     err
 }
 
-fn solve_json(scenario: &Path) -> Value {
-    let text = run_ok(&["solve".as_ref(), scenario.as_os_str(), "--json".as_ref()]);
-    assert_eq!(text.trim().lines().count(), 1, "one JSON line:\n{text}");
-    serde_json::from_str(text.trim()).expect("valid JSON")
-}
-
-fn query(scenario: &Path, placements: &str) -> Vec<Value> {
-    let dir = TempDir::new("sp-query");
-    let file = dir.write("placements.txt", placements);
-    let text = run_ok(&[
-        "query".as_ref(),
-        scenario.as_os_str(),
-        "--placements".as_ref(),
-        file.as_os_str(),
-    ]);
-    text.lines()
-        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("bad JSON line {l:?}: {e}")))
-        .collect()
-}
-
-fn path_json(scenario: &Path, a: &str, b: &str) -> Value {
-    let text = run_ok(&[
-        "path".as_ref(),
-        scenario.as_os_str(),
-        "--a".as_ref(),
-        a.as_ref(),
-        "--b".as_ref(),
-        b.as_ref(),
-        "--json".as_ref(),
-    ]);
-    assert_eq!(text.trim().lines().count(), 1, "{text}");
-    serde_json::from_str(text.trim()).expect("valid JSON")
-}
-
 // ---------------------------------------------------------------------------
 // JSON helpers.
-
-fn num(v: &Value) -> f64 {
-    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
-}
 
 fn point(v: &Value) -> P {
     let a = v.as_array().unwrap_or_else(|| panic!("not an array: {v}"));
@@ -155,22 +76,6 @@ fn point(v: &Value) -> P {
 
 fn dist(a: P, b: P) -> f64 {
     (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt()
-}
-
-#[track_caller]
-fn assert_close(got: f64, want: f64) {
-    assert!((got - want).abs() < 1e-9, "{got} != {want}");
-}
-
-fn keys(v: &Value) -> Vec<String> {
-    let mut k: Vec<String> = v
-        .as_object()
-        .unwrap_or_else(|| panic!("not an object: {v}"))
-        .keys()
-        .cloned()
-        .collect();
-    k.sort();
-    k
 }
 
 fn critical_distances(v: &Value) -> Vec<f64> {

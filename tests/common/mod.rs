@@ -9,6 +9,7 @@
 //! critical distance from above.
 #![allow(dead_code)]
 
+pub mod cage_cli;
 pub mod solid;
 
 use std::cmp::Reverse;
