@@ -26,16 +26,21 @@
 //! for the rerun viewer and Foxglove. The library does no I/O.
 
 pub mod cage;
-pub mod compare;
 pub mod critical;
 pub mod decompose;
 pub mod free_space;
 pub mod geometry;
 pub mod graph;
 pub mod object;
-pub mod record;
 pub mod report;
 pub mod scenario;
-pub mod sim;
 pub mod solve;
+
+#[cfg(feature = "harness")]
+pub mod compare;
+#[cfg(feature = "harness")]
+pub mod record;
+#[cfg(feature = "harness")]
+pub mod sim;
+#[cfg(feature = "harness")]
 pub mod validation;

@@ -26,6 +26,7 @@
 use serde::Deserialize;
 
 use crate::geometry::Point;
+use crate::solve::{InvalidOption, SolverOptions};
 use crate::object::mesh_format::{parse_by_extension, FormatError, RawMesh};
 use crate::object::plane::{PolygonError, PolygonalObject};
 use crate::object::space::{MeshError, PolyhedralObject};
@@ -50,22 +51,21 @@ pub enum ScenarioError {
     Mesh { key: String, source: MeshError },
     #[error("[fingers].radius = {0}: the radius must be finite and at least 0")]
     Radius(f64),
+    #[cfg(feature = "harness")]
     #[error("[physics].{key} = {value}: {why}")]
     Physics {
         key: &'static str,
         value: f64,
         why: &'static str,
     },
+    #[cfg(feature = "harness")]
     #[error(transparent)]
     Trials(#[from] crate::sim::plan::PlanError),
+    #[cfg(feature = "harness")]
     #[error("[expect].max_invalid_share = {0}: must lie in [0, 1]")]
     InvalidShare(f64),
-    #[error("[solver].{key} = {value}: {why}")]
-    Solver {
-        key: &'static str,
-        value: f64,
-        why: &'static str,
-    },
+    #[error("[solver].{0}")]
+    Solver(#[from] InvalidOption),
 }
 
 /// A parsed scenario.
@@ -81,12 +81,25 @@ pub struct Scenario {
     pub fingers: Fingers,
     #[serde(default)]
     pub solver: SolverOptions,
+    #[cfg(feature = "harness")]
     #[serde(default)]
     pub physics: crate::sim::PhysicsParams,
+    #[cfg(feature = "harness")]
     #[serde(default)]
     pub trials: crate::sim::plan::TrialOptions,
+    #[cfg(feature = "harness")]
     #[serde(default)]
     pub expect: crate::compare::Expectations,
+    // Without the harness the validation tables are accepted and not read.
+    #[cfg(not(feature = "harness"))]
+    #[serde(default, rename = "physics")]
+    _physics: Option<toml::Table>,
+    #[cfg(not(feature = "harness"))]
+    #[serde(default, rename = "trials")]
+    _trials: Option<toml::Table>,
+    #[cfg(not(feature = "harness"))]
+    #[serde(default, rename = "expect")]
+    _expect: Option<toml::Table>,
 }
 
 /// The `[object]` table as written.
@@ -158,73 +171,6 @@ pub struct Fingers {
     pub radius: f64,
 }
 
-/// The `[solver]` table.
-#[derive(Clone, Copy, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SolverOptions {
-    /// Margin of the box around the object, as a fraction of the object's
-    /// longest side. Any positive value gives the same critical distances.
-    #[serde(default = "default_margin")]
-    pub box_margin: f64,
-    /// Chord tolerance of the arcs of the grown object, as a fraction of the
-    /// object's longest side.
-    #[serde(default = "default_tolerance")]
-    pub chord_tolerance: f64,
-    /// Polyhedra with round fingers: subdivisions of the icosahedron that
-    /// stands in for the finger's ball (0 to 3); by default the least meeting
-    /// `chord_tolerance`, at most 1.
-    #[serde(default)]
-    pub sphere_subdivisions: Option<u32>,
-}
-
-fn default_margin() -> f64 {
-    0.5
-}
-
-fn default_tolerance() -> f64 {
-    1e-4
-}
-
-impl Default for SolverOptions {
-    fn default() -> Self {
-        SolverOptions {
-            box_margin: default_margin(),
-            chord_tolerance: default_tolerance(),
-            sphere_subdivisions: None,
-        }
-    }
-}
-
-impl SolverOptions {
-    fn check(&self) -> Result<(), ScenarioError> {
-        if !(self.box_margin.is_finite() && self.box_margin > 0.0) {
-            return Err(ScenarioError::Solver {
-                key: "box_margin",
-                value: self.box_margin,
-                why: "must be finite and greater than 0",
-            });
-        }
-        if !(self.chord_tolerance.is_finite()
-            && self.chord_tolerance > 0.0
-            && self.chord_tolerance < 0.1)
-        {
-            return Err(ScenarioError::Solver {
-                key: "chord_tolerance",
-                value: self.chord_tolerance,
-                why: "must lie in (0, 0.1)",
-            });
-        }
-        if let Some(l) = self.sphere_subdivisions.filter(|&l| l > 3) {
-            return Err(ScenarioError::Solver {
-                key: "sphere_subdivisions",
-                value: l as f64,
-                why: "must be 0, 1, 2 or 3",
-            });
-        }
-        Ok(())
-    }
-}
-
 impl Scenario {
     /// Parses and checks a scenario. Errors name the key (and for syntax and
     /// type errors the line) at fault. The object itself is checked by
@@ -239,12 +185,15 @@ impl Scenario {
             return Err(ScenarioError::Radius(s.fingers.radius));
         }
         s.solver.check()?;
-        s.physics
-            .check()
-            .map_err(|(key, value, why)| ScenarioError::Physics { key, value, why })?;
-        s.trials.check()?;
-        if !(0.0..=1.0).contains(&s.expect.max_invalid_share) {
-            return Err(ScenarioError::InvalidShare(s.expect.max_invalid_share));
+        #[cfg(feature = "harness")]
+        {
+            s.physics
+                .check()
+                .map_err(|(key, value, why)| ScenarioError::Physics { key, value, why })?;
+            s.trials.check()?;
+            if !(0.0..=1.0).contains(&s.expect.max_invalid_share) {
+                return Err(ScenarioError::InvalidShare(s.expect.max_invalid_share));
+            }
         }
         s.object_keys()?;
         Ok(s)

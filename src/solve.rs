@@ -14,7 +14,83 @@ use crate::geometry::Aabb;
 use crate::graph::Graph;
 use crate::object::plane::{sides_for_tolerance, Arcs, PolygonError, PolygonalObject};
 use crate::object::space::{MeshError, PolyhedralObject};
-use crate::scenario::SolverOptions;
+
+/// Solver options: the `[solver]` table of a scenario.
+#[derive(Clone, Copy, Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverOptions {
+    /// Margin of the box around the object, as a fraction of the object's
+    /// longest side. Any positive value gives the same critical distances.
+    #[serde(default = "default_margin")]
+    pub box_margin: f64,
+    /// Chord tolerance of the arcs of the grown object, as a fraction of the
+    /// object's longest side.
+    #[serde(default = "default_tolerance")]
+    pub chord_tolerance: f64,
+    /// Polyhedra with round fingers: subdivisions of the icosahedron that
+    /// stands in for the finger's ball (0 to 3); by default the least meeting
+    /// `chord_tolerance`, at most 1.
+    #[serde(default)]
+    pub sphere_subdivisions: Option<u32>,
+}
+
+fn default_margin() -> f64 {
+    0.5
+}
+
+fn default_tolerance() -> f64 {
+    1e-4
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            box_margin: default_margin(),
+            chord_tolerance: default_tolerance(),
+            sphere_subdivisions: None,
+        }
+    }
+}
+
+impl SolverOptions {
+    /// Checks every option's range.
+    pub fn check(&self) -> Result<(), InvalidOption> {
+        if !(self.box_margin.is_finite() && self.box_margin > 0.0) {
+            return Err(InvalidOption {
+                key: "box_margin",
+                value: self.box_margin,
+                why: "must be finite and greater than 0",
+            });
+        }
+        if !(self.chord_tolerance.is_finite()
+            && self.chord_tolerance > 0.0
+            && self.chord_tolerance < 0.1)
+        {
+            return Err(InvalidOption {
+                key: "chord_tolerance",
+                value: self.chord_tolerance,
+                why: "must lie in (0, 0.1)",
+            });
+        }
+        if let Some(l) = self.sphere_subdivisions.filter(|&l| l > 3) {
+            return Err(InvalidOption {
+                key: "sphere_subdivisions",
+                value: l as f64,
+                why: "must be 0, 1, 2 or 3",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// An option outside its range: its key, the value given, and why.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error("{key} = {value}: {why}")]
+pub struct InvalidOption {
+    pub key: &'static str,
+    pub value: f64,
+    pub why: &'static str,
+}
 
 /// Why a problem could not be solved.
 #[derive(Debug, thiserror::Error)]

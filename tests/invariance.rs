@@ -5,7 +5,7 @@ mod common;
 
 use cagecheck::cage::Placement;
 use cagecheck::object::plane::PolygonalObject;
-use cagecheck::scenario::SolverOptions;
+use cagecheck::solve::SolverOptions;
 use cagecheck::solve::solve_planar;
 use common::*;
 use proptest::prelude::*;

@@ -341,7 +341,7 @@ fn cup_round_fingers_bracket_the_exact_value() {
     let exact = ((l - c + r).powi(2) + (b + r).powi(2)).sqrt() + r;
     let mut widths = Vec::new();
     for level in [0, 1] {
-        let options = cagecheck::scenario::SolverOptions {
+        let options = cagecheck::solve::SolverOptions {
             sphere_subdivisions: Some(level),
             ..Default::default()
         };

@@ -16,7 +16,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use cagecheck::decompose::{plane, space};
 use cagecheck::free_space::FreeSpace;
 use cagecheck::record::{self, Scene, Selection};
-use cagecheck::report::validation::{escape_rate_svg, markdown, placements_svg};
+use cagecheck::validation::report::{escape_rate_svg, markdown, placements_svg};
 use cagecheck::scenario::{Object, Scenario};
 use cagecheck::sim::plan::{plan, Shard};
 use cagecheck::sim::Engine;
@@ -271,7 +271,7 @@ impl Run<'_> {
             let file = base.with_extension("svg");
             write_atomic(
                 &file,
-                cagecheck::report::validation::trace_svg(&scene, t).as_bytes(),
+                cagecheck::validation::report::trace_svg(&scene, t).as_bytes(),
             )
             .map_err(failure)?;
         }

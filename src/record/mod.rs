@@ -16,21 +16,9 @@ pub mod rerun;
 use serde::{Deserialize, Serialize};
 
 use crate::compare::TrialRecord;
+pub use crate::sim::plan::Selection;
 use crate::sim::{run_observed, Engine, Guide, Mode, Outcome, PhysicsParams, TrialSpec, World};
 use crate::solve::{PlanarSolution, SpatialSolution};
-
-/// Which trials a run records.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Selection {
-    /// No recording.
-    #[default]
-    Off,
-    /// Every violation, and up to two held and two escaped trials per cage set.
-    Default,
-    /// Every trial.
-    All,
-}
 
 /// A point in 3-D (planar scenes lie in z = 0).
 pub type P3 = [f64; 3];

@@ -4,4 +4,3 @@
 pub mod json;
 pub mod obj;
 pub mod svg;
-pub mod validation;

@@ -17,6 +17,19 @@ use crate::free_space::FreeSpace;
 use crate::geometry::{distance, Point};
 use crate::sim::{Mode, TrialSpec};
 
+/// Which trials a run records.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Selection {
+    /// No recording.
+    #[default]
+    Off,
+    /// Every violation, and up to two held and two escaped trials per cage set.
+    Default,
+    /// Every trial.
+    All,
+}
+
 /// The scenario's `[trials]` table.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -40,7 +53,7 @@ pub struct TrialOptions {
     /// Replay the escape path of every clearly free placement.
     pub replay: bool,
     /// Which trials to record for rerun and Foxglove.
-    pub record: crate::record::Selection,
+    pub record: Selection,
     /// Steps between recorded frames.
     pub record_every: usize,
 }
@@ -57,7 +70,7 @@ impl Default for TrialOptions {
             sweep_sets: 8,
             explicit: Vec::new(),
             replay: true,
-            record: crate::record::Selection::Off,
+            record: Selection::Off,
             record_every: 8,
         }
     }

@@ -7,7 +7,7 @@ use std::fmt::Write;
 use crate::compare::Class;
 use crate::report::svg::PALETTE;
 use crate::sim::{Mode, Outcome};
-use crate::validation::Validation;
+use super::Validation;
 
 fn opt(v: Option<f64>) -> String {
     v.map_or("–".into(), |x| format!("{x:.4}"))

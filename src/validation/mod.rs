@@ -1,6 +1,8 @@
 //! A whole validation run: plan the trials for a solved scenario, run them
 //! in parallel in the engine, replay the predicted escapes, and compare.
 
+pub mod report;
+
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -195,7 +197,7 @@ pub fn record_traces<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
     solution: &Solution<D, O, F>,
     engine: &E,
     v: &Validation,
-    selection: crate::record::Selection,
+    selection: crate::sim::plan::Selection,
 ) -> Vec<crate::record::TrialTrace> {
     let guide = |x: &crate::cage::Placement<D>| {
         solution
