@@ -35,6 +35,7 @@ pub mod object;
 pub mod report;
 pub mod scenario;
 pub mod solve;
+pub mod union_find;
 
 #[cfg(feature = "harness")]
 pub mod compare;
