@@ -1,29 +1,35 @@
-//! cagecheck: every two-finger squeezing cage of a polygon, exactly.
+//! cagecheck: every two-finger squeezing cage of a polygon or a polyhedron,
+//! exactly, held against rigid-body physics.
 //!
 //! Two point (or round) fingers hold a rigid object; with their separation
 //! kept at or below δ, can the object escape? Working in the object's frame,
-//! the fingers move in the free space 𝕎 and a placement x = (a, b) is
-//! caged when no motion with separation never above [x] = ‖a − b‖ brings
-//! the fingers together (Pipattanasomporn & Sudsang's squeezing caging).
+//! the fingers move in the free space 𝕎 (the plane or space outside the
+//! object) and a placement x = (a, b) is caged when no motion with
+//! separation never above [x] = ‖a − b‖ brings the fingers together
+//! (Pipattanasomporn & Sudsang's squeezing caging).
 //!
-//! The pipeline follows the paper's stages:
-//! [`scenario`] (TOML) → [`object`] (validated rings, grown by the finger
-//! radius) → [`decompose`] (the free space as convex *cells* meeting in
-//! *portals*, behind the [`free_space::FreeSpace`] trait) → [`graph`]
-//! (*nodes* are cell pairs, edges are portal crossings weighted by their
-//! least separation) → [`critical`] (bottleneck Dijkstra from the escapable
-//! diagonal nodes: every node's *critical distance*) → [`cage`] (*cage sets*,
-//! logarithmic-time placement queries, *escape paths*). [`solve`] runs it all
-//! and [`report`] renders the answer as JSON and SVG.
+//! The solver follows the paper's stages, the same in 2-D and 3-D:
+//! [`scenario`] (TOML) → [`object`] (validated rings or a closed mesh,
+//! grown by the finger radius) → [`decompose`] (the free space as convex
+//! *cells* meeting in *portals*, behind the [`free_space::FreeSpace`] trait:
+//! a triangulation in the plane, a partition by facet planes in space) →
+//! [`graph`] (*nodes* are cell pairs, edges are portal crossings weighted by
+//! their least separation) → [`critical`] (the bottleneck search from the
+//! escapable diagonal nodes: every node's *critical distance*) → [`cage`]
+//! (*cage sets*, logarithmic-time placement queries, *escape paths*).
+//! [`solve`] runs it all and [`report`] renders the answer as JSON, SVG
+//! (2-D) and OBJ (3-D).
 //!
 //! The graph, search, cage sets and queries never mention a dimension: they
 //! are generic over [`free_space::FreeSpace`], which only geometry implements.
 //!
-//! The answer is then held against physics: [`sim`] runs the object
-//! perturbed between two round fingers in rapier (2-D or 3-D), [`compare`]
-//! classifies each trial against its prediction, [`validation`] runs a whole
-//! scenario's plan, [`report`] writes it up and [`record`] makes recordings
-//! for the rerun viewer and Foxglove. The library does no I/O.
+//! With the `harness` feature (on by default) the answer is held against
+//! physics: `sim` runs the object perturbed between two round fingers in
+//! rapier (2-D or 3-D), `compare` classifies each trial against its
+//! prediction, `validation` runs a whole scenario and writes it up, and
+//! `record` makes recordings for the rerun viewer and Foxglove. Without it
+//! the crate is the solver alone, with no physics or recording dependency.
+//! The library does no I/O.
 
 pub mod cage;
 pub mod critical;

@@ -26,10 +26,11 @@
 use serde::Deserialize;
 
 use crate::geometry::Point;
-use crate::solve::{InvalidOption, SolverOptions};
 use crate::object::mesh_format::{parse_by_extension, FormatError, RawMesh};
 use crate::object::plane::{PolygonError, PolygonalObject};
 use crate::object::space::{MeshError, PolyhedralObject};
+use crate::object::Object;
+use crate::solve::{InvalidOption, SolverOptions};
 
 /// What is wrong with a scenario.
 #[derive(Debug, thiserror::Error)]
@@ -111,16 +112,6 @@ pub struct ObjectSpec {
     pub mesh: Option<String>,
     pub vertices: Option<Vec<Coords<3>>>,
     pub faces: Option<Vec<Vec<usize>>>,
-}
-
-/// The object a scenario describes, validated.
-#[derive(Clone, Debug)]
-pub enum Object {
-    /// Rings in the plane.
-    Planar(PolygonalObject),
-    /// A closed mesh, with notes on what was repaired (such as a flipped
-    /// orientation).
-    Spatial(PolyhedralObject, Vec<String>),
 }
 
 /// A point written as an array of exactly `D` numbers.

@@ -20,24 +20,6 @@ const I_BEAM: &str = "[[-2, -1.5], [2, -1.5], [2, -1], [0.5, -1], [0.5, 1], [2, 
 /// index 1 and the message must name ring 1.
 const FAR_RING: &str = "[[10, 10], [11, 10], [11, 11]]";
 
-/// Asserts a bad-input failure: exit code 2, no panic, every `needles` in
-/// stderr. Returns stderr.
-#[track_caller]
-fn assert_rejected(out: &Output, needles: &[&str]) -> String {
-    let err = stderr(out);
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "exit code\nstdout:\n{}\nstderr:\n{err}",
-        stdout(out)
-    );
-    assert!(!err.contains("panicked"), "panic in stderr:\n{err}");
-    for needle in needles {
-        assert!(err.contains(needle), "stderr lacks {needle:?}:\n{err}");
-    }
-    err
-}
-
 /// `cage solve --json` on a scenario with this text.
 fn solve_text(tag: &str, text: &str) -> Output {
     let dir = TempDir::new(tag);

@@ -399,3 +399,39 @@ fn path_shut_in_has_no_escape() {
     assert!(!err.contains("panicked"), "{err}");
     assert!(out.stdout.is_empty());
 }
+
+/// `cage query … | head -1`: the reader closes the pipe after one line; the
+/// command ends quietly with exit code 0 instead of reporting an error.
+#[test]
+fn query_into_a_closed_pipe_ends_quietly() {
+    use std::io::{BufRead, BufReader};
+    use std::process::{Command, Stdio};
+    let dir = TempDir::new("query-pipe");
+    // Far more output than a pipe buffers, so the writer meets the closed end.
+    let lines: String = (0..20_000)
+        .map(|k| format!("-1 {} 1 0\n", k as f64 * 1e-5))
+        .collect();
+    let file = dir.write("placements.txt", &lines);
+    let mut child = Command::new(CAGE)
+        .args([
+            "query".as_ref(),
+            i_beam().as_os_str(),
+            "--placements".as_ref(),
+        ])
+        .arg(&file)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run cage");
+    let mut first = String::new();
+    let stdout = child.stdout.take().expect("piped stdout");
+    BufReader::new(stdout)
+        .read_line(&mut first)
+        .expect("one line");
+    // The reader is dropped here: the pipe is closed.
+    let out = child.wait_with_output().expect("cage ends");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(first.contains("critical_distance"), "{first}");
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.is_empty(), "stderr: {err}");
+}

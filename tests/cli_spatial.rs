@@ -17,13 +17,13 @@
 //! is across the web, separation w = 1.
 
 use std::path::{Path, PathBuf};
-use std::process::Output;
 
 use cagecheck::object::mesh_format::{parse_obj, RawMesh};
 use serde_json::Value;
 
 mod common;
 use common::cage_cli::*;
+use common::solid::{to_ascii_stl, to_binary_stl, to_obj, to_off};
 use common::TempDir;
 
 type P = [f64; 3];
@@ -45,25 +45,6 @@ fn repo_scenario(name: &str) -> PathBuf {
 
 // ---------------------------------------------------------------------------
 // Running the binary.
-
-/// Asserts a bad-input failure: exit code 2, no panic, nothing on stdout,
-/// every needle in stderr. Returns stderr.
-#[track_caller]
-fn assert_rejected(out: &Output, needles: &[&str]) -> String {
-    let err = stderr(out);
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "exit code\nstdout:\n{}\nstderr:\n{err}",
-        stdout(out)
-    );
-    assert!(!err.contains("panicked"), "panic in stderr:\n{err}");
-    assert!(out.stdout.is_empty(), "stdout:\n{}", stdout(out));
-    for needle in needles {
-        assert!(err.contains(needle), "stderr lacks {needle:?}:\n{err}");
-    }
-    err
-}
 
 // ---------------------------------------------------------------------------
 // JSON helpers.
@@ -154,60 +135,6 @@ fn remap(m: &mut RawMesh, map: &[(usize, usize)]) {
             }
         }
     }
-}
-
-/// OBJ text: `v` lines, then `f` lines with 1-based indices.
-fn to_obj(m: &RawMesh) -> String {
-    let mut s = String::from("# written by tests/cli_spatial.rs\n");
-    for v in &m.vertices {
-        s += &format!("v {} {} {}\n", v[0], v[1], v[2]);
-    }
-    for f in &m.faces {
-        let e: Vec<String> = f.iter().map(|i| (i + 1).to_string()).collect();
-        s += &format!("f {}\n", e.join(" "));
-    }
-    s
-}
-
-fn to_off(m: &RawMesh) -> String {
-    let mut s = format!("OFF\n{} {} 0\n", m.vertices.len(), m.faces.len());
-    for v in &m.vertices {
-        s += &format!("{} {} {}\n", v[0], v[1], v[2]);
-    }
-    for f in &m.faces {
-        let e: Vec<String> = f.iter().map(|i| i.to_string()).collect();
-        s += &format!("{} {}\n", f.len(), e.join(" "));
-    }
-    s
-}
-
-fn to_ascii_stl(m: &RawMesh) -> String {
-    let mut s = String::from("solid test\n");
-    for f in &m.faces {
-        s += "  facet normal 0 0 0\n    outer loop\n";
-        for &i in f {
-            let v = m.vertices[i];
-            s += &format!("      vertex {} {} {}\n", v[0], v[1], v[2]);
-        }
-        s += "    endloop\n  endfacet\n";
-    }
-    s + "endsolid test\n"
-}
-
-fn to_binary_stl(m: &RawMesh) -> Vec<u8> {
-    let mut b = b"binary STL from tests/cli_spatial.rs".to_vec();
-    b.resize(80, b' ');
-    b.extend_from_slice(&(m.faces.len() as u32).to_le_bytes());
-    for f in &m.faces {
-        b.extend_from_slice(&[0u8; 12]);
-        for &i in f {
-            for c in m.vertices[i] {
-                b.extend_from_slice(&(c as f32).to_le_bytes());
-            }
-        }
-        b.extend_from_slice(&[0u8; 2]);
-    }
-    b
 }
 
 /// Writes `bytes` as `mesh_name` and a scenario `scenario.toml` with

@@ -122,7 +122,7 @@ fn convex_polygon_has_no_cage() {
     }
 }
 
-/// A finger inside a hole can never leave (NOTES 6): infinite critical
+/// A finger inside a hole can never leave (docs/NOTES.md, note 6): infinite critical
 /// distance, with one finger or both inside.
 #[test]
 fn hole_shuts_fingers_in() {

@@ -5,8 +5,8 @@ mod common;
 
 use cagecheck::cage::Placement;
 use cagecheck::object::plane::PolygonalObject;
-use cagecheck::solve::SolverOptions;
 use cagecheck::solve::solve_planar;
+use cagecheck::solve::SolverOptions;
 use common::*;
 use proptest::prelude::*;
 
@@ -141,7 +141,7 @@ fn scaling_scales_every_critical_distance() {
     }
 }
 
-/// NOTES 1: the box is exact. Different margins, same answers.
+/// docs/NOTES.md, note 1: the box is exact. Different margins, same answers.
 #[test]
 fn box_margin_changes_nothing() {
     for rings in shapes() {
@@ -190,7 +190,7 @@ proptest! {
 }
 
 /// Round fingers: the inscribed answer is a lower bound of the circumscribed
-/// one wherever both have the cage (NOTES 8), and a smaller radius never
+/// one wherever both have the cage (docs/NOTES.md, note 8), and a smaller radius never
 /// gives a larger grown object, so never a larger critical distance at the
 /// same free placement.
 #[test]

@@ -11,6 +11,9 @@ use cagecheck::object::mesh_format::{
 use cagecheck::object::space::{MeshError, PolyhedralObject};
 use proptest::prelude::*;
 
+mod common;
+use common::solid::{to_ascii_stl, to_binary_stl, to_obj, to_off};
+
 type P = [f64; 3];
 
 // ---------------------------------------------------------------------------
@@ -177,64 +180,6 @@ fn uv_sphere(slices: usize, stacks: usize, r: f64) -> RawMesh {
         faces.push(vec![south, ring(stacks - 1, j + 1), ring(stacks - 1, j)]);
     }
     RawMesh { vertices, faces }
-}
-
-// ---------------------------------------------------------------------------
-// Writers for the three formats.
-
-fn to_obj(m: &RawMesh) -> String {
-    let mut s = String::new();
-    for v in &m.vertices {
-        s += &format!("v {} {} {}\n", v[0], v[1], v[2]);
-    }
-    for f in &m.faces {
-        let e: Vec<String> = f.iter().map(|i| (i + 1).to_string()).collect();
-        s += &format!("f {}\n", e.join(" "));
-    }
-    s
-}
-
-fn to_off(m: &RawMesh) -> String {
-    let mut s = format!("OFF\n{} {} 0\n", m.vertices.len(), m.faces.len());
-    for v in &m.vertices {
-        s += &format!("{} {} {}\n", v[0], v[1], v[2]);
-    }
-    for f in &m.faces {
-        let e: Vec<String> = f.iter().map(|i| i.to_string()).collect();
-        s += &format!("{} {}\n", f.len(), e.join(" "));
-    }
-    s
-}
-
-fn to_ascii_stl(m: &RawMesh) -> String {
-    let mut s = String::from("solid test mesh\n");
-    for f in &m.faces {
-        s += "  facet normal 0 0 0\n    outer loop\n";
-        for &i in f {
-            let v = m.vertices[i];
-            s += &format!("      vertex {} {} {}\n", v[0], v[1], v[2]);
-        }
-        s += "    endloop\n  endfacet\n";
-    }
-    s + "endsolid test mesh\n"
-}
-
-/// Binary STL with a header that starts with "solid", as some exporters
-/// write it.
-fn to_binary_stl(m: &RawMesh) -> Vec<u8> {
-    let mut b = b"solid binary, despite the header".to_vec();
-    b.resize(80, b' ');
-    b.extend_from_slice(&(m.faces.len() as u32).to_le_bytes());
-    for f in &m.faces {
-        b.extend_from_slice(&[0u8; 12]);
-        for &i in f {
-            for c in m.vertices[i] {
-                b.extend_from_slice(&(c as f32).to_le_bytes());
-            }
-        }
-        b.extend_from_slice(&[0u8; 2]);
-    }
-    b
 }
 
 // ---------------------------------------------------------------------------

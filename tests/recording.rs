@@ -8,10 +8,10 @@ mod common;
 use std::collections::BTreeMap;
 
 use cagecheck::decompose::plane;
-use cagecheck::record::{self, Scene, Selection};
-use cagecheck::sim::plan::TrialOptions;
+use cagecheck::record::{self, Scene};
+use cagecheck::sim::plan::{Selection, TrialOptions};
 use cagecheck::sim::{plane as sim2, Mode, Outcome, PhysicsParams};
-use cagecheck::validation::{record_traces, validate};
+use cagecheck::validation::{record_traces, validate, Settings};
 use serde_json::Value;
 
 /// A short validation of the I-beam and its default recording.
@@ -38,18 +38,16 @@ fn recorded() -> (
         explicit: vec![vec![-1.0, 0.0, 1.0, 0.0]],
         ..Default::default()
     };
-    let v = validate(
-        "i-beam",
-        &s,
-        &engine,
-        &p,
-        &t,
-        &Default::default(),
-        None,
-        &|| {},
-    )
-    .unwrap();
-    let traces = record_traces(&s, &engine, &v, Selection::Default);
+    let settings = Settings {
+        radius: r,
+        solver: Default::default(),
+        physics: p,
+        trials: t,
+        expect: Default::default(),
+        shard: None,
+    };
+    let v = validate("i-beam", &s, &engine, &settings, &|_| {}).unwrap();
+    let traces = record_traces(&s, &engine, &v, Selection::Default, &|_| {});
     (Scene::planar(&s, r), traces, v)
 }
 

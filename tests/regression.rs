@@ -9,52 +9,32 @@
 use std::path::Path;
 
 use cagecheck::compare::Summary;
-use cagecheck::decompose::{plane, space};
-use cagecheck::scenario::{Object, Scenario};
-use cagecheck::sim::{plane as sim2, space as sim3};
-use cagecheck::solve::{solve_planar, solve_spatial};
-use cagecheck::validation::{validate, Validation};
+use cagecheck::scenario::Scenario;
+use cagecheck::sim::plan::Selection;
+use cagecheck::validation::{self, Settings, Validation};
 use serde_json::{json, Value};
 
+/// The scenario at `path` validated with the quick plan, as `validate --quick` runs it.
 fn quick(path: &Path) -> Validation {
     let dir = path.parent().unwrap();
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut s = Scenario::parse(&text).unwrap();
-    s.trials.per_placement = 1;
-    s.trials.uniform = s.trials.uniform.min(4);
-    s.trials.sweep = s.trials.sweep.min(6);
-    s.trials.sweep_sets = s.trials.sweep_sets.min(2);
-    s.physics.duration = s.physics.duration.min(1.5);
+    let s = Scenario::parse(&std::fs::read_to_string(path).unwrap()).unwrap();
     let name = path.file_stem().unwrap().to_string_lossy().into_owned();
     let object = s
         .object(|p| std::fs::read(dir.join(p)).map_err(|e| e.to_string()))
         .unwrap();
-    let (p, t, e) = (s.physics, s.trials.clone(), s.expect);
-    match object {
-        Object::Planar(o) => {
-            let r = if s.fingers.radius > 0.0 {
-                s.fingers.radius
-            } else {
-                p.finger_radius.unwrap_or(0.01 * o.bounds().longest_side())
-            };
-            let sol = solve_planar(&o, r, &s.solver).unwrap();
-            let engine =
-                sim2::RapierEngine::new(&plane::convex_pieces(&o).unwrap(), o.bounds(), r, p)
-                    .unwrap();
-            validate(&name, &sol, &engine, &p, &t, &e, None, &|| {}).unwrap()
-        }
-        Object::Spatial(o, _) => {
-            let r = if s.fingers.radius > 0.0 {
-                s.fingers.radius
-            } else {
-                p.finger_radius.unwrap_or(0.01 * o.bounds().longest_side())
-            };
-            let sol = solve_spatial(&o, r, &s.solver).unwrap();
-            let engine =
-                sim3::RapierEngine::new(&space::convex_pieces(&o), o.bounds(), r, p).unwrap();
-            validate(&name, &sol, &engine, &p, &t, &e, None, &|| {}).unwrap()
-        }
-    }
+    let mut settings = Settings {
+        radius: s.fingers.radius,
+        solver: s.solver,
+        physics: s.physics,
+        trials: s.trials.clone(),
+        expect: s.expect,
+        shard: None,
+    };
+    settings.quick();
+    settings.trials.record = Selection::Off;
+    validation::run(&name, &object, &settings, &|_| {})
+        .unwrap()
+        .validation
 }
 
 fn figures(s: &Summary) -> Value {

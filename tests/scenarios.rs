@@ -5,7 +5,8 @@
 use std::path::Path;
 
 use cagecheck::free_space::FreeSpace;
-use cagecheck::scenario::{Object, Scenario};
+use cagecheck::object::Object;
+use cagecheck::scenario::Scenario;
 use cagecheck::solve::{solve_planar, solve_spatial, Solution};
 
 fn check<const D: usize, O, F: FreeSpace<D>>(name: &str, s: &Solution<D, O, F>) {

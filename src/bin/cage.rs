@@ -4,13 +4,14 @@ mod cli;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
 use cagecheck::cage::Placement;
 use cagecheck::free_space::FreeSpace;
+use cagecheck::object::Object;
 use cagecheck::report::{json, obj, svg};
-use cagecheck::scenario::Object;
 use cagecheck::solve::{solve_planar, solve_spatial, PlanarSolution, Solution, SpatialSolution};
 use cli::{load_object, Failure};
 
@@ -216,7 +217,7 @@ fn query<const D: usize, O, F: FreeSpace<D>>(
             Ok(a) => json::answer(&a),
             Err(e) => serde_json::json!({ "error": e.to_string() }),
         };
-        writeln!(out, "{line}").map_err(io)?;
+        writeln!(out, "{line}").map_err(Failure::stdout)?;
     }
     Ok(())
 }
@@ -237,7 +238,7 @@ fn path<const D: usize, O, F: FreeSpace<D>>(
         .escape_path(&x)
         .map_err(|e| Failure::input(format!("placement a=({a}) b=({b}): {e}")))?;
     if as_json {
-        writeln!(out, "{}", json::escape_path(&p)).map_err(io)?;
+        writeln!(out, "{}", json::escape_path(&p)).map_err(Failure::stdout)?;
         return Ok(());
     }
     writeln!(
@@ -246,7 +247,7 @@ fn path<const D: usize, O, F: FreeSpace<D>>(
         p.waypoints.len(),
         p.max_separation
     )
-    .map_err(io)?;
+    .map_err(Failure::stdout)?;
     for (k, w) in p.waypoints.iter().enumerate() {
         writeln!(
             out,
@@ -255,112 +256,106 @@ fn path<const D: usize, O, F: FreeSpace<D>>(
             fmt_point(w.b),
             w.separation()
         )
-        .map_err(io)?;
+        .map_err(Failure::stdout)?;
     }
     Ok(())
 }
 
-fn io(e: std::io::Error) -> Failure {
-    Failure {
-        code: 1,
-        message: format!("cannot write output: {e}"),
-    }
+fn main() -> ExitCode {
+    cli::exit(run(Args::parse()))
 }
 
-fn main() {
-    cli::run(|| {
-        let args = Args::parse();
-        let stdout = std::io::stdout();
-        let mut out = stdout.lock();
-        match args.command {
-            Command::Solve {
-                scenario,
-                json: as_json,
-                svg: picture,
-                obj: mesh,
-                verbose,
-            } => {
-                let (s, notes) = solve(&scenario)?;
-                if verbose {
-                    for n in &notes {
-                        eprintln!("note: {n}");
+fn run(args: Args) -> Result<ExitCode, Failure> {
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    match args.command {
+        Command::Solve {
+            scenario,
+            json: as_json,
+            svg: picture,
+            obj: mesh,
+            verbose,
+        } => {
+            let (s, notes) = solve(&scenario)?;
+            if verbose {
+                for n in &notes {
+                    eprintln!("note: {n}");
+                }
+            }
+            match &s {
+                Solved::Planar(s) => {
+                    if mesh.is_some() {
+                        return Err(Failure::input(
+                            "--obj is for polyhedral scenarios; use --svg",
+                        ));
+                    }
+                    if as_json {
+                        writeln!(out, "{}", json::planar_solution(s)).map_err(Failure::stdout)?;
+                    } else {
+                        let st = s.map.space().stats();
+                        let object = format!(
+                            "{} vertices in {} rings",
+                            s.object.vertex_count(),
+                            s.object.rings().len()
+                        );
+                        let space =
+                            format!("{} triangles, {} components", st.triangles, st.components);
+                        write!(out, "{}", summary(&scenario, &object, &space, s))
+                            .map_err(Failure::stdout)?;
+                    }
+                    if let Some(file) = picture {
+                        cli::write_atomic(&file, svg::planar(s).as_bytes())?;
                     }
                 }
-                match &s {
-                    Solved::Planar(s) => {
-                        if mesh.is_some() {
-                            return Err(Failure::input(
-                                "--obj is for polyhedral scenarios; use --svg",
-                            ));
-                        }
-                        if as_json {
-                            writeln!(out, "{}", json::planar_solution(s)).map_err(io)?;
-                        } else {
-                            let st = s.map.space().stats();
-                            let object = format!(
-                                "{} vertices in {} rings",
-                                s.object.vertex_count(),
-                                s.object.rings().len()
-                            );
-                            let space =
-                                format!("{} triangles, {} components", st.triangles, st.components);
-                            write!(out, "{}", summary(&scenario, &object, &space, s))
-                                .map_err(io)?;
-                        }
-                        if let Some(file) = picture {
-                            cli::write_atomic(&file, svg::planar(s).as_bytes())?;
-                        }
+                Solved::Spatial(s) => {
+                    if picture.is_some() {
+                        return Err(Failure::input("--svg is for planar scenarios; use --obj"));
                     }
-                    Solved::Spatial(s) => {
-                        if picture.is_some() {
-                            return Err(Failure::input("--svg is for planar scenarios; use --obj"));
-                        }
-                        if as_json {
-                            writeln!(out, "{}", json::spatial_solution(s)).map_err(io)?;
-                        } else {
-                            let st = s.map.space().stats();
-                            let object = format!(
-                                "{} vertices, {} triangles, {} reflex edges",
-                                s.object.vertices().len(),
-                                s.object.triangles().len(),
-                                st.reflex_edges
-                            );
-                            let space = format!(
-                                "{} facet planes, {} partition leaves, {} components",
-                                st.planes, st.leaves, st.components
-                            );
-                            write!(out, "{}", summary(&scenario, &object, &space, s))
-                                .map_err(io)?;
-                        }
-                        if let Some(file) = mesh {
-                            cli::write_atomic(&file, obj::spatial(s).as_bytes())?;
-                        }
+                    if as_json {
+                        writeln!(out, "{}", json::spatial_solution(s)).map_err(Failure::stdout)?;
+                    } else {
+                        let st = s.map.space().stats();
+                        let object = format!(
+                            "{} vertices, {} triangles, {} reflex edges",
+                            s.object.vertices().len(),
+                            s.object.triangles().len(),
+                            st.reflex_edges
+                        );
+                        let space = format!(
+                            "{} facet planes, {} partition leaves, {} components",
+                            st.planes, st.leaves, st.components
+                        );
+                        write!(out, "{}", summary(&scenario, &object, &space, s))
+                            .map_err(Failure::stdout)?;
+                    }
+                    if let Some(file) = mesh {
+                        cli::write_atomic(&file, obj::spatial(s).as_bytes())?;
                     }
                 }
             }
-            Command::Query {
-                scenario,
-                placements,
-            } => {
-                // Read the placements before the (possibly long) solve.
-                std::fs::metadata(&placements).map_err(|e| {
-                    Failure::input(format!("{}: cannot read: {e}", placements.display()))
-                })?;
-                match solve(&scenario)?.0 {
-                    Solved::Planar(s) => query(&s, &placements, &mut out)?,
-                    Solved::Spatial(s) => query(&s, &placements, &mut out)?,
-                }
-            }
-            Command::Path {
-                scenario,
-                a,
-                b,
-                json: as_json,
-            } => match solve(&scenario)?.0 {
-                Solved::Planar(s) => path(&s, &a, &b, as_json, &mut out)?,
-                Solved::Spatial(s) => path(&s, &a, &b, as_json, &mut out)?,
-            },
         }
-        Ok(())
-    });
+        Command::Query {
+            scenario,
+            placements,
+        } => {
+            // Read the placements before the (possibly long) solve.
+            std::fs::metadata(&placements).map_err(|e| {
+                Failure::input(format!("{}: cannot read: {e}", placements.display()))
+            })?;
+            match solve(&scenario)?.0 {
+                Solved::Planar(s) => query(&s, &placements, &mut out)?,
+                Solved::Spatial(s) => query(&s, &placements, &mut out)?,
+            }
+        }
+        Command::Path {
+            scenario,
+            a,
+            b,
+            json: as_json,
+        } => match solve(&scenario)?.0 {
+            Solved::Planar(s) => path(&s, &a, &b, as_json, &mut out)?,
+            Solved::Spatial(s) => path(&s, &a, &b, as_json, &mut out)?,
+        },
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -8,21 +8,21 @@
 
 mod cli;
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use cagecheck::decompose::{plane, space};
-use cagecheck::free_space::FreeSpace;
-use cagecheck::record::{self, Scene, Selection};
-use cagecheck::validation::report::{escape_rate_svg, markdown, placements_svg};
-use cagecheck::scenario::{Object, Scenario};
-use cagecheck::sim::plan::{plan, Shard};
-use cagecheck::sim::Engine;
-use cagecheck::sim::{plane as sim2, space as sim3};
-use cagecheck::solve::{solve_planar, solve_spatial, Solution};
-use cagecheck::validation::{merge, record_traces, validate, Validation};
+use cagecheck::record::{self, Scene, TrialTrace};
+use cagecheck::scenario::Scenario;
+use cagecheck::sim::plan::{Selection, Shard};
+use cagecheck::sim::Outcome;
+use cagecheck::validation::report::{
+    escape_rate_svg, markdown, outline, placements_svg, trace_svg,
+};
+use cagecheck::validation::{self, merge, Settings, Validation};
 use cli::{load_object, write_atomic, Failure};
 
 #[derive(Parser)]
@@ -97,37 +97,23 @@ fn scenario_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, Failure> {
     Ok(out)
 }
 
-fn progress_bar(total: usize, name: &str) -> ProgressBar {
-    let bar = ProgressBar::new(total as u64);
-    if let Ok(style) = ProgressStyle::with_template(
-        "{prefix:>24} [{bar:40}] {pos}/{len} trials, {per_sec}, eta {eta}",
-    ) {
-        bar.set_style(style.progress_chars("=> "));
+/// The scenario's validation settings as the command line adjusts them.
+fn settings(scenario: &Scenario, shard: Option<Shard>, quick: bool, rec: &RecordTo) -> Settings {
+    let mut settings = Settings {
+        radius: scenario.fingers.radius,
+        solver: scenario.solver,
+        physics: scenario.physics,
+        trials: scenario.trials.clone(),
+        expect: scenario.expect,
+        shard,
+    };
+    if quick {
+        settings.quick();
     }
-    bar.set_prefix(name.to_string());
-    bar
-}
-
-fn outline_2d(o: &cagecheck::object::plane::PolygonalObject) -> Vec<[[f64; 2]; 2]> {
-    o.rings()
-        .iter()
-        .flat_map(|r| (0..r.len()).map(move |i| [r[i], r[(i + 1) % r.len()]]))
-        .collect()
-}
-
-fn outline_3d(o: &cagecheck::object::space::PolyhedralObject) -> Vec<[[f64; 2]; 2]> {
-    let v = o.vertices();
-    o.triangles()
-        .iter()
-        .flat_map(|t| {
-            (0..3).map(move |i| {
-                [
-                    [v[t[i]][0], v[t[i]][1]],
-                    [v[t[(i + 1) % 3]][0], v[t[(i + 1) % 3]][1]],
-                ]
-            })
-        })
-        .collect()
+    if let Some(selection) = rec.selection {
+        settings.trials.record = selection;
+    }
+    settings
 }
 
 fn run_scenario(
@@ -137,158 +123,125 @@ fn run_scenario(
     quick: bool,
     rec: &RecordTo,
 ) -> Result<Validation, Failure> {
-    let (mut scenario, object) = load_object(path)?;
+    let (scenario, object) = load_object(path)?;
     let name = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "scenario".into());
-    let bad = |e: String| Failure::input(format!("{}: {e}", path.display()));
-    // Point fingers cannot be simulated: both sides then use small round ones.
-    let size = match &object {
-        Object::Planar(o) => o.bounds().longest_side(),
-        Object::Spatial(o, _) => o.bounds().longest_side(),
-    };
-    let r = if scenario.fingers.radius > 0.0 {
-        scenario.fingers.radius
-    } else {
-        scenario.physics.finger_radius.unwrap_or(0.01 * size)
-    };
-    if quick {
-        quicken(&mut scenario);
-    }
-    let run = Run {
-        name: &name,
-        scenario: &scenario,
-        shard,
-        rec,
-    };
-    let (validation, outline) = match object {
-        Object::Planar(o) => {
-            let s = solve_planar(&o, r, &scenario.solver).map_err(|e| bad(e.to_string()))?;
-            let pieces = plane::convex_pieces(&o).map_err(|e| bad(e.to_string()))?;
-            let engine =
-                sim2::RapierEngine::new(&pieces, o.bounds(), r, scenario.physics).map_err(bad)?;
-            (
-                run.trials(&s, &engine, &|| Scene::planar(&s, r))
-                    .map_err(bad)?,
-                outline_2d(&o),
-            )
-        }
-        Object::Spatial(o, _) => {
-            let s = solve_spatial(&o, r, &scenario.solver).map_err(|e| bad(e.to_string()))?;
-            let pieces = space::convex_pieces(&o);
-            let engine =
-                sim3::RapierEngine::new(&pieces, o.bounds(), r, scenario.physics).map_err(bad)?;
-            (
-                run.trials(&s, &engine, &|| Scene::spatial(&s, r))
-                    .map_err(bad)?,
-                outline_3d(&o),
-            )
-        }
-    };
-    write_report(&validation, &out_dir.join(&name), Some(&outline))?;
-    Ok(validation)
-}
-
-/// One scenario's validation, in either dimension.
-struct Run<'a> {
-    name: &'a str,
-    scenario: &'a Scenario,
-    shard: Option<Shard>,
-    rec: &'a RecordTo,
-}
-
-impl Run<'_> {
-    /// Plans and runs the trials with a progress bar, then records the
-    /// chosen trials.
-    fn trials<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
-        &self,
-        s: &Solution<D, O, F>,
-        engine: &E,
-        scene: &dyn Fn() -> Scene,
-    ) -> Result<Validation, String> {
-        let sc = self.scenario;
-        let (_, trials) = plan(&s.map, &sc.trials).map_err(|e| e.to_string())?;
-        let bar = progress_bar(
-            trials
-                .iter()
-                .filter(|x| self.shard.is_none_or(|s| s.holds(x.index)))
-                .count(),
-            self.name,
-        );
-        let mut v = validate(
-            self.name,
-            s,
-            engine,
-            &sc.physics,
-            &sc.trials,
-            &sc.expect,
-            self.shard,
-            &|| bar.inc(1),
-        )
-        .map_err(|e| e.to_string())?;
-        bar.finish_and_clear();
-        let selection = self.rec.selection.unwrap_or(sc.trials.record);
-        if selection == Selection::Off {
-            return Ok(v);
-        }
-        let traces = record_traces(s, engine, &v, selection);
-        let scene = scene();
-        let run = match self.shard {
-            Some(sh) => format!("seed-{}-shard-{}-of-{}", sc.trials.seed, sh.index, sh.count),
-            None => format!("seed-{}", sc.trials.seed),
+    let settings = settings(&scenario, shard, quick, rec);
+    let bar = Progress::new(&name);
+    let run = validation::run(&name, &object, &settings, &|p| bar.show(p))
+        .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
+    bar.finish();
+    let mut v = run.validation;
+    if let Some((scene, traces)) = &run.recorded {
+        let tag = match shard {
+            Some(sh) => format!(
+                "seed-{}-shard-{}-of-{}",
+                settings.trials.seed, sh.index, sh.count
+            ),
+            None => format!("seed-{}", settings.trials.seed),
         };
-        let base = self.rec.dir.join(self.name).join(&run);
-        let failure = |e: Failure| e.message;
-        match &self.rec.connect {
-            Some(url) => {
-                let builder =
-                    rerun::RecordingStreamBuilder::new("cagecheck").recording_name(self.name);
-                let stream = if url.is_empty() {
-                    builder.connect_grpc()
-                } else {
-                    builder.connect_grpc_opts(url.clone())
+        let base = rec.dir.join(&name).join(tag);
+        v.recordings = write_recordings(&name, &base, scene, traces, rec.connect.as_deref())?;
+    }
+    write_report(&v, &out_dir.join(&name), Some(&outline(&object)))?;
+    Ok(v)
+}
+
+/// The progress of one scenario's run on the terminal: a spinner while it
+/// solves, then a bar over its trials.
+struct Progress {
+    bar: ProgressBar,
+}
+
+impl Progress {
+    fn new(name: &str) -> Self {
+        let bar = ProgressBar::new_spinner();
+        bar.set_prefix(name.to_string());
+        Progress { bar }
+    }
+
+    fn show(&self, p: validation::Progress) {
+        use validation::Progress as P;
+        match p {
+            P::Solving => {
+                if let Ok(style) =
+                    ProgressStyle::with_template("{prefix:>24} {spinner} {msg} {elapsed}")
+                {
+                    self.bar.set_style(style);
                 }
-                .map_err(|e| format!("--connect: {e}"))?;
-                record::rerun::log(&stream, &scene, &traces).map_err(|e| e.to_string())?;
-                stream
-                    .flush_blocking()
-                    .map_err(|e| format!("--connect: {e}"))?;
+                self.bar.set_message("solving");
+                self.bar
+                    .enable_steady_tick(std::time::Duration::from_millis(200));
             }
-            None => {
-                let rrd =
-                    record::rerun::rrd(self.name, &scene, &traces).map_err(|e| e.to_string())?;
-                let file = base.with_extension("rrd");
-                write_atomic(&file, &rrd).map_err(failure)?;
-                v.recordings.push(file.display().to_string());
+            P::Planned { trials } | P::Recording { trials } => {
+                self.bar.disable_steady_tick();
+                self.bar.set_length(trials as u64);
+                self.bar.set_position(0);
+                if let Ok(style) = ProgressStyle::with_template(
+                    "{prefix:>24} [{bar:40}] {pos}/{len} {msg}, {per_sec}, eta {eta}",
+                ) {
+                    self.bar.set_style(style.progress_chars("=> "));
+                }
+                self.bar.set_message(if matches!(p, P::Planned { .. }) {
+                    "trials"
+                } else {
+                    "recorded"
+                });
             }
+            P::TrialDone => self.bar.inc(1),
         }
-        if let Some(t) = traces
-            .iter()
-            .find(|t| matches!(t.outcome, cagecheck::sim::Outcome::Escaped { .. }))
-            .or(traces.first())
-        {
-            let file = base.with_extension("svg");
-            write_atomic(
-                &file,
-                cagecheck::validation::report::trace_svg(&scene, t).as_bytes(),
-            )
-            .map_err(failure)?;
-        }
-        let bytes = record::mcap::mcap(&scene, &traces).map_err(|e| e.to_string())?;
-        let file = base.with_extension("mcap");
-        write_atomic(&file, &bytes).map_err(failure)?;
-        v.recordings.push(file.display().to_string());
-        Ok(v)
+    }
+
+    fn finish(&self) {
+        self.bar.finish_and_clear();
     }
 }
 
-/// `--quick`: one trial per placement and mode, few placements, short trials.
-fn quicken(s: &mut Scenario) {
-    s.trials.per_placement = 1;
-    s.trials.uniform = s.trials.uniform.min(4);
-    s.trials.sweep = s.trials.sweep.min(4);
-    s.physics.duration = s.physics.duration.min(1.5);
+/// Writes (or streams) the recordings of one run; returns the files written.
+fn write_recordings(
+    name: &str,
+    base: &Path,
+    scene: &Scene,
+    traces: &[TrialTrace],
+    connect: Option<&str>,
+) -> Result<Vec<String>, Failure> {
+    let mut files = Vec::new();
+    let failed = |e: record::RecordError| Failure::output(format!("recording {name}: {e}"));
+    match connect {
+        Some(url) => {
+            let builder = rerun::RecordingStreamBuilder::new("cagecheck").recording_name(name);
+            let stream = if url.is_empty() {
+                builder.connect_grpc()
+            } else {
+                builder.connect_grpc_opts(url.to_string())
+            }
+            .map_err(|e| Failure::output(format!("--connect: {e}")))?;
+            record::rerun::log(&stream, scene, traces).map_err(failed)?;
+            stream
+                .flush_blocking()
+                .map_err(|e| Failure::output(format!("--connect: {e}")))?;
+        }
+        None => {
+            let rrd = record::rerun::rrd(name, scene, traces).map_err(failed)?;
+            let file = base.with_extension("rrd");
+            write_atomic(&file, &rrd)?;
+            files.push(file.display().to_string());
+        }
+    }
+    if let Some(t) = traces
+        .iter()
+        .find(|t| matches!(t.outcome, Outcome::Escaped { .. }))
+        .or(traces.first())
+    {
+        write_atomic(&base.with_extension("svg"), trace_svg(scene, t).as_bytes())?;
+    }
+    let bytes = record::mcap::mcap(scene, traces).map_err(failed)?;
+    let file = base.with_extension("mcap");
+    write_atomic(&file, &bytes)?;
+    files.push(file.display().to_string());
+    Ok(files)
 }
 
 fn write_report(
@@ -296,10 +249,8 @@ fn write_report(
     dir: &Path,
     outline: Option<&[[[f64; 2]; 2]]>,
 ) -> Result<(), Failure> {
-    let json = serde_json::to_string_pretty(v).map_err(|e| Failure {
-        code: 1,
-        message: format!("cannot encode the report: {e}"),
-    })?;
+    let json = serde_json::to_string_pretty(v)
+        .map_err(|e| Failure::output(format!("cannot encode the report: {e}")))?;
     write_atomic(&dir.join("report.json"), json.as_bytes())?;
     let mut links = vec![("escape rate against d/δ*", "escape-rate.svg".to_string())];
     for r in &v.recordings {
@@ -348,60 +299,62 @@ fn screen(v: &Validation, dir: &Path) -> String {
     line
 }
 
-fn main() {
-    cli::run(|| {
-        let args = Args::parse();
-        if let Some(Command::Merge { reports, out }) = args.command {
-            let parts = reports
-                .iter()
-                .map(|p| {
-                    let text = std::fs::read_to_string(p).map_err(|e| {
-                        Failure::input(format!("{}: cannot read: {e}", p.display()))
-                    })?;
-                    serde_json::from_str::<Validation>(&text).map_err(|e| {
-                        Failure::input(format!("{}: not a validation report: {e}", p.display()))
-                    })
+fn main() -> ExitCode {
+    cli::exit(run(Args::parse()))
+}
+
+fn run(args: Args) -> Result<ExitCode, Failure> {
+    let mut out = std::io::stdout().lock();
+    if let Some(Command::Merge { reports, out: file }) = args.command {
+        let parts = reports
+            .iter()
+            .map(|p| {
+                let text = std::fs::read_to_string(p)
+                    .map_err(|e| Failure::input(format!("{}: cannot read: {e}", p.display())))?;
+                serde_json::from_str::<Validation>(&text).map_err(|e| {
+                    Failure::input(format!("{}: not a validation report: {e}", p.display()))
                 })
-                .collect::<Result<Vec<_>, _>>()?;
-            let merged = merge(parts).map_err(|e| Failure::input(e.to_string()))?;
-            let dir = out.parent().map(Path::to_path_buf).unwrap_or_default();
-            let json = serde_json::to_string_pretty(&merged).map_err(|e| Failure {
-                code: 1,
-                message: e.to_string(),
-            })?;
-            write_atomic(&out, json.as_bytes())?;
-            write_atomic(&dir.join("report.md"), markdown(&merged, &[]).as_bytes())?;
-            println!("{}", screen(&merged, &dir));
-            if !merged.failures.is_empty() {
-                std::process::exit(1);
-            }
-            return Ok(());
-        }
-        let shard = args
-            .shard
-            .as_deref()
-            .map(Shard::parse)
-            .transpose()
-            .map_err(|e| Failure::input(format!("--shard: {e}")))?;
-        let files = scenario_files(&args.scenarios)?;
-        let rec = RecordTo {
-            selection: args.record.as_deref().map(|w| match w {
-                "all" => Selection::All,
-                "off" => Selection::Off,
-                _ => Selection::Default,
-            }),
-            dir: args.recordings.clone(),
-            connect: args.connect.clone(),
-        };
-        let mut failed = false;
-        for f in &files {
-            let v = run_scenario(f, &args.out, shard, args.quick, &rec)?;
-            println!("{}", screen(&v, &args.out.join(&v.scenario)));
-            failed |= !v.failures.is_empty();
-        }
-        if failed {
-            std::process::exit(1);
-        }
-        Ok(())
-    });
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let merged = merge(parts).map_err(|e| Failure::input(e.to_string()))?;
+        let dir = file.parent().map(Path::to_path_buf).unwrap_or_default();
+        let json = serde_json::to_string_pretty(&merged)
+            .map_err(|e| Failure::output(format!("cannot encode the report: {e}")))?;
+        write_atomic(&file, json.as_bytes())?;
+        write_atomic(&dir.join("report.md"), markdown(&merged, &[]).as_bytes())?;
+        writeln!(out, "{}", screen(&merged, &dir)).map_err(Failure::stdout)?;
+        return Ok(verdict(merged.failures.is_empty()));
+    }
+    let shard = args
+        .shard
+        .as_deref()
+        .map(Shard::parse)
+        .transpose()
+        .map_err(|e| Failure::input(format!("--shard: {e}")))?;
+    let files = scenario_files(&args.scenarios)?;
+    let rec = RecordTo {
+        selection: args.record.as_deref().map(|w| match w {
+            "all" => Selection::All,
+            "off" => Selection::Off,
+            _ => Selection::Default,
+        }),
+        dir: args.recordings.clone(),
+        connect: args.connect.clone(),
+    };
+    let mut passed = true;
+    for f in &files {
+        let v = run_scenario(f, &args.out, shard, args.quick, &rec)?;
+        writeln!(out, "{}", screen(&v, &args.out.join(&v.scenario))).map_err(Failure::stdout)?;
+        passed &= v.failures.is_empty();
+    }
+    Ok(verdict(passed))
+}
+
+/// Exit code 0 when every expectation held, 1 when one did not.
+fn verdict(passed: bool) -> ExitCode {
+    if passed {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
 }

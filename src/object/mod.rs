@@ -6,3 +6,35 @@
 pub mod mesh_format;
 pub mod plane;
 pub mod space;
+
+use plane::PolygonalObject;
+use space::PolyhedralObject;
+
+/// A validated object of either dimension.
+#[derive(Clone, Debug)]
+pub enum Object {
+    /// Rings in the plane.
+    Planar(PolygonalObject),
+    /// A closed mesh, with notes on what was repaired (such as a flipped
+    /// orientation).
+    Spatial(PolyhedralObject, Vec<String>),
+}
+
+impl Object {
+    /// The dimension, 2 or 3.
+    pub fn dimension(&self) -> usize {
+        match self {
+            Object::Planar(_) => 2,
+            Object::Spatial(..) => 3,
+        }
+    }
+
+    /// The longest side of the object's bounding box: the size that
+    /// relative tolerances and defaults refer to.
+    pub fn size(&self) -> f64 {
+        match self {
+            Object::Planar(o) => o.bounds().longest_side(),
+            Object::Spatial(o, _) => o.bounds().longest_side(),
+        }
+    }
+}

@@ -13,11 +13,11 @@
 pub mod mcap;
 pub mod rerun;
 
-use serde::{Deserialize, Serialize};
-
 use crate::compare::TrialRecord;
 pub use crate::sim::plan::Selection;
-use crate::sim::{run_observed, Engine, Guide, Mode, Outcome, PhysicsParams, TrialSpec, World};
+use crate::sim::{
+    lift3, run_observed, Engine, Guide, Mode, Outcome, PhysicsParams, TrialSpec, World,
+};
 use crate::solve::{PlanarSolution, SpatialSolution};
 
 /// A point in 3-D (planar scenes lie in z = 0).
@@ -50,10 +50,6 @@ pub struct Scene {
     pub cage_sets: Vec<SetView>,
 }
 
-fn lift(p: [f64; 2]) -> P3 {
-    [p[0], p[1], 0.0]
-}
-
 fn closed(mut v: Vec<P3>) -> Vec<P3> {
     if let Some(&first) = v.first() {
         v.push(first);
@@ -64,7 +60,6 @@ fn closed(mut v: Vec<P3>) -> Vec<P3> {
 fn set_views<const D: usize, O, F: crate::free_space::FreeSpace<D>>(
     s: &crate::solve::Solution<D, O, F>,
 ) -> Vec<SetView> {
-    let up = |p: [f64; D]| -> P3 { std::array::from_fn(|i| if i < D { p[i] } else { 0.0 }) };
     s.map
         .cage_sets()
         .iter()
@@ -75,7 +70,7 @@ fn set_views<const D: usize, O, F: crate::free_space::FreeSpace<D>>(
             SetView {
                 id: c.id,
                 critical_distance: c.critical_distance,
-                tightest: (up(c.tightest.a), up(c.tightest.b)),
+                tightest: (lift3(c.tightest.a), lift3(c.tightest.b)),
                 cells,
             }
         })
@@ -93,18 +88,18 @@ impl Scene {
                 .object
                 .rings()
                 .iter()
-                .map(|r| closed(r.iter().copied().map(lift).collect()))
+                .map(|r| closed(r.iter().copied().map(lift3).collect()))
                 .collect(),
             object_mesh: None,
             cells: space
                 .cells()
                 .iter()
-                .map(|c| vec![closed(c.iter().copied().map(lift).collect())])
+                .map(|c| vec![closed(c.iter().copied().map(lift3).collect())])
                 .collect(),
             portals: space
                 .portal_segments()
                 .iter()
-                .map(|[p, q]| vec![lift(*p), lift(*q)])
+                .map(|[p, q]| vec![lift3(*p), lift3(*q)])
                 .collect(),
             cage_sets: set_views(s),
         }

@@ -379,7 +379,7 @@ pub fn escape_motion<const D: usize>(path: &EscapePath<D>) -> Option<Motion<D>> 
         let (lu, lv) = (dot(u, u).sqrt(), dot(v, v).sqrt());
         let mut rotation = [0.0; 3];
         if lu > 0.0 && lv > 0.0 {
-            let (u3, v3) = (lift(u, lu), lift(v, lv));
+            let (u3, v3) = (lift3(u.map(|c| c / lu)), lift3(v.map(|c| c / lv)));
             let c = [
                 u3[1] * v3[2] - u3[2] * v3[1],
                 u3[2] * v3[0] - u3[0] * v3[2],
@@ -403,9 +403,9 @@ pub fn escape_motion<const D: usize>(path: &EscapePath<D>) -> Option<Motion<D>> 
     None
 }
 
-/// A unit vector of a `D`-dimensional vector of length `l`, in 3-D.
-fn lift<const D: usize>(v: Point<D>, l: f64) -> [f64; 3] {
-    std::array::from_fn(|i| if i < D { v[i] / l } else { 0.0 })
+/// A point of `D <= 3` dimensions in 3-D: planar points lie in z = 0.
+pub fn lift3<const D: usize>(p: Point<D>) -> [f64; 3] {
+    std::array::from_fn(|i| if i < D { p[i] } else { 0.0 })
 }
 
 /// Replays an escape path: the object held still, the fingers driven along

@@ -20,11 +20,6 @@ fn angular_to_world(_: &rapier2d_f64::math::Pose, w: [f64; 3]) -> [f64; 3] {
     w
 }
 
-/// A planar point in 3-D (z = 0).
-fn lift3(p: [f64; 2]) -> [f64; 3] {
-    [p[0], p[1], 0.0]
-}
-
 /// A planar pose as a translation and a quaternion about z.
 fn pose_parts(pose: &rapier2d_f64::math::Pose) -> ([f64; 3], [f64; 4]) {
     let half = pose.rotation.angle() / 2.0;

@@ -13,7 +13,7 @@ macro_rules! rapier_engine {
 
         use crate::cage::Placement;
         use crate::geometry::{distance, Point};
-        use crate::sim::{Engine, Mode, PhysicsParams, World};
+        use crate::sim::{lift3, Engine, Mode, PhysicsParams, World};
 
         /// Linear damping (1/s) of squeezing fingers: the hand holding them,
         /// so that the object moves against them rather than dragging them.
@@ -243,7 +243,7 @@ macro_rules! rapier_engine {
                     };
                     fingers[k] = bodies.insert(builder.translation(vector(c)));
                     let ball = ColliderBuilder::ball(self.radius).friction(0.5);
-                    // A squeezing finger weighs a tenth of the object (when known).
+                    // A squeezing finger weighs half the object (when known).
                     let ball = if self.mass > 0.0 {
                         ball.mass(0.5 * self.mass)
                     } else {

@@ -20,11 +20,6 @@ fn angular_to_world(pose: &rapier3d_f64::math::Pose, w: [f64; 3]) -> [f64; 3] {
     array(pose.rotation * vector(w))
 }
 
-/// A point (already 3-D).
-fn lift3(p: [f64; 3]) -> [f64; 3] {
-    p
-}
-
 /// A pose as a translation and a quaternion.
 fn pose_parts(pose: &rapier3d_f64::math::Pose) -> ([f64; 3], [f64; 4]) {
     let (t, q) = (pose.translation, pose.rotation);

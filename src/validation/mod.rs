@@ -1,5 +1,8 @@
-//! A whole validation run: plan the trials for a solved scenario, run them
-//! in parallel in the engine, replay the predicted escapes, and compare.
+//! A whole validation run: solve the object for the simulated finger radius,
+//! build its engine from the same solid, plan the trials, run them in
+//! parallel, replay the predicted escapes, compare, and record the chosen
+//! trials. [`run`] does all of it for an object of either dimension;
+//! [`validate`] is the trial stage for a solution and engine already built.
 
 pub mod report;
 
@@ -11,10 +14,141 @@ use serde::{Deserialize, Serialize};
 use crate::compare::{
     classify, summarize, Class, Expectations, ReplayRecord, Summary, TrialRecord,
 };
+use crate::decompose::{plane, space};
 use crate::free_space::FreeSpace;
-use crate::sim::plan::{plan, PlanError, Shard, Source, TrialOptions};
-use crate::sim::{escape_motion, replay, run_trial, Engine, PhysicsParams};
-use crate::solve::Solution;
+use crate::object::Object;
+use crate::record::{Scene, TrialTrace};
+use crate::sim::plan::{plan, PlanError, Selection, Shard, Source, TrialOptions};
+use crate::sim::{escape_motion, lift3, replay, run_trial, Engine, PhysicsParams};
+use crate::sim::{plane as sim2, space as sim3};
+use crate::solve::{solve_planar, solve_spatial, Solution, SolveError, SolverOptions};
+
+/// What a validation is told: the scenario's `[fingers]` radius and its
+/// `[solver]`, `[physics]`, `[trials]` and `[expect]` tables, and the shard
+/// to run.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// The scenario's finger radius (0 for point fingers).
+    pub radius: f64,
+    pub solver: SolverOptions,
+    pub physics: PhysicsParams,
+    pub trials: TrialOptions,
+    pub expect: Expectations,
+    /// Run only this share of the trials.
+    pub shard: Option<Shard>,
+}
+
+impl Settings {
+    /// The finger radius simulated, and so solved for: the scenario's, or
+    /// for point fingers (which cannot be simulated) `[physics].finger_radius`,
+    /// by default 1% of the object's `size`.
+    pub fn simulated_radius(&self, size: f64) -> f64 {
+        if self.radius > 0.0 {
+            self.radius
+        } else {
+            self.physics.finger_radius.unwrap_or(0.01 * size)
+        }
+    }
+
+    /// A quick plan: one trial per placement and mode, at most 4 uniform
+    /// placements, sweeps of at most 6 placements over at most the 2
+    /// strongest cage sets, trials of at most 1.5 s.
+    pub fn quick(&mut self) {
+        let t = &mut self.trials;
+        t.per_placement = 1;
+        t.uniform = t.uniform.min(4);
+        t.sweep = t.sweep.min(6);
+        t.sweep_sets = t.sweep_sets.min(2);
+        self.physics.duration = self.physics.duration.min(1.5);
+    }
+}
+
+/// How far a run has come, reported as it goes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Progress {
+    /// Solving the object for the simulated radius.
+    Solving,
+    /// The plan is made: this many trials will run.
+    Planned { trials: usize },
+    /// One more trial finished.
+    TrialDone,
+    /// Running the chosen trials again to record them.
+    Recording { trials: usize },
+}
+
+/// Why a run could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Solve(#[from] SolveError),
+    #[error("convex pieces of the object: {0}")]
+    Pieces(#[from] crate::decompose::plane::DecomposeError),
+    #[error("physics: {0}")]
+    Engine(String),
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+}
+
+/// A finished run: the report and, when `[trials].record` chose any, the
+/// recorded trials with the scene they play in.
+pub struct Run {
+    pub validation: Validation,
+    pub recorded: Option<(Scene, Vec<TrialTrace>)>,
+}
+
+/// Validates `object` as `settings` say: solves it for the simulated radius
+/// ([`Settings::simulated_radius`]), builds the engine's colliders from the
+/// convex pieces of the same solid, runs the plan ([`validate`]) and records
+/// the trials `settings.trials.record` selects ([`record_traces`]).
+pub fn run(
+    name: &str,
+    object: &Object,
+    settings: &Settings,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<Run, RunError> {
+    let r = settings.simulated_radius(object.size());
+    progress(Progress::Solving);
+    match object {
+        Object::Planar(o) => {
+            let s = solve_planar(o, r, &settings.solver)?;
+            let pieces = plane::convex_pieces(o)?;
+            let engine = sim2::RapierEngine::new(&pieces, o.bounds(), r, settings.physics)
+                .map_err(RunError::Engine)?;
+            finish(name, &s, &engine, settings, progress, || {
+                Scene::planar(&s, r)
+            })
+        }
+        Object::Spatial(o, _) => {
+            let s = solve_spatial(o, r, &settings.solver)?;
+            let pieces = space::convex_pieces(o);
+            let engine = sim3::RapierEngine::new(&pieces, o.bounds(), r, settings.physics)
+                .map_err(RunError::Engine)?;
+            finish(name, &s, &engine, settings, progress, || {
+                Scene::spatial(&s, r)
+            })
+        }
+    }
+}
+
+fn finish<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
+    name: &str,
+    s: &Solution<D, O, F>,
+    engine: &E,
+    settings: &Settings,
+    progress: &(dyn Fn(Progress) + Sync),
+    scene: impl FnOnce() -> Scene,
+) -> Result<Run, RunError> {
+    let validation = validate(name, s, engine, settings, progress)?;
+    let selection = settings.trials.record;
+    let recorded = (selection != Selection::Off).then(|| {
+        let traces = record_traces(s, engine, &validation, selection, progress);
+        (scene(), traces)
+    });
+    Ok(Run {
+        validation,
+        recorded,
+    })
+}
 
 /// Wall-clock figures of a run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -69,24 +203,32 @@ pub fn band<const D: usize, O, F: FreeSpace<D>>(
     bracket + (2.0 * physics.allowed_error + physics.prediction) * size
 }
 
-/// Runs a validation. `progress` is called once per finished trial.
-#[allow(clippy::too_many_arguments)]
+/// Runs the trials of `settings` for a solution and its engine (the
+/// solution must be for the engine's finger radius), replays the predicted
+/// escapes, and summarises. `progress` hears the trial count once, then each
+/// finished trial.
 pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
     name: &str,
     solution: &Solution<D, O, F>,
     engine: &E,
-    physics: &PhysicsParams,
-    options: &TrialOptions,
-    expect: &Expectations,
-    shard: Option<Shard>,
-    progress: &(dyn Fn() + Sync),
+    settings: &Settings,
+    progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<Validation, PlanError> {
+    let (physics, options, expect, shard) = (
+        &settings.physics,
+        &settings.trials,
+        &settings.expect,
+        settings.shard,
+    );
     let (placements, trials) = plan(&solution.map, options)?;
     let tau = band(solution, physics, engine.size());
     let chosen: Vec<_> = trials
         .iter()
         .filter(|t| shard.is_none_or(|s| s.holds(t.index)))
         .collect();
+    progress(Progress::Planned {
+        trials: chosen.len(),
+    });
     let guide = |x: &crate::cage::Placement<D>| {
         solution
             .map
@@ -99,7 +241,7 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
         .par_iter()
         .map(|t| {
             let result = run_trial(engine, &t.spec, physics, &guide);
-            progress();
+            progress(Progress::TrialDone);
             let p = &placements[t.placement];
             let d = p.predicted.node_critical_distance;
             TrialRecord {
@@ -197,8 +339,9 @@ pub fn record_traces<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
     solution: &Solution<D, O, F>,
     engine: &E,
     v: &Validation,
-    selection: crate::sim::plan::Selection,
-) -> Vec<crate::record::TrialTrace> {
+    selection: Selection,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Vec<TrialTrace> {
     let guide = |x: &crate::cage::Placement<D>| {
         solution
             .map
@@ -206,8 +349,10 @@ pub fn record_traces<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
             .ok()
             .and_then(|p| escape_motion(&p))
     };
-    let up = |q: [f64; D]| -> [f64; 3] { std::array::from_fn(|i| if i < D { q[i] } else { 0.0 }) };
     let chosen = crate::record::select(&v.records, &v.summary.violations, selection);
+    progress(Progress::Recording {
+        trials: chosen.len(),
+    });
     chosen
         .par_iter()
         .map(|&i| {
@@ -221,11 +366,12 @@ pub fn record_traces<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
                         a: std::array::from_fn(|k| r.a[k]),
                         b: std::array::from_fn(|k| r.b[k]),
                     };
-                    solution
-                        .map
-                        .escape_path(&x)
-                        .ok()
-                        .map(|p| p.waypoints.iter().map(|w| (up(w.a), up(w.b))).collect())
+                    solution.map.escape_path(&x).ok().map(|p| {
+                        p.waypoints
+                            .iter()
+                            .map(|w| (lift3(w.a), lift3(w.b)))
+                            .collect()
+                    })
                 });
             crate::record::trace(
                 engine,

@@ -4,10 +4,11 @@
 
 use std::fmt::Write;
 
+use super::Validation;
 use crate::compare::Class;
+use crate::object::Object;
 use crate::report::svg::PALETTE;
 use crate::sim::{Mode, Outcome};
-use super::Validation;
 
 fn opt(v: Option<f64>) -> String {
     v.map_or("–".into(), |x| format!("{x:.4}"))
@@ -202,6 +203,26 @@ pub fn escape_rate_svg(v: &Validation) -> String {
     );
     out.push_str("</svg>\n");
     out
+}
+
+/// The object's outline as segments in the xy plane: the rings of a
+/// polygon, or the triangle edges of a polyhedron projected along z.
+pub fn outline(object: &Object) -> Vec<[[f64; 2]; 2]> {
+    match object {
+        Object::Planar(o) => o
+            .rings()
+            .iter()
+            .flat_map(|r| (0..r.len()).map(move |i| [r[i], r[(i + 1) % r.len()]]))
+            .collect(),
+        Object::Spatial(o, _) => {
+            let v = o.vertices();
+            let xy = |i: usize| [v[i][0], v[i][1]];
+            o.triangles()
+                .iter()
+                .flat_map(|t| (0..3).map(move |i| [xy(t[i]), xy(t[(i + 1) % 3])]))
+                .collect()
+        }
+    }
 }
 
 /// The object (as outline segments in the plot's plane) with each tested

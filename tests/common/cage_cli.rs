@@ -113,3 +113,22 @@ pub fn keys(v: &Value) -> Vec<String> {
     k.sort();
     k
 }
+
+/// Asserts a bad-input failure: exit code 2, no panic, nothing on stdout,
+/// every needle in stderr. Returns stderr.
+#[track_caller]
+pub fn assert_rejected(out: &Output, needles: &[&str]) -> String {
+    let err = stderr(out);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "exit code\nstdout:\n{}\nstderr:\n{err}",
+        stdout(out)
+    );
+    assert!(!err.contains("panicked"), "panic in stderr:\n{err}");
+    assert!(out.stdout.is_empty(), "stdout:\n{}", stdout(out));
+    for needle in needles {
+        assert!(err.contains(needle), "stderr lacks {needle:?}:\n{err}");
+    }
+    err
+}

@@ -1,22 +1,67 @@
 //! What the binaries share: loading a scenario with errors that name the
-//! file, and writing output files atomically.
+//! file, atomic writes, and one way to end: a typed [`Failure`] carrying its
+//! exit code.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
-use cagecheck::scenario::{Object, Scenario};
+use cagecheck::object::Object;
+use cagecheck::scenario::Scenario;
 
-/// A failure to report: its message, and the exit code (2 for bad input).
-pub struct Failure {
-    pub code: i32,
-    pub message: String,
+/// Why a command stopped.
+#[derive(Debug)]
+pub enum Failure {
+    /// Bad input (a file, a flag, a scenario): exit code 2.
+    Input(String),
+    /// The command could not finish its work (writing a file, encoding a
+    /// report): exit code 1.
+    Output(String),
+    /// Standard output was closed by its reader (`cage query … | head`):
+    /// nothing more to say, exit code 0.
+    ClosedOutput,
 }
 
 impl Failure {
     /// Bad input: exit code 2.
     pub fn input(message: impl Into<String>) -> Self {
-        Failure {
-            code: 2,
-            message: message.into(),
+        Failure::Input(message.into())
+    }
+
+    /// A failure to produce output: exit code 1.
+    pub fn output(message: impl Into<String>) -> Self {
+        Failure::Output(message.into())
+    }
+
+    /// A failed write to standard output; a closed pipe ends quietly.
+    pub fn stdout(e: std::io::Error) -> Self {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            Failure::ClosedOutput
+        } else {
+            Failure::Output(format!("cannot write output: {e}"))
+        }
+    }
+
+    /// The message, for failures that have one.
+    pub fn message(&self) -> &str {
+        match self {
+            Failure::Input(m) | Failure::Output(m) => m,
+            Failure::ClosedOutput => "",
+        }
+    }
+}
+
+/// Ends a command: a failure is printed to stderr (but a closed output is
+/// not) and mapped to its exit code.
+pub fn exit(result: Result<ExitCode, Failure>) -> ExitCode {
+    match result {
+        Ok(code) => code,
+        Err(Failure::ClosedOutput) => ExitCode::SUCCESS,
+        Err(f) => {
+            let code = if matches!(f, Failure::Input(_)) { 2 } else { 1 };
+            // stderr may be closed too; there is nowhere else to say it.
+            let _ = writeln!(std::io::stderr(), "error: {}", f.message());
+            ExitCode::from(code)
         }
     }
 }
@@ -44,10 +89,8 @@ pub fn load_object(path: &Path) -> Result<(Scenario, Object), Failure> {
 /// Writes `bytes` to `path` through a temporary file in the same folder and
 /// a rename, so readers never see a partial file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
-    let fail = |e: std::io::Error| Failure {
-        code: 1,
-        message: format!("{}: cannot write: {e}", path.display()),
-    };
+    let fail =
+        |e: std::io::Error| Failure::output(format!("{}: cannot write: {e}", path.display()));
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(fail)?;
     }
@@ -62,12 +105,4 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
         let _ = std::fs::remove_file(&tmp);
         fail(e)
     })
-}
-
-/// Runs `main`, printing a failure to stderr and exiting with its code.
-pub fn run(main: impl FnOnce() -> Result<(), Failure>) {
-    if let Err(f) = main() {
-        eprintln!("error: {}", f.message);
-        std::process::exit(f.code);
-    }
 }
