@@ -224,7 +224,7 @@ fn open_mesh_counts_and_lists_its_boundary_edges() {
     assert_mesh_rejected(
         "open-bstl",
         "open.stl",
-        &to_binary_stl(&open_cube()),
+        &to_binary_stl(&open_cube(), "binary STL from tests/cli_spatial.rs"),
         &needles[..2],
     );
 
@@ -484,7 +484,7 @@ fn malformed_mesh_files_name_the_line() {
 
 #[test]
 fn truncated_binary_stl() {
-    let full = to_binary_stl(&unit_cube());
+    let full = to_binary_stl(&unit_cube(), "binary STL from tests/cli_spatial.rs");
     assert_eq!(full.len(), 84 + 50 * 12);
     let cut = &full[..full.len() - 20];
     assert_mesh_rejected(

@@ -286,7 +286,7 @@ fn a_cube_reads_the_same_from_every_format() {
     let off = parse_off(&to_off(&cube)).unwrap();
     assert_eq!(off, cube);
     let ascii = parse_stl(to_ascii_stl(&cube).as_bytes()).unwrap();
-    let binary_bytes = to_binary_stl(&cube);
+    let binary_bytes = to_binary_stl(&cube, "solid binary, despite the header");
     assert!(binary_bytes.starts_with(b"solid"));
     let binary = parse_stl(&binary_bytes).unwrap();
     // STL repeats every corner; welding shares them again.
@@ -583,7 +583,7 @@ fn stl_errors_name_the_line_or_triangle() {
 
     // Binary: a NaN at triangle 1, vertex 2, y.
     let cube = unit_cube();
-    let mut bytes = to_binary_stl(&cube);
+    let mut bytes = to_binary_stl(&cube, "solid binary, despite the header");
     let offset = 84 + 50 + 12 + 2 * 12 + 4;
     bytes[offset..offset + 4].copy_from_slice(&f32::NAN.to_le_bytes());
     assert_eq!(
@@ -596,7 +596,7 @@ fn stl_errors_name_the_line_or_triangle() {
     // Truncated binary: the size no longer matches the count, so it is read
     // as ASCII; its header starts with "solid", but it holds NUL bytes, so
     // the error is about the size.
-    let mut bytes = to_binary_stl(&cube);
+    let mut bytes = to_binary_stl(&cube, "solid binary, despite the header");
     bytes.pop();
     let e = parse_stl(&bytes).unwrap_err();
     assert_eq!(

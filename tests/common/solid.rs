@@ -363,10 +363,10 @@ pub fn to_ascii_stl(m: &RawMesh) -> String {
     s + "endsolid test mesh\n"
 }
 
-/// Binary STL with a header that starts with "solid", as some exporters
-/// write it.
-pub fn to_binary_stl(m: &RawMesh) -> Vec<u8> {
-    let mut b = b"solid binary, despite the header".to_vec();
+/// Binary STL with this 80-byte header (padded with spaces). Some exporters
+/// start it with "solid", which a reader must not take for ASCII STL.
+pub fn to_binary_stl(m: &RawMesh, header: &str) -> Vec<u8> {
+    let mut b = header.as_bytes().to_vec();
     b.resize(80, b' ');
     b.extend_from_slice(&(m.faces.len() as u32).to_le_bytes());
     for f in &m.faces {
