@@ -23,7 +23,9 @@ use serde_json::Value;
 
 mod common;
 use common::cage_cli::*;
-use common::solid::{to_ascii_stl, to_binary_stl, to_obj, to_off};
+use common::solid::{
+    box_tris, merge, reversed, to_ascii_stl, to_binary_stl, to_obj, to_off, unit_cube,
+};
 use common::TempDir;
 
 type P = [f64; 3];
@@ -70,61 +72,6 @@ fn critical_distances(v: &Value) -> Vec<f64> {
 
 // ---------------------------------------------------------------------------
 // Meshes and their file formats.
-
-/// An axis-aligned box as 12 outward triangles: bottom, top, front
-/// (y = min), back, right (x = max), left, two triangles each (a fan of the
-/// quad from its first vertex).
-fn box_tris(min: P, max: P) -> RawMesh {
-    let [x0, y0, z0] = min;
-    let [x1, y1, z1] = max;
-    let quads = [
-        [0, 3, 2, 1],
-        [4, 5, 6, 7],
-        [0, 1, 5, 4],
-        [2, 3, 7, 6],
-        [1, 2, 6, 5],
-        [0, 4, 7, 3],
-    ];
-    RawMesh {
-        vertices: vec![
-            [x0, y0, z0],
-            [x1, y0, z0],
-            [x1, y1, z0],
-            [x0, y1, z0],
-            [x0, y0, z1],
-            [x1, y0, z1],
-            [x1, y1, z1],
-            [x0, y1, z1],
-        ],
-        faces: quads
-            .iter()
-            .flat_map(|q| [vec![q[0], q[1], q[2]], vec![q[0], q[2], q[3]]])
-            .collect(),
-    }
-}
-
-fn unit_cube() -> RawMesh {
-    box_tris([0.0; 3], [1.0; 3])
-}
-
-fn reversed(mut m: RawMesh) -> RawMesh {
-    for f in &mut m.faces {
-        f.reverse();
-    }
-    m
-}
-
-/// Several meshes as one, indices shifted.
-fn merge(parts: &[RawMesh]) -> RawMesh {
-    let mut out = RawMesh::default();
-    for p in parts {
-        let base = out.vertices.len();
-        out.vertices.extend_from_slice(&p.vertices);
-        out.faces
-            .extend(p.faces.iter().map(|f| f.iter().map(|i| i + base).collect()));
-    }
-    out
-}
 
 /// Replaces vertex indices by the map's values (to glue meshes together).
 fn remap(m: &mut RawMesh, map: &[(usize, usize)]) {

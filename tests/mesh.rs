@@ -12,76 +12,15 @@ use cagecheck::object::space::{MeshError, PolyhedralObject};
 use proptest::prelude::*;
 
 mod common;
-use common::solid::{to_ascii_stl, to_binary_stl, to_obj, to_off};
+use common::solid::{
+    box_quads, box_tris, merge, reversed, rotation, to_ascii_stl, to_binary_stl, to_obj, to_off,
+    unit_cube,
+};
 
 type P = [f64; 3];
 
 // ---------------------------------------------------------------------------
 // Test meshes.
-
-/// An axis-aligned box as 6 outward quads: bottom, top, front (y = min),
-/// back, right (x = max), left.
-fn box_quads(min: P, max: P) -> RawMesh {
-    let [x0, y0, z0] = min;
-    let [x1, y1, z1] = max;
-    RawMesh {
-        vertices: vec![
-            [x0, y0, z0],
-            [x1, y0, z0],
-            [x1, y1, z0],
-            [x0, y1, z0],
-            [x0, y0, z1],
-            [x1, y0, z1],
-            [x1, y1, z1],
-            [x0, y1, z1],
-        ],
-        faces: vec![
-            vec![0, 3, 2, 1],
-            vec![4, 5, 6, 7],
-            vec![0, 1, 5, 4],
-            vec![2, 3, 7, 6],
-            vec![1, 2, 6, 5],
-            vec![0, 4, 7, 3],
-        ],
-    }
-}
-
-/// Every polygon face split as a fan from its first vertex.
-fn fan(mut m: RawMesh) -> RawMesh {
-    m.faces = m
-        .faces
-        .iter()
-        .flat_map(|f| (1..f.len() - 1).map(move |i| vec![f[0], f[i], f[i + 1]]))
-        .collect();
-    m
-}
-
-fn box_tris(min: P, max: P) -> RawMesh {
-    fan(box_quads(min, max))
-}
-
-fn unit_cube() -> RawMesh {
-    box_tris([0.0; 3], [1.0; 3])
-}
-
-fn reversed(mut m: RawMesh) -> RawMesh {
-    for f in &mut m.faces {
-        f.reverse();
-    }
-    m
-}
-
-/// Several meshes as one, indices shifted.
-fn merge(parts: &[RawMesh]) -> RawMesh {
-    let mut out = RawMesh::default();
-    for p in parts {
-        let base = out.vertices.len();
-        out.vertices.extend_from_slice(&p.vertices);
-        out.faces
-            .extend(p.faces.iter().map(|f| f.iter().map(|i| i + base).collect()));
-    }
-    out
-}
 
 /// A counter-clockwise planar ring extruded from z = 0 to z = h. The caps
 /// are single polygon faces (`polygon_caps`) or fans from vertex 0 (valid
@@ -1125,28 +1064,6 @@ fn tessellated_spheres_validate() {
 
 // ---------------------------------------------------------------------------
 // Rigid motions.
-
-fn rotation(q: [f64; 4]) -> [[f64; 3]; 3] {
-    let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
-    let [w, x, y, z] = q.map(|c| c / n);
-    [
-        [
-            1.0 - 2.0 * (y * y + z * z),
-            2.0 * (x * y - w * z),
-            2.0 * (x * z + w * y),
-        ],
-        [
-            2.0 * (x * y + w * z),
-            1.0 - 2.0 * (x * x + z * z),
-            2.0 * (y * z - w * x),
-        ],
-        [
-            2.0 * (x * z - w * y),
-            2.0 * (y * z + w * x),
-            1.0 - 2.0 * (x * x + y * y),
-        ],
-    ]
-}
 
 fn apply(r: &[[f64; 3]; 3], t: P, p: P) -> P {
     std::array::from_fn(|i| (0..3).map(|k| r[i][k] * p[k]).sum::<f64>() + t[i])

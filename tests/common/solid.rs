@@ -134,15 +134,11 @@ pub fn map_mesh(m: &RawMesh, f: impl Fn([f64; 3]) -> [f64; 3]) -> RawMesh {
     }
 }
 
-/// A random rotation (from a random unit quaternion) then translation.
-pub fn random_rigid(seed: u64) -> impl Fn([f64; 3]) -> [f64; 3] {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut q: [f64; 4] = std::array::from_fn(|_| rng.random::<f64>() * 2.0 - 1.0);
-    let n = q.iter().map(|c| c * c).sum::<f64>().sqrt();
-    q.iter_mut().for_each(|c| *c /= n);
-    let t: [f64; 3] = std::array::from_fn(|_| rng.random::<f64>() * 20.0 - 10.0);
-    let [w, x, y, z] = q;
-    let r = [
+/// The rotation matrix of a quaternion `[w, x, y, z]` (normalised first).
+pub fn rotation(q: [f64; 4]) -> [[f64; 3]; 3] {
+    let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let [w, x, y, z] = q.map(|c| c / n);
+    [
         [
             1.0 - 2.0 * (y * y + z * z),
             2.0 * (x * y - w * z),
@@ -158,7 +154,15 @@ pub fn random_rigid(seed: u64) -> impl Fn([f64; 3]) -> [f64; 3] {
             2.0 * (y * z + w * x),
             1.0 - 2.0 * (x * x + y * y),
         ],
-    ];
+    ]
+}
+
+/// A random rotation (from a random unit quaternion) then translation.
+pub fn random_rigid(seed: u64) -> impl Fn([f64; 3]) -> [f64; 3] {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let q: [f64; 4] = std::array::from_fn(|_| rng.random::<f64>() * 2.0 - 1.0);
+    let t: [f64; 3] = std::array::from_fn(|_| rng.random::<f64>() * 20.0 - 10.0);
+    let r = rotation(q);
     move |p: [f64; 3]| {
         std::array::from_fn(|i| r[i][0] * p[0] + r[i][1] * p[1] + r[i][2] * p[2] + t[i])
     }
@@ -322,6 +326,72 @@ impl Oracle3 {
     pub fn at(&self, u: usize, v: usize) -> f64 {
         self.value[u * self.points.len() + v]
     }
+}
+
+// Boxes and mesh surgery.
+
+/// An axis-aligned box as 6 outward quads: bottom, top, front (y = min),
+/// back, right (x = max), left.
+pub fn box_quads(min: [f64; 3], max: [f64; 3]) -> RawMesh {
+    let [x0, y0, z0] = min;
+    let [x1, y1, z1] = max;
+    RawMesh {
+        vertices: vec![
+            [x0, y0, z0],
+            [x1, y0, z0],
+            [x1, y1, z0],
+            [x0, y1, z0],
+            [x0, y0, z1],
+            [x1, y0, z1],
+            [x1, y1, z1],
+            [x0, y1, z1],
+        ],
+        faces: vec![
+            vec![0, 3, 2, 1],
+            vec![4, 5, 6, 7],
+            vec![0, 1, 5, 4],
+            vec![2, 3, 7, 6],
+            vec![1, 2, 6, 5],
+            vec![0, 4, 7, 3],
+        ],
+    }
+}
+
+/// Every polygon face split as a fan from its first vertex.
+pub fn fan(mut m: RawMesh) -> RawMesh {
+    m.faces = m
+        .faces
+        .iter()
+        .flat_map(|f| (1..f.len() - 1).map(move |i| vec![f[0], f[i], f[i + 1]]))
+        .collect();
+    m
+}
+
+pub fn box_tris(min: [f64; 3], max: [f64; 3]) -> RawMesh {
+    fan(box_quads(min, max))
+}
+
+pub fn unit_cube() -> RawMesh {
+    box_tris([0.0; 3], [1.0; 3])
+}
+
+pub fn reversed(mut m: RawMesh) -> RawMesh {
+    for f in &mut m.faces {
+        f.reverse();
+    }
+    m
+}
+
+/// Several meshes as one, indices shifted.
+pub fn merge(parts: &[RawMesh]) -> RawMesh {
+    let mut out = RawMesh::default();
+    for p in parts {
+        let base = out.vertices.len();
+        out.vertices.extend_from_slice(&p.vertices);
+        out.faces
+            .extend(p.faces.iter().map(|f| f.iter().map(|i| i + base).collect()));
+    }
+    out
 }
 
 // Writers for the three mesh formats the solver reads.
