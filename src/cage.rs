@@ -15,7 +15,7 @@
 
 use rayon::prelude::*;
 
-use crate::critical::CriticalDistances;
+use crate::critical::{CriticalDistances, Groups, NO_SET};
 use crate::free_space::FreeSpace;
 use crate::geometry::{distance, Closest, Point};
 use crate::graph::{node_cells, node_index, Graph};
@@ -116,94 +116,147 @@ pub enum PathError {
 pub struct CageMap<const D: usize, F: FreeSpace<D>> {
     space: F,
     graph: Graph,
+    /// δ* and cage set of every node (one entry each).
     critical: CriticalDistances,
     cage_sets: Vec<CageSet<D>>,
-    /// Cage set of each node, `NO_SET` when it holds no caged placement.
-    set_of: Vec<u32>,
 }
 
-const NO_SET: u32 = u32::MAX;
+/// A group that may hold caged placements: where its least separation is.
+struct Tightest<const D: usize> {
+    /// The group's representative (least node).
+    root: usize,
+    /// The group's δ*.
+    delta: f64,
+    /// The least separation over its nodes.
+    least: f64,
+    /// The closest pair of the first node reaching it.
+    closest: Closest<D>,
+}
 
 impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
-    /// Groups the searched nodes into cage sets.
-    pub fn new(space: F, graph: Graph, critical: CriticalDistances) -> Self {
-        let n = graph.node_count();
-        let delta = |v: usize| critical.delta(v);
-        let roots: Vec<u32> = (0..n).map(|v| critical.group(v) as u32).collect();
-        let mut size = vec![0u32; n];
-        for (v, &r) in roots.iter().enumerate() {
-            if delta(v) > 0.0 {
-                size[r as usize] += 1;
-            }
-        }
-        // Least separation of each candidate node: exact where the node
-        // joins others (for the tightest placement) or might hold a caged
-        // placement; NaN where the node cannot.
+    /// Builds the cage sets from the groups of a fresh search.
+    ///
+    /// Guarantees: each group of [`CriticalDistances::search`] with δ* > 0
+    /// whose least separation (the least cell-to-cell distance of its
+    /// nodes) is below δ* by more than [`FreeSpace::tolerance`] is one cage
+    /// set, holding every node of the group; its tightest placement is the
+    /// closest pair of the first node reaching that least separation. Sets
+    /// are ordered strongest first (larger δ*; ∞ first), then by first
+    /// node.
+    ///
+    /// Only some nodes need an exact distance: a placement lighter than the
+    /// group's lightest internal edge cannot lie on a portal (every edge at
+    /// a group node lighter than δ* is internal), so apart from that edge's
+    /// two nodes only nodes whose walls come closer count.
+    ///
+    /// # Panics
+    /// When `critical` is not fresh from [`CriticalDistances::search`] (its
+    /// groups were taken).
+    pub fn new(space: F, graph: Graph, mut critical: CriticalDistances) -> Self {
+        let Groups { root, lightest } = critical
+            .take_groups()
+            .expect("the groups of a fresh search");
+        let m = graph.cell_count();
         let tie = space.tolerance();
-        let least: Vec<f64> = (0..n)
+        let edges = graph.edges();
+        // Up to this, a separation of a node's group can only come from
+        // walls or the group's lightest edge.
+        let walls: Vec<(u32, u32)> = (0..m)
             .into_par_iter()
-            .map(|v| {
-                let d = delta(v);
-                if d <= 0.0 {
-                    return f64::NAN;
-                }
-                let (i, j) = node_cells(v);
-                if size[roots[v] as usize] > 1 {
-                    return space.cell_to_cell(i, j).distance;
-                }
-                // Alone: every edge of the node weighs at least d, so every
-                // portal is at least d from the other cell, and only the
-                // cells' walls can come closer.
-                if space.cell_gap_lower_bound(i, j) >= d - tie
-                    || space.wall_to_wall(i, j) >= d - tie
-                {
-                    f64::NAN
-                } else {
-                    space.cell_to_cell(i, j).distance
-                }
+            .flat_map_iter(|hi| {
+                let (space, root, critical) = (&space, &root, &critical);
+                (0..=hi).filter_map(move |lo| {
+                    let v = node_index(lo, hi);
+                    let entry = critical.node(v);
+                    let d = entry.delta();
+                    if d <= 0.0 {
+                        return None;
+                    }
+                    let below = (d - tie).min(entry.lightest_bound() as f64);
+                    (space.cell_gap_lower_bound(lo, hi) <= below
+                        && space.wall_to_wall(lo, hi) <= below)
+                        .then_some((root[v], v as u32))
+                })
             })
             .collect();
-        // Group, keeping each group's tightest node.
-        let mut group_of_root = vec![NO_SET; n];
-        let mut groups: Vec<(usize, Vec<usize>, f64, usize)> = Vec::new(); // root, nodes, least, argmin
-        for v in 0..n {
-            if least[v].is_nan() {
-                continue;
-            }
-            let r = roots[v] as usize;
-            if group_of_root[r] == NO_SET {
-                group_of_root[r] = groups.len() as u32;
-                groups.push((r, Vec::new(), f64::INFINITY, v));
-            }
-            let g = &mut groups[group_of_root[r] as usize];
-            g.1.push(v);
-            if least[v] < g.2 {
-                g.2 = least[v];
-                g.3 = v;
+        // Candidates per group: the lightest edge's two nodes and the nodes
+        // with close walls, in order of group then node.
+        let mut candidates: Vec<(u32, u32)> = (0..root.len())
+            .filter(|&v| root[v] as usize == v && critical.delta(v) > 0.0)
+            .filter_map(|r| {
+                let l = lightest[r];
+                (l != u32::MAX).then(|| {
+                    graph
+                        .endpoints(&edges[l as usize])
+                        .map(|v| (r as u32, v as u32))
+                })
+            })
+            .flatten()
+            .chain(walls)
+            .collect();
+        candidates.par_sort_unstable();
+        candidates.dedup();
+        let starts: Vec<usize> = (0..candidates.len())
+            .filter(|&i| i == 0 || candidates[i - 1].0 != candidates[i].0)
+            .collect();
+        let mut groups: Vec<Tightest<D>> = starts
+            .par_iter()
+            .enumerate()
+            .filter_map(|(g, &start)| {
+                let end = starts.get(g + 1).copied().unwrap_or(candidates.len());
+                let r = candidates[start].0 as usize;
+                let delta = critical.delta(r);
+                let mut best: Option<Tightest<D>> = None;
+                for &(_, v) in &candidates[start..end] {
+                    let (i, j) = node_cells(v as usize);
+                    let c = space.cell_to_cell(i, j);
+                    if best.as_ref().is_none_or(|b| c.distance < b.least) {
+                        best = Some(Tightest {
+                            root: r,
+                            delta,
+                            least: c.distance,
+                            closest: c,
+                        });
+                    }
+                }
+                best.filter(|b| b.least < delta - tie)
+            })
+            .collect();
+        drop(candidates);
+        // Deterministic order: strongest cage first, then by first node.
+        groups.sort_by(|x, y| y.delta.total_cmp(&x.delta).then(x.root.cmp(&y.root)));
+        let mut members: Vec<Vec<(usize, usize)>> = groups.iter().map(|_| Vec::new()).collect();
+        // A set id per root, then one ascending pass labels every node.
+        let mut set_of_root = vec![NO_SET; root.len()];
+        for (id, g) in groups.iter().enumerate() {
+            set_of_root[g.root] = id as u32;
+        }
+        let nodes = critical.nodes_mut();
+        let mut v = 0;
+        for hi in 0..m {
+            for lo in 0..=hi {
+                let set = set_of_root[root[v] as usize];
+                nodes[v].set_set(set);
+                if set != NO_SET {
+                    members[set as usize].push((lo, hi));
+                }
+                v += 1;
             }
         }
-        groups.retain(|g| g.2 < delta(g.0) - tie);
-        // Deterministic order: strongest cage first, then by first node.
-        groups.sort_by(|x, y| delta(y.0).total_cmp(&delta(x.0)).then(x.1[0].cmp(&y.1[0])));
-        let mut set_of = vec![NO_SET; n];
+        drop(root);
+        drop(lightest);
         let cage_sets = groups
             .into_iter()
+            .zip(members)
             .enumerate()
-            .map(|(id, (root, nodes, _, arg))| {
-                for &v in &nodes {
-                    set_of[v] = id as u32;
-                }
-                let (i, j) = node_cells(arg);
-                let c: Closest<D> = space.cell_to_cell(i, j);
-                CageSet {
-                    id,
-                    critical_distance: delta(root),
-                    nodes: nodes.into_iter().map(node_cells).collect(),
-                    tightest: Placement {
-                        a: c.on_first,
-                        b: c.on_second,
-                    },
-                }
+            .map(|(id, (g, nodes))| CageSet {
+                id,
+                critical_distance: g.delta,
+                nodes,
+                tightest: Placement {
+                    a: g.closest.on_first,
+                    b: g.closest.on_second,
+                },
             })
             .collect();
         CageMap {
@@ -211,7 +264,6 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
             graph,
             critical,
             cage_sets,
-            set_of,
         }
     }
 
@@ -273,9 +325,9 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
         let (_, i, j) = self.locate(x)?;
         let node = node_index(i, j);
         let separation = x.separation();
-        let d = self.critical.delta(node);
+        let entry = self.critical.node(node);
+        let (d, set) = (entry.delta(), entry.set());
         let caged = separation < d - self.space.tolerance();
-        let set = self.set_of[node];
         Ok(Answer {
             separation,
             critical_distance: separation.max(d),

@@ -1,16 +1,38 @@
-//! Critical distances of all nodes: the bottleneck (min–max) Dijkstra of §IV.
+//! Critical distances of all nodes (§IV, eq. 2) and the cage-set groups, by
+//! one Kruskal sweep over the edges in ascending weight.
 //!
 //! δ*_ν = min over node paths from an escapable node to ν of the largest
-//! edge weight on the path (eq. 2). The escapable nodes are the diagonal
-//! nodes W_k × W_k of cells in the unbounded free component (both fingers at
-//! one point); they start at 0. Nodes never reached keep δ* = ∞: one finger
-//! is shut in a bounded component (inside a hole or cavity).
+//! edge weight on the path. The escapable nodes are the diagonal nodes
+//! W_k × W_k of cells in the unbounded free component (both fingers at one
+//! point); they start at 0. Nodes never reached keep δ* = ∞: one finger is
+//! shut in a bounded component (inside a hole or cavity).
+//!
+//! A minimax path lies on a minimum spanning forest, so δ*_ν is the weight
+//! at which Kruskal's algorithm first joins ν to an escapable node. The
+//! sweep keeps a union–find over nodes whose sets are *live* (not yet joined
+//! to an escapable node) or *frozen*. The sources start frozen at 0. An edge
+//! of weight w joining a live set to a frozen one freezes the live set at
+//! δ* = w; an edge joining two live sets merges them. Frozen sets never
+//! merge again, so each frozen set is a *group*: nodes with a common δ* > 0
+//! joined by edges lighter than it. Edges of exactly equal weight are taken
+//! as one batch, every endpoint's set found before any changes: the live
+//! sets a batch joins to a frozen one each freeze at w as groups of their
+//! own (they are joined only by edges of weight w, not lighter), and live
+//! sets it joins only to each other merge. Sets still live at the end are
+//! the unreached nodes, grouped by connectivity.
+//!
+//! Alongside, every set is a tree of [`Step`]s (the critical-path tree): on
+//! a merge the smaller tree is re-rooted at the edge's endpoint and hung on
+//! the other; on freezing, the set's tree is re-rooted at the freezing
+//! edge's endpoint and hung on the frozen side. Every step crosses an edge
+//! no heavier than the node's δ*, and leads to a node frozen earlier or in
+//! the same batch, so following steps reaches an escapable node along a
+//! path whose heaviest edge is δ*.
 
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
+use std::collections::VecDeque;
 
-use crate::free_space::FreeSpace;
-use crate::graph::{node_cells, node_index, Graph};
+use crate::free_space::{FreeSpace, Portal};
+use crate::graph::{node_cells, node_index, Edge, Graph};
 
 /// How the search reached a node: from `from` through `portal`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -21,159 +43,510 @@ pub struct Step {
 
 const NONE: u32 = u32::MAX;
 
-#[derive(Clone, Copy)]
-struct NodeState {
-    delta: f64,
-    step: Step,
+/// Marks a union–find root whose set is frozen.
+const FROZEN: u32 = 1 << 31;
+/// How many edges ahead of the sweep the endpoints' entries are prefetched.
+const AHEAD: usize = 8;
+/// Batches with up to this many joins of live sets resolve their freezes
+/// by rescanning; larger ones by a search over the sets they join.
+const SMALL_BATCH: usize = 32;
+
+/// One node's entry, 16 bytes (four to a cache line, never straddling
+/// one): everything a query reads, and the escape step.
+///
+/// During the sweep the entry is also the node's union–find state, so each
+/// endpoint of an edge costs one cache line: `tag` is the link (the node
+/// itself at a root, marked [`FROZEN`] when frozen); `value` is δ* at a
+/// frozen root and `size << 32 | lightest` at a live root.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(16))]
+pub(crate) struct NodeState {
+    /// δ*_ν's bits (after the sweep).
+    value: u64,
+    /// The node's cage set, `NO_SET` when it holds no caged placement
+    /// (filled in by [`crate::cage::CageMap::new`]; until then, after the
+    /// sweep, the bits of an f32 bound on its group's lightest edge).
+    tag: u32,
+    /// `portal << 1 | side`: the finger in the node's lower (side 0) or
+    /// higher (side 1) cell crosses `portal`; `NONE` at a tree root.
+    step: u32,
 }
 
-/// δ*_ν for every node, the search tree of critical paths, and the grouping
-/// of nodes into candidate cage sets.
+impl NodeState {
+    /// δ*_ν.
+    pub(crate) fn delta(&self) -> f64 {
+        f64::from_bits(self.value)
+    }
+
+    /// The node's cage set, or [`NO_SET`].
+    pub(crate) fn set(&self) -> u32 {
+        self.tag
+    }
+
+    pub(crate) fn set_set(&mut self, set: u32) {
+        self.tag = set;
+    }
+
+    /// Until the cage sets are built: at least the weight of the lightest
+    /// internal edge of the node's group (∞ for a lone node).
+    pub(crate) fn lightest_bound(&self) -> f32 {
+        f32::from_bits(self.tag)
+    }
+}
+
+/// No cage set.
+pub(crate) const NO_SET: u32 = u32::MAX;
+
+/// Each node's group, for [`crate::cage::CageMap::new`].
+pub(crate) struct Groups {
+    /// The group's least node (its representative), for every node.
+    pub(crate) root: Vec<u32>,
+    /// At a root: the position in [`Graph::edges`] of the group's lightest
+    /// internal edge, `u32::MAX` for a lone node.
+    pub(crate) lightest: Vec<u32>,
+}
+
+/// δ*_ν for every node, the critical-path tree, and (until the cage sets
+/// are built from it) each node's group.
 pub struct CriticalDistances {
-    state: Vec<NodeState>,
-    /// Representative of each node's group: nodes with a common δ* > 0
-    /// joined by edges lighter than it.
-    group: Vec<u32>,
+    nodes: Vec<NodeState>,
+    portals: Vec<[u32; 2]>,
+    groups: Option<Groups>,
 }
 
-#[derive(PartialEq)]
-struct Entry(f64, u32);
-
-impl Eq for Entry {}
-
-impl Ord for Entry {
-    fn cmp(&self, other: &Self) -> Ordering {
-        // Reversed: BinaryHeap is a max-heap, we pop the least distance.
-        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
+#[inline(always)]
+fn prefetch<T>(slice: &[T], i: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(x) = slice.get(i) {
+        // SAFETY: a prefetch has no effect on memory; the address is valid.
+        unsafe {
+            core::arch::x86_64::_mm_prefetch::<{ core::arch::x86_64::_MM_HINT_T0 }>(
+                (x as *const T).cast(),
+            )
+        };
     }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (slice, i);
 }
 
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
+/// The step code for a node whose finger in `moving` crosses `portal` while
+/// the other stays in `fixed`.
+fn step_code(portal: u32, moving: u32, fixed: u32) -> u32 {
+    portal << 1 | (moving > fixed) as u32
 }
 
-fn find(parent: &mut [u32], mut x: usize) -> usize {
-    while parent[x] as usize != x {
-        let up = parent[parent[x] as usize];
-        parent[x] = up;
-        x = up as usize;
+/// The node a step leads to, and the step back from there.
+fn follow(portals: &[[u32; 2]], node: u32, code: u32) -> (u32, u32) {
+    let (lo, hi) = node_cells(node as usize);
+    let portal = code >> 1;
+    let (moving, fixed) = if code & 1 == 0 { (lo, hi) } else { (hi, lo) };
+    let [a, b] = portals[portal as usize];
+    let to = if a as usize == moving { b } else { a };
+    let fixed = fixed as u32;
+    (
+        node_index(to as usize, fixed as usize) as u32,
+        step_code(portal, to, fixed),
+    )
+}
+
+/// One edge of the sweep: the nodes it joins and, for each, the cell whose
+/// finger crosses the portal.
+#[derive(Clone, Copy)]
+struct Crossing {
+    pos: u32,
+    portal: u32,
+    cell: u32,
+    moving: [u32; 2],
+    node: [u32; 2],
+}
+
+/// A batch edge that joins two live sets (their roots before the batch).
+#[derive(Clone, Copy)]
+struct Join {
+    c: Crossing,
+    root: [u32; 2],
+    done: bool,
+}
+
+/// The sweep's state. The union–find lives in the node table rather than
+/// in [`crate::union_find::DisjointSets`], for speed: the frozen mark and
+/// the set's size and lightest edge share the link's cache line, so a lone
+/// node costs one memory access and can be prefetched; links are joined
+/// towards the smaller index as there, so every link points at or below
+/// its node and one ascending pass resolves all roots at the end.
+struct Sweep<'a> {
+    graph: &'a Graph,
+    portals: &'a [[u32; 2]],
+    nodes: Vec<NodeState>,
+    /// Lightest internal edge of frozen sets of more than one node, at
+    /// their roots.
+    lightest: Vec<u32>,
+    joins: Vec<Join>,
+}
+
+fn live_root(size: u32, lightest: u32) -> u64 {
+    (size as u64) << 32 | lightest as u64
+}
+
+impl Sweep<'_> {
+    fn crossing(&self, pos: usize, e: &Edge) -> Crossing {
+        let (p, k) = self.graph.portal_and_cell(e);
+        let [a, b] = self.portals[p];
+        let k = k as u32;
+        Crossing {
+            pos: pos as u32,
+            portal: p as u32,
+            cell: k,
+            moving: [a, b],
+            node: [
+                node_index(a as usize, k as usize) as u32,
+                node_index(b as usize, k as usize) as u32,
+            ],
+        }
     }
-    x
+
+    fn find(&mut self, mut x: u32) -> u32 {
+        loop {
+            let p = self.nodes[x as usize].tag & !FROZEN;
+            if p == x {
+                return x;
+            }
+            let g = self.nodes[p as usize].tag & !FROZEN;
+            if g == p {
+                return p;
+            }
+            // Path halving; g is a plain link (p is not a root).
+            self.nodes[x as usize].tag = g;
+            x = g;
+        }
+    }
+
+    fn frozen(&self, root: u32) -> bool {
+        self.nodes[root as usize].tag & FROZEN != 0
+    }
+
+    /// Freezes live root `root` at δ* = `w`.
+    fn freeze(&mut self, root: u32, w: f64) {
+        let r = &mut self.nodes[root as usize];
+        let lightest = r.value as u32;
+        if lightest != NONE {
+            self.lightest[root as usize] = lightest;
+        }
+        r.value = w.to_bits();
+        r.tag = root | FROZEN;
+    }
+
+    /// Re-roots `x`'s tree at `x` and gives `x` the step `code`.
+    fn reroot(&mut self, x: u32, code: u32) {
+        let (mut at, mut carry) = (x, code);
+        loop {
+            let old = self.nodes[at as usize].step;
+            self.nodes[at as usize].step = carry;
+            if old == NONE {
+                return;
+            }
+            (at, carry) = follow(self.portals, at, old);
+        }
+    }
+
+    /// Hangs endpoint `s` of `c`'s tree on the other endpoint.
+    fn hang_tree(&mut self, c: &Crossing, s: usize) {
+        let code = step_code(c.portal, c.moving[s], c.cell);
+        self.reroot(c.node[s], code);
+    }
+
+    /// Merges the live sets of roots `r` joined by `c`: the smaller tree
+    /// hangs on the larger; the smaller root is kept.
+    fn merge(&mut self, c: &Crossing, r: [u32; 2]) {
+        let [v0, v1] = r.map(|x| self.nodes[x as usize].value);
+        let (s0, s1) = ((v0 >> 32) as u32, (v1 >> 32) as u32);
+        self.hang_tree(c, if s0 <= s1 { 0 } else { 1 });
+        let lightest = (v0 as u32).min(v1 as u32).min(c.pos);
+        let (keep, gone) = (r[0].min(r[1]), r[0].max(r[1]));
+        self.nodes[gone as usize].tag = keep;
+        self.nodes[keep as usize].value = live_root(s0 + s1, lightest);
+    }
+
+    /// An edge taken on its own: no other edge has its weight.
+    fn single(&mut self, c: &Crossing, w: f64) {
+        let r = [self.find(c.node[0]), self.find(c.node[1])];
+        if r[0] == r[1] {
+            return;
+        }
+        match (self.frozen(r[0]), self.frozen(r[1])) {
+            (true, true) => {}
+            (false, true) => {
+                self.freeze(r[0], w);
+                self.hang_tree(c, 0);
+            }
+            (true, false) => {
+                self.freeze(r[1], w);
+                self.hang_tree(c, 1);
+            }
+            (false, false) => self.merge(c, r),
+        }
+    }
+
+    /// A batch of edges of one weight, from position `start`. Joins of a
+    /// live set to a frozen one freeze it at once (freezing changes no
+    /// root, so every set found is still the one from before the batch);
+    /// joins of two live sets wait until every freeze the batch makes is
+    /// known, and merge only sets left live.
+    fn batch(&mut self, start: usize, batch: &[Edge]) {
+        let w = batch[0].weight();
+        let mut joins = std::mem::take(&mut self.joins);
+        joins.clear();
+        for (i, e) in batch.iter().enumerate() {
+            let c = self.crossing(start + i, e);
+            let root = [self.find(c.node[0]), self.find(c.node[1])];
+            if root[0] == root[1] {
+                continue;
+            }
+            match (self.frozen(root[0]), self.frozen(root[1])) {
+                (true, true) => {}
+                (false, true) => {
+                    self.freeze(root[0], w);
+                    self.hang_tree(&c, 0);
+                }
+                (true, false) => {
+                    self.freeze(root[1], w);
+                    self.hang_tree(&c, 1);
+                }
+                (false, false) => joins.push(Join {
+                    c,
+                    root,
+                    done: false,
+                }),
+            }
+        }
+        if !joins.is_empty() {
+            // Live sets joined to sets frozen in this batch freeze too.
+            if joins.len() <= SMALL_BATCH {
+                let mut changed = true;
+                while changed {
+                    changed = false;
+                    for j in joins.iter_mut().filter(|j| !j.done) {
+                        let f = j.root.map(|r| self.frozen(r));
+                        if f[0] != f[1] {
+                            let s = f[0] as usize;
+                            self.freeze(j.root[s], w);
+                            self.hang_tree(&j.c, s);
+                            j.done = true;
+                            changed = true;
+                        }
+                    }
+                }
+            } else {
+                self.freeze_reached(&mut joins, w);
+            }
+            // The rest join live sets only to each other (they merge), or
+            // sets frozen in this batch.
+            for j in joins.iter().filter(|j| !j.done) {
+                let r = [self.find(j.c.node[0]), self.find(j.c.node[1])];
+                if r[0] != r[1] && !self.frozen(r[0]) {
+                    self.merge(&j.c, r);
+                }
+            }
+        }
+        self.joins = joins;
+    }
+
+    /// The freezes of a large batch, by a breadth-first search from the
+    /// frozen sets over the sets the batch joins.
+    fn freeze_reached(&mut self, joins: &mut [Join], w: f64) {
+        let mut roots: Vec<u32> = joins.iter().flat_map(|j| j.root).collect();
+        roots.sort_unstable();
+        roots.dedup();
+        let local = |r: u32| roots.binary_search(&r).expect("listed root");
+        // (join, side leading into the set reached)
+        let mut adjacent: Vec<Vec<(usize, usize)>> = vec![Vec::new(); roots.len()];
+        for (i, j) in joins.iter().enumerate() {
+            adjacent[local(j.root[0])].push((i, 1));
+            adjacent[local(j.root[1])].push((i, 0));
+        }
+        let mut seen: Vec<bool> = roots.iter().map(|&r| self.frozen(r)).collect();
+        let mut queue: VecDeque<usize> = (0..roots.len()).filter(|&l| seen[l]).collect();
+        while let Some(l) = queue.pop_front() {
+            for &(i, s) in &adjacent[l] {
+                let j = &mut joins[i];
+                j.done = true;
+                let o = local(j.root[s]);
+                if !seen[o] {
+                    seen[o] = true;
+                    self.freeze(j.root[s], w);
+                    let c = j.c;
+                    self.hang_tree(&c, s);
+                    queue.push_back(o);
+                }
+            }
+        }
+    }
+
+    fn run(&mut self) {
+        let edges = self.graph.edges();
+        // Two prefetch stages: the endpoints' entries 2·AHEAD edges ahead,
+        // and AHEAD edges ahead (by then in cache) their links' targets,
+        // which are the roots of all but deep sets.
+        let (mut near, mut far) = (0, 0);
+        let mut i = 0;
+        while i < edges.len() {
+            let key = edges[i].key();
+            let mut j = i + 1;
+            while j < edges.len() && edges[j].key() == key {
+                j += 1;
+            }
+            while far < (j + 2 * AHEAD).min(edges.len()) {
+                for v in self.graph.endpoints(&edges[far]) {
+                    prefetch(&self.nodes, v);
+                }
+                far += 1;
+            }
+            while near < (j + AHEAD).min(edges.len()) {
+                for v in self.graph.endpoints(&edges[near]) {
+                    let up = self.nodes[v].tag & !FROZEN;
+                    prefetch(&self.nodes, up as usize);
+                }
+                near += 1;
+            }
+            if j == i + 1 {
+                let c = self.crossing(i, &edges[i]);
+                self.single(&c, edges[i].weight());
+            } else {
+                self.batch(i, &edges[i..j]);
+            }
+            i = j;
+        }
+    }
+
+    /// Every node's root and δ* after the sweep, in one ascending pass
+    /// (links point downwards, so a node's root is resolved before it).
+    /// Each node's tag is left holding its group's lightest internal edge
+    /// weight rounded up to f32 (∞ for a lone node), for
+    /// [`crate::cage::CageMap::new`] to read in order.
+    fn finish(self) -> (Vec<NodeState>, Groups) {
+        let Sweep {
+            graph,
+            mut nodes,
+            mut lightest,
+            ..
+        } = self;
+        let edges = graph.edges();
+        let bound = |l: u32| match l {
+            NONE => f32::INFINITY,
+            l => {
+                let w = edges[l as usize].weight();
+                let f = w as f32;
+                if (f as f64) < w {
+                    // The next f32 up (f is non-negative and finite).
+                    f32::from_bits(f.to_bits() + 1)
+                } else {
+                    f
+                }
+            }
+        };
+        let mut root = vec![0u32; nodes.len()];
+        for v in 0..nodes.len() {
+            let link = nodes[v].tag;
+            let p = (link & !FROZEN) as usize;
+            debug_assert!(p <= v);
+            if p == v {
+                root[v] = v as u32;
+                if link & FROZEN == 0 {
+                    lightest[v] = nodes[v].value as u32;
+                    nodes[v].value = f64::INFINITY.to_bits();
+                }
+                nodes[v].tag = bound(lightest[v]).to_bits();
+            } else {
+                let r = nodes[root[p] as usize];
+                root[v] = root[p];
+                nodes[v].value = r.value;
+                nodes[v].tag = r.tag;
+            }
+        }
+        (nodes, Groups { root, lightest })
+    }
 }
 
 impl CriticalDistances {
-    /// Runs the bottleneck search over `graph` from the escapable diagonal
-    /// nodes of `space`.
+    /// Runs the sweep over `graph` from the escapable diagonal nodes of
+    /// `space`.
     ///
-    /// Guarantees: `delta(ν)` is the least, over node paths from an escapable
-    /// node, of the largest edge weight; following [`Self::step`] from ν
-    /// reaches an escapable node along such a path; `group(ν) == group(μ)`
-    /// exactly when ν and μ share a δ* > 0 and are joined by a path of edges
-    /// lighter than it.
+    /// Guarantees: `delta(ν)` is the least, over node paths from an
+    /// escapable node, of the largest edge weight (∞ when there is no such
+    /// path); following [`Self::step`] from ν reaches an escapable node
+    /// along a path whose largest edge weight is `delta(ν)`; two nodes share
+    /// a group exactly when they share a δ* > 0 and are joined by a path of
+    /// edges lighter than it, or are both unreached and joined at all.
     pub fn search<const D: usize, F: FreeSpace<D>>(space: &F, graph: &Graph) -> Self {
         let n = graph.node_count();
-        assert!(n < NONE as usize, "too many nodes for 32-bit indices");
-        let unreached = NodeState {
-            delta: f64::INFINITY,
-            step: Step {
-                from: NONE,
-                portal: NONE,
-            },
+        let portals: Vec<[u32; 2]> = graph
+            .portals()
+            .iter()
+            .map(|p: &Portal| p.cells.map(|c| c as u32))
+            .collect();
+        let mut sweep = Sweep {
+            graph,
+            portals: &portals,
+            nodes: (0..n as u32)
+                .map(|v| NodeState {
+                    value: live_root(1, NONE),
+                    tag: v,
+                    step: NONE,
+                })
+                .collect(),
+            lightest: vec![NONE; n],
+            joins: Vec::new(),
         };
-        let mut state = vec![unreached; n];
-        let mut group: Vec<u32> = (0..n as u32).collect();
-        let mut heap = BinaryHeap::new();
         for k in 0..graph.cell_count() {
             if space.is_escapable(k) {
-                let v = node_index(k, k);
-                state[v].delta = 0.0;
-                heap.push(Entry(0.0, v as u32));
+                let v = node_index(k, k) as u32;
+                sweep.freeze(v, 0.0);
             }
         }
-        // Nodes reached at the level being settled go on a stack instead of
-        // the heap: with max in place of +, most relaxations do not raise the
-        // value, and those nodes are final at once. An edge lighter than the
-        // level joins its two nodes' groups: both end at that level (a node
-        // below it would have lowered this one through the same edge).
-        let mut level = Vec::new();
-        let mut relax = |v: usize,
-                         d: f64,
-                         level: &mut Vec<usize>,
-                         heap: &mut BinaryHeap<Entry>,
-                         state: &mut [NodeState]| {
-            let (a, b) = node_cells(v);
-            for (moving, fixed) in [(a, b), (b, a)] {
-                for (slot, &w) in graph
-                    .slots(moving)
-                    .iter()
-                    .zip(graph.weights_against(moving, fixed))
-                {
-                    let next = node_index(slot.other as usize, fixed);
-                    let nd = d.max(w);
-                    if nd < state[next].delta {
-                        state[next] = NodeState {
-                            delta: nd,
-                            step: Step {
-                                from: v as u32,
-                                portal: slot.portal,
-                            },
-                        };
-                        if nd == d {
-                            level.push(next);
-                        } else {
-                            heap.push(Entry(nd, next as u32));
-                        }
-                    }
-                    if w < d {
-                        let (ra, rb) = (find(&mut group, v), find(&mut group, next));
-                        if ra != rb {
-                            group[ra.max(rb)] = ra.min(rb) as u32;
-                        }
-                    }
-                }
-                if a == b {
-                    break;
-                }
-            }
-        };
-        while let Some(Entry(d, v)) = heap.pop() {
-            if d > state[v as usize].delta {
-                continue; // stale entry
-            }
-            level.push(v as usize);
-            while let Some(v) = level.pop() {
-                relax(v, d, &mut level, &mut heap, &mut state);
-            }
+        sweep.run();
+        let (nodes, groups) = sweep.finish();
+        CriticalDistances {
+            nodes,
+            portals,
+            groups: Some(groups),
         }
-        // Unreached nodes: one group per connected piece.
-        for v in 0..n {
-            if state[v].delta.is_infinite() {
-                relax(v, f64::INFINITY, &mut level, &mut heap, &mut state);
-            }
-        }
-        for v in 0..n {
-            let r = find(&mut group, v);
-            group[v] = r as u32;
-        }
-        CriticalDistances { state, group }
     }
 
     /// δ*_ν of a node (∞ when no escapable node is reachable).
     pub fn delta(&self, node: usize) -> f64 {
-        self.state[node].delta
-    }
-
-    /// The group representative of a node (meaningful where δ* > 0).
-    pub fn group(&self, node: usize) -> usize {
-        self.group[node] as usize
+        self.nodes[node].delta()
     }
 
     /// The previous node on the critical path to `node` and the portal
     /// crossed, or `None` for an escapable or unreachable node.
     pub fn step(&self, node: usize) -> Option<Step> {
-        let s = self.state[node].step;
-        (s.from != NONE).then_some(s)
+        let state = &self.nodes[node];
+        let code = state.step;
+        (code != NONE && state.delta().is_finite()).then(|| {
+            let (lo, hi) = node_cells(node);
+            let portal = code >> 1;
+            let (moving, fixed) = if code & 1 == 0 { (lo, hi) } else { (hi, lo) };
+            let [a, b] = self.portals[portal as usize];
+            let to = if a as usize == moving { b } else { a };
+            Step {
+                from: node_index(to as usize, fixed) as u32,
+                portal,
+            }
+        })
+    }
+
+    /// A node's entry: δ* and cage set in one read.
+    pub(crate) fn node(&self, node: usize) -> &NodeState {
+        &self.nodes[node]
+    }
+
+    /// The node table, for filling in cage sets.
+    pub(crate) fn nodes_mut(&mut self) -> &mut [NodeState] {
+        &mut self.nodes
+    }
+
+    /// The groups, once (the cage sets are built from them).
+    pub(crate) fn take_groups(&mut self) -> Option<Groups> {
+        self.groups.take()
     }
 }

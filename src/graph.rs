@@ -7,14 +7,16 @@
 //! the least separation on the crossing, the distance between the portal and
 //! W_k. Edges where both fingers change cell at once are not needed (§V.C).
 //!
-//! Weights are stored per cell: for cell a with portals (its *slots*)
-//! s = 0..deg(a), the weights of all its slots against cell k sit side by
-//! side, so relaxing every edge of a node leaving one cell reads one run of
-//! memory.
+//! The edges are stored once, in ascending order of weight (ties by portal,
+//! then cell), which is the order the Kruskal sweep of [`crate::critical`]
+//! reads them in: one sequential pass. They are sorted by a counting scatter
+//! into buckets of a few thousand edges by weight, then each bucket on its
+//! own, in cache.
 
 use rayon::prelude::*;
 
 use crate::free_space::{FreeSpace, Portal};
+use crate::geometry::distance;
 
 /// Index of the unordered pair `{i, j}` among `m(m+1)/2` nodes.
 pub fn node_index(i: usize, j: usize) -> usize {
@@ -40,89 +42,70 @@ pub fn node_count(m: usize) -> usize {
     m * (m + 1) / 2
 }
 
-/// One portal of a cell, seen from that cell.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Slot {
-    /// The portal's index.
-    pub portal: u32,
-    /// The cell on the portal's other side.
-    pub other: u32,
+/// One edge: the portal crossed, the cell the other finger stays in, and
+/// δ_E. Twelve bytes, so the sorted table streams through the cache.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Edge {
+    /// The weight's f64 bits, high and low halves (weights are non-negative,
+    /// so the bits order like the values).
+    hi: u32,
+    lo: u32,
+    /// `portal << shift | cell`.
+    id: u32,
 }
 
-/// The graph: portals, their incidence, and every edge weight δ_E.
+impl Edge {
+    /// The weight's bits: for non-negative weights, ordered like the weights.
+    pub(crate) fn key(&self) -> u64 {
+        (self.hi as u64) << 32 | self.lo as u64
+    }
+
+    /// δ_E.
+    pub fn weight(&self) -> f64 {
+        f64::from_bits(self.key())
+    }
+}
+
+/// The graph: portals and every edge, sorted by weight.
 pub struct Graph {
     cells: usize,
     portals: Vec<Portal>,
-    /// Slots of cell a are `slots[start[a]..start[a + 1]]`.
-    start: Vec<usize>,
-    slots: Vec<Slot>,
-    /// Cell a's weights begin at `m * start[a]`; the weight of its slot s
-    /// against cell k is at `m * start[a] + k * deg(a) + s`.
-    weights: Vec<f64>,
+    /// An edge's id is `portal << shift | cell`.
+    shift: u32,
+    edges: Vec<Edge>,
 }
 
+/// Fine weight bins of the counting scatter, at most.
+const BINS: usize = 1 << 16;
+/// Edges per bucket the scatter aims at: a bucket is sorted in cache.
+const BUCKET: usize = 16 * 1024;
+
 impl Graph {
-    /// Builds the graph and computes all `portals × cells` edge weights
-    /// (in parallel). A portal's distance to its own two cells is 0.
+    /// Builds the graph: computes all `portals × cells` edge weights (in
+    /// parallel; a portal's distance to its own two cells is 0) and sorts
+    /// them.
+    ///
+    /// # Panics
+    /// When an edge or node index does not fit 32 bits (more than about
+    /// 65,000 cells).
     pub fn build<const D: usize, F: FreeSpace<D>>(space: &F) -> Self {
         let m = space.cell_count();
         let portals = space.portals().to_vec();
-        let mut incident: Vec<Vec<Slot>> = vec![Vec::new(); m];
-        for (p, portal) in portals.iter().enumerate() {
-            let [a, b] = portal.cells;
-            incident[a].push(Slot {
-                portal: p as u32,
-                other: b as u32,
-            });
-            incident[b].push(Slot {
-                portal: p as u32,
-                other: a as u32,
-            });
-        }
-        let mut start = Vec::with_capacity(m + 1);
-        start.push(0);
-        for list in &incident {
-            start.push(start.last().copied().unwrap_or(0) + list.len());
-        }
-        let slots: Vec<Slot> = incident.into_iter().flatten().collect();
-        // One row of distances per portal, then regrouped per cell.
-        let mut rows = vec![0.0; portals.len() * m];
-        if m > 0 {
-            rows.par_chunks_mut(m).enumerate().for_each(|(p, row)| {
-                let own = portals[p].cells;
-                for (k, w) in row.iter_mut().enumerate() {
-                    *w = if own.contains(&k) {
-                        0.0
-                    } else {
-                        space.portal_to_cell(p, k).distance
-                    };
-                }
-            });
-        }
-        let mut weights = vec![0.0; slots.len() * m];
-        let mut blocks: Vec<&mut [f64]> = Vec::with_capacity(m);
-        let mut rest = weights.as_mut_slice();
-        for a in 0..m {
-            let (block, tail) = rest.split_at_mut((start[a + 1] - start[a]) * m);
-            blocks.push(block);
-            rest = tail;
-        }
-        blocks.into_par_iter().enumerate().for_each(|(a, block)| {
-            let own = &slots[start[a]..start[a + 1]];
-            let deg = own.len();
-            for (s, slot) in own.iter().enumerate() {
-                let row = &rows[slot.portal as usize * m..(slot.portal as usize + 1) * m];
-                for (k, &w) in row.iter().enumerate() {
-                    block[k * deg + s] = w;
-                }
-            }
-        });
+        let shift = usize::BITS - m.max(1).leading_zeros();
+        assert!(
+            (portals.len() as u64) << shift <= u32::MAX as u64 && node_count(m) < 1 << 31,
+            "too many cells for 32-bit edge and node indices"
+        );
+        let edges = if m == 0 || portals.is_empty() {
+            Vec::new()
+        } else {
+            sorted_edges(space, &portals, shift)
+        };
         Graph {
             cells: m,
             portals,
-            start,
-            slots,
-            weights,
+            shift,
+            edges,
         }
     }
 
@@ -138,7 +121,7 @@ impl Graph {
 
     /// Number of edges, one per (portal, cell).
     pub fn edge_count(&self) -> usize {
-        self.portals.len() * self.cells
+        self.edges.len()
     }
 
     /// The portals.
@@ -146,28 +129,155 @@ impl Graph {
         &self.portals
     }
 
-    /// The portals of a cell.
-    pub fn slots(&self, cell: usize) -> &[Slot] {
-        &self.slots[self.start[cell]..self.start[cell + 1]]
+    /// Every edge, in ascending order of weight; equal weights in order of
+    /// portal, then cell.
+    pub fn edges(&self) -> &[Edge] {
+        &self.edges
     }
 
-    /// The weights of every portal of `cell` against cell `k`, in slot order.
-    pub fn weights_against(&self, cell: usize, k: usize) -> &[f64] {
-        let deg = self.start[cell + 1] - self.start[cell];
-        let at = self.cells * self.start[cell] + k * deg;
-        &self.weights[at..at + deg]
+    /// The portal an edge crosses and the cell the other finger stays in.
+    pub fn portal_and_cell(&self, e: &Edge) -> (usize, usize) {
+        (
+            (e.id >> self.shift) as usize,
+            (e.id & ((1 << self.shift) - 1)) as usize,
+        )
     }
 
-    /// δ_E for the edge of portal `p` and cell `k`.
-    pub fn weight(&self, portal: usize, cell: usize) -> f64 {
-        let a = self.portals[portal].cells[0];
-        let s = self
-            .slots(a)
-            .iter()
-            .position(|s| s.portal as usize == portal)
-            .expect("portal is incident to its cell");
-        self.weights_against(a, cell)[s]
+    /// The two nodes an edge joins: the crossing finger on either side of
+    /// the portal, the other in the edge's cell.
+    pub fn endpoints(&self, e: &Edge) -> [usize; 2] {
+        let (p, k) = self.portal_and_cell(e);
+        let [a, b] = self.portals[p].cells;
+        [node_index(a, k), node_index(b, k)]
     }
+}
+
+/// All edges sorted by (weight, id): weights row by row in parallel with a
+/// histogram of fine bins per chunk of rows; fine bins grouped into buckets
+/// of about [`BUCKET`] edges; each chunk scattered to its share of every
+/// bucket (so each bucket holds its edges in id order); buckets sorted in
+/// parallel.
+fn sorted_edges<const D: usize, F: FreeSpace<D>>(
+    space: &F,
+    portals: &[Portal],
+    shift: u32,
+) -> Vec<Edge> {
+    let m = space.cell_count();
+    let count = portals.len() * m;
+    let b = space.bounds();
+    // Every weight is a distance inside the box.
+    let reach = distance(b.min, b.max);
+    // About sixteen edges a bin on average, so a bucket is never much
+    // larger than BUCKET unless one bin is.
+    let bins = (count / 16).next_power_of_two().clamp(256, BINS);
+    let scale = if reach > 0.0 {
+        bins as f64 / reach
+    } else {
+        0.0
+    };
+    let bin = |w: f64| ((w * scale) as usize).min(bins - 1);
+    // Chunks of whole rows: enough for both cores, few enough that their
+    // histograms stay small.
+    let rows_per_chunk = portals.len().div_ceil(16).max(1);
+    let mut weights = vec![0.0f64; count];
+    let histograms: Vec<Vec<u32>> = weights
+        .par_chunks_mut(rows_per_chunk * m)
+        .enumerate()
+        .map(|(c, chunk)| {
+            let mut hist = vec![0u32; bins];
+            for (r, row) in chunk.chunks_mut(m).enumerate() {
+                let p = c * rows_per_chunk + r;
+                let own = portals[p].cells;
+                for (k, w) in row.iter_mut().enumerate() {
+                    *w = if own.contains(&k) {
+                        0.0
+                    } else {
+                        space.portal_to_cell(p, k).distance
+                    };
+                    hist[bin(*w)] += 1;
+                }
+            }
+            hist
+        })
+        .collect();
+    // Fine bins to buckets: consecutive bins up to about BUCKET edges.
+    let mut bucket_of = vec![0u32; bins];
+    let mut bucket_len: Vec<usize> = vec![0];
+    for (f, slot) in bucket_of.iter_mut().enumerate() {
+        let n: usize = histograms.iter().map(|h| h[f] as usize).sum();
+        let last = bucket_len.last_mut().expect("one bucket");
+        if *last > 0 && *last + n > BUCKET {
+            bucket_len.push(n);
+        } else {
+            *last += n;
+        }
+        *slot = (bucket_len.len() - 1) as u32;
+    }
+    let buckets = bucket_len.len();
+    // Each chunk's share of each bucket, in chunk order within the bucket.
+    let shares: Vec<Vec<usize>> = histograms
+        .iter()
+        .map(|h| {
+            let mut s = vec![0usize; buckets];
+            for (f, &n) in h.iter().enumerate() {
+                s[bucket_of[f] as usize] += n as usize;
+            }
+            s
+        })
+        .collect();
+    drop(histograms);
+    let mut edges = vec![Edge::default(); count];
+    let mut targets: Vec<Vec<&mut [Edge]>> = (0..shares.len())
+        .map(|_| Vec::with_capacity(buckets))
+        .collect();
+    let mut bucket_slices: Vec<&mut [Edge]> = Vec::with_capacity(buckets);
+    {
+        let mut rest = edges.as_mut_slice();
+        for (bk, &len) in bucket_len.iter().enumerate() {
+            let (mut bucket, tail) = rest.split_at_mut(len);
+            rest = tail;
+            for (c, share) in shares.iter().enumerate() {
+                let (part, more) = bucket.split_at_mut(share[bk]);
+                targets[c].push(part);
+                bucket = more;
+            }
+        }
+    }
+    weights
+        .par_chunks(rows_per_chunk * m)
+        .zip(targets.par_iter_mut())
+        .enumerate()
+        .for_each(|(c, (chunk, parts))| {
+            let mut at = vec![0usize; buckets];
+            let first = (c * rows_per_chunk) as u32;
+            for (r, row) in chunk.chunks(m).enumerate() {
+                let base = (first + r as u32) << shift;
+                for (k, &w) in row.iter().enumerate() {
+                    let bk = bucket_of[bin(w)] as usize;
+                    let bits = w.to_bits();
+                    parts[bk][at[bk]] = Edge {
+                        hi: (bits >> 32) as u32,
+                        lo: bits as u32,
+                        id: base | k as u32,
+                    };
+                    at[bk] += 1;
+                }
+            }
+        });
+    drop(targets);
+    drop(weights);
+    {
+        let mut rest = edges.as_mut_slice();
+        for &len in &bucket_len {
+            let (bucket, tail) = rest.split_at_mut(len);
+            rest = tail;
+            bucket_slices.push(bucket);
+        }
+    }
+    bucket_slices
+        .into_par_iter()
+        .for_each(|bucket| bucket.sort_unstable_by_key(|e| (e.key(), e.id)));
+    edges
 }
 
 #[cfg(test)]
