@@ -10,8 +10,8 @@
 //! The edges are stored once, in ascending order of weight (ties by portal,
 //! then cell), which is the order the Kruskal sweep of [`crate::critical`]
 //! reads them in: one sequential pass. They are sorted by a counting scatter
-//! into buckets of a few thousand edges by weight, then each bucket on its
-//! own, in cache.
+//! into buckets of about sixteen thousand edges by weight, then each bucket
+//! on its own, in cache, by a radix sort.
 
 use rayon::prelude::*;
 
@@ -79,6 +79,8 @@ pub struct Graph {
 const BINS: usize = 1 << 16;
 /// Edges per bucket the scatter aims at: a bucket is sorted in cache.
 const BUCKET: usize = 16 * 1024;
+/// Edges the scatter gathers per bucket before writing them out.
+const RUN: usize = 16;
 
 impl Graph {
     /// Builds the graph: computes all `portals × cells` edge weights (in
@@ -248,20 +250,35 @@ fn sorted_edges<const D: usize, F: FreeSpace<D>>(
         .zip(targets.par_iter_mut())
         .enumerate()
         .for_each(|(c, (chunk, parts))| {
+            // Runs of RUN edges per bucket gather in cache and go out
+            // together: one distant write per run, not per edge.
             let mut at = vec![0usize; buckets];
+            let mut runs = vec![[Edge::default(); RUN]; buckets];
+            let mut fill = vec![0u8; buckets];
             let first = (c * rows_per_chunk) as u32;
             for (r, row) in chunk.chunks(m).enumerate() {
                 let base = (first + r as u32) << shift;
                 for (k, &w) in row.iter().enumerate() {
                     let bk = bucket_of[bin(w)] as usize;
                     let bits = w.to_bits();
-                    parts[bk][at[bk]] = Edge {
+                    let f = fill[bk] as usize;
+                    runs[bk][f] = Edge {
                         hi: (bits >> 32) as u32,
                         lo: bits as u32,
                         id: base | k as u32,
                     };
-                    at[bk] += 1;
+                    if f + 1 == RUN {
+                        parts[bk][at[bk]..at[bk] + RUN].copy_from_slice(&runs[bk]);
+                        at[bk] += RUN;
+                        fill[bk] = 0;
+                    } else {
+                        fill[bk] = (f + 1) as u8;
+                    }
                 }
+            }
+            for bk in 0..buckets {
+                let f = fill[bk] as usize;
+                parts[bk][at[bk]..at[bk] + f].copy_from_slice(&runs[bk][..f]);
             }
         });
     drop(targets);
@@ -276,8 +293,58 @@ fn sorted_edges<const D: usize, F: FreeSpace<D>>(
     }
     bucket_slices
         .into_par_iter()
-        .for_each(|bucket| bucket.sort_unstable_by_key(|e| (e.key(), e.id)));
+        .for_each_init(Vec::new, |scratch, bucket| sort_bucket(bucket, scratch));
     edges
+}
+
+/// Sorts a bucket by weight, stably (its edges arrive in id order, so ties
+/// stay in id order): a least-significant-digit radix sort over the bits in
+/// which its weights differ, eleven at a time, in cache.
+fn sort_bucket(bucket: &mut [Edge], scratch: &mut Vec<Edge>) {
+    const DIGIT: u32 = 11;
+    if bucket.len() < 64 {
+        bucket.sort_by_key(Edge::key);
+        return;
+    }
+    let (lo, hi) = bucket.iter().fold((u64::MAX, 0), |(lo, hi), e| {
+        let k = e.key();
+        (lo.min(k), hi.max(k))
+    });
+    // Keys between lo and hi agree above the highest bit where those two
+    // differ.
+    let bits = u64::BITS - (lo ^ hi).leading_zeros();
+    scratch.clear();
+    scratch.resize(bucket.len(), Edge::default());
+    let mut in_scratch = false;
+    let mut shift = 0;
+    while shift < bits {
+        let (src, dst): (&[Edge], &mut [Edge]) = if in_scratch {
+            (scratch, bucket)
+        } else {
+            (bucket, scratch)
+        };
+        let digit = |e: &Edge| ((e.key() >> shift) & ((1 << DIGIT) - 1)) as usize;
+        let mut at = [0usize; 1 << DIGIT];
+        for e in src.iter() {
+            at[digit(e)] += 1;
+        }
+        let mut sum = 0;
+        for a in at.iter_mut() {
+            let n = *a;
+            *a = sum;
+            sum += n;
+        }
+        for e in src.iter() {
+            let d = digit(e);
+            dst[at[d]] = *e;
+            at[d] += 1;
+        }
+        in_scratch = !in_scratch;
+        shift += DIGIT;
+    }
+    if in_scratch {
+        bucket.copy_from_slice(scratch);
+    }
 }
 
 #[cfg(test)]
@@ -299,5 +366,34 @@ mod tests {
         assert!(seen.iter().all(|&s| s));
         let big = node_index(70_000, 69_999);
         assert_eq!(node_cells(big), (69_999, 70_000));
+    }
+
+    #[test]
+    fn buckets_sort_by_weight_then_id() {
+        let mut state = 12345u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for len in [0, 1, 5, 63, 64, 1000, 20_000] {
+            let mut v: Vec<Edge> = (0..len as u32)
+                .map(|id| {
+                    // Few distinct weights, so many ties.
+                    let w = (next() % 97) as f64 * 0.013 + 0.5;
+                    let bits = w.to_bits();
+                    Edge {
+                        hi: (bits >> 32) as u32,
+                        lo: bits as u32,
+                        id,
+                    }
+                })
+                .collect();
+            let mut want = v.clone();
+            want.sort_by_key(|e| (e.key(), e.id));
+            sort_bucket(&mut v, &mut Vec::new());
+            assert_eq!(v, want, "{len} edges");
+        }
     }
 }
