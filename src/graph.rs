@@ -88,8 +88,8 @@ impl Graph {
     /// them.
     ///
     /// # Panics
-    /// When an edge or node index does not fit 32 bits (more than about
-    /// 65,000 cells).
+    /// When an edge or node index does not fit 32 bits: more than about
+    /// 65,000 cells, or portals.
     pub fn build<const D: usize, F: FreeSpace<D>>(space: &F) -> Self {
         let m = space.cell_count();
         let portals = space.portals().to_vec();
