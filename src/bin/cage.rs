@@ -290,7 +290,8 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
                         ));
                     }
                     if as_json {
-                        writeln!(out, "{}", json::planar_solution(s)).map_err(Failure::stdout)?;
+                        writeln!(out, "{}", json::planar_solution_text(s))
+                            .map_err(Failure::stdout)?;
                     } else {
                         let st = s.map.space().stats();
                         let object = format!(
@@ -312,7 +313,8 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
                         return Err(Failure::input("--svg is for planar scenarios; use --obj"));
                     }
                     if as_json {
-                        writeln!(out, "{}", json::spatial_solution(s)).map_err(Failure::stdout)?;
+                        writeln!(out, "{}", json::spatial_solution_text(s))
+                            .map_err(Failure::stdout)?;
                     } else {
                         let st = s.map.space().stats();
                         let object = format!(
