@@ -10,7 +10,9 @@
 //! The graph, the bottleneck search, the cage sets and the queries
 //! ([`crate::graph`], [`crate::critical`], [`crate::cage`]) see nothing else.
 
-use crate::geometry::{Closest, Point};
+use rstar::{RTree, RTreeObject, AABB};
+
+use crate::geometry::{Aabb, Closest, Point};
 
 /// A portal `W_i ∩ W_j` between two distinct cells.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -30,16 +32,17 @@ impl Portal {
 }
 
 /// A decomposed free space in `D` dimensions.
+///
+/// A dimension supplies its cells' geometry (the closest pairs, the walls,
+/// how far a point lies outside a cell) and a [`CellTable`] of everything
+/// else; the remaining methods are answered from the table.
 pub trait FreeSpace<const D: usize>: Sync {
-    /// Number of cells, m.
-    fn cell_count(&self) -> usize;
+    /// What the fingers' centres avoid: the object grown by the finger
+    /// radius, which the free space is the complement of (in its box).
+    type Obstacle;
 
-    /// All portals; each lies on the boundary of both its cells.
-    fn portals(&self) -> &[Portal];
-
-    /// True when the cell lies in the unbounded free component (the one
-    /// touching the box). Fingers in any other component can never leave it.
-    fn is_escapable(&self, cell: usize) -> bool;
+    /// The cells' boxes, portals, components, box and tolerance.
+    fn cell_table(&self) -> &CellTable<D>;
 
     /// The exact closest pair between a portal (first) and a cell (second).
     /// Distance 0 when they touch.
@@ -48,47 +51,240 @@ pub trait FreeSpace<const D: usize>: Sync {
     /// The exact closest pair between two cells (0 when they touch).
     fn cell_to_cell(&self, a: usize, b: usize) -> Closest<D>;
 
-    /// A lower bound on the distance between two cells, cheap to evaluate.
-    fn cell_gap_lower_bound(&self, a: usize, b: usize) -> f64;
-
     /// The distance between the parts of two cells' boundaries that lie on
     /// the object or the box (not on portals); ∞ if either has none. The
     /// distance between the cells is the lesser of this and the distances
     /// from each cell's portals to the other cell.
     fn wall_to_wall(&self, a: usize, b: usize) -> f64;
 
+    /// How far `p` lies outside a cell: positive outside, at most 0 in the
+    /// closed cell, and within rounding of the distance near its boundary.
+    fn outside_by(&self, cell: usize, p: Point<D>) -> f64;
+
+    /// Number of cells, m.
+    fn cell_count(&self) -> usize {
+        self.cell_table().cell_count()
+    }
+
+    /// All portals; each lies on the boundary of both its cells.
+    fn portals(&self) -> &[Portal] {
+        &self.cell_table().portals
+    }
+
+    /// True when the cell lies in the unbounded free component (the one
+    /// touching the box). Fingers in any other component can never leave it.
+    fn is_escapable(&self, cell: usize) -> bool {
+        self.cell_table().escapable[cell]
+    }
+
+    /// A lower bound on the distance between two cells, cheap to evaluate.
+    fn cell_gap_lower_bound(&self, a: usize, b: usize) -> f64 {
+        let t = self.cell_table();
+        t.cell_bounds[a].distance(&t.cell_bounds[b])
+    }
+
     /// Separations closer than this are ties: 1e-9 of the object's size,
     /// well above the rounding of the geometry. A placement within it of
     /// its critical distance lies on the boundary of its cage set and is
     /// reported free; cage sets thinner than it are not reported.
-    fn tolerance(&self) -> f64;
+    fn tolerance(&self) -> f64 {
+        self.cell_table().tolerance
+    }
 
     /// The box the free space is clipped to.
-    fn bounds(&self) -> crate::geometry::Aabb<D>;
+    fn bounds(&self) -> Aabb<D> {
+        self.cell_table().bounds
+    }
 
     /// The cell holding a point of the box, or `None` when the point lies in
     /// the object's interior. Points on a shared boundary may report either
     /// cell: every query answer is the same for both.
-    fn locate(&self, p: Point<D>) -> Option<usize>;
+    fn locate(&self, p: Point<D>) -> Option<usize> {
+        self.cell_table().locate(p, |c| self.outside_by(c, p))
+    }
 }
 
-/// Point location over candidate cells: the first that holds the point
-/// (`outside_by` at most 0), else the nearest within `tolerance`, else
-/// `None`. Shared by the planar and spatial free spaces.
-pub fn nearest_holder(
-    candidates: impl Iterator<Item = usize>,
-    outside_by: impl Fn(usize) -> f64,
+/// What the cells of either dimension share: their boxes and an R-tree over
+/// them for point location, the portals, the free components, the box and
+/// the tie tolerance.
+#[derive(Debug)]
+pub struct CellTable<const D: usize> {
+    cell_bounds: Vec<Aabb<D>>,
+    index: RTree<CellBox<D>>,
+    portals: Vec<Portal>,
+    escapable: Vec<bool>,
+    components: usize,
+    bounds: Aabb<D>,
     tolerance: f64,
-) -> Option<usize> {
-    let mut best: Option<(f64, usize)> = None;
-    for cell in candidates {
-        let out = outside_by(cell);
-        if out <= 0.0 {
-            return Some(cell);
+}
+
+/// A cell's box, grown by the tolerance, in the R-tree.
+#[derive(Debug)]
+struct CellBox<const D: usize> {
+    cell: usize,
+    envelope: AABB<[f64; D]>,
+}
+
+impl<const D: usize> RTreeObject for CellBox<D> {
+    type Envelope = AABB<[f64; D]>;
+    fn envelope(&self) -> Self::Envelope {
+        self.envelope
+    }
+}
+
+impl<const D: usize> CellTable<D> {
+    /// The table of cells with boxes `cell_bounds` meeting in `portals`,
+    /// where `on_box[k]` tells whether cell k touches the box `bounds`; ties
+    /// within `tolerance`.
+    ///
+    /// Guarantees: the free components are the classes of cells joined by
+    /// chains of portals, and a cell is escapable exactly when its component
+    /// holds the first cell touching the box (all such cells share one
+    /// component when the box strictly contains the object).
+    pub fn new(
+        cell_bounds: Vec<Aabb<D>>,
+        portals: Vec<Portal>,
+        on_box: &[bool],
+        bounds: Aabb<D>,
+        tolerance: f64,
+    ) -> Self {
+        let m = cell_bounds.len();
+        let mut adjacent = vec![Vec::new(); m];
+        for p in &portals {
+            adjacent[p.cells[0]].push(p.cells[1]);
+            adjacent[p.cells[1]].push(p.cells[0]);
         }
-        if best.is_none_or(|(b, _)| out < b) {
-            best = Some((out, cell));
+        // Flood fill through portals, from the cells on the box first, so
+        // that their component is number 0.
+        let mut component = vec![usize::MAX; m];
+        let mut components = 0;
+        let starts = (0..m)
+            .filter(|&c| on_box[c])
+            .chain((0..m).filter(|&c| !on_box[c]));
+        for s in starts {
+            if component[s] != usize::MAX {
+                continue;
+            }
+            component[s] = components;
+            let mut stack = vec![s];
+            while let Some(c) = stack.pop() {
+                for &n in &adjacent[c] {
+                    if component[n] == usize::MAX {
+                        component[n] = components;
+                        stack.push(n);
+                    }
+                }
+            }
+            components += 1;
+        }
+        let any_on_box = on_box.iter().any(|&b| b);
+        let escapable = component.iter().map(|&c| c == 0 && any_on_box).collect();
+        let index = RTree::bulk_load(
+            cell_bounds
+                .iter()
+                .enumerate()
+                .map(|(cell, b)| {
+                    let g = b.expanded(tolerance);
+                    CellBox {
+                        cell,
+                        envelope: AABB::from_corners(g.min, g.max),
+                    }
+                })
+                .collect(),
+        );
+        CellTable {
+            cell_bounds,
+            index,
+            portals,
+            escapable,
+            components,
+            bounds,
+            tolerance,
         }
     }
-    best.filter(|&(out, _)| out <= tolerance).map(|(_, c)| c)
+
+    /// Number of cells.
+    pub fn cell_count(&self) -> usize {
+        self.cell_bounds.len()
+    }
+
+    /// Number of free components (1 + the enclosed free regions).
+    pub fn components(&self) -> usize {
+        self.components
+    }
+
+    /// Point location: among the cells whose grown boxes hold `p`, the first
+    /// that holds it (`outside_by` at most 0), else the nearest within the
+    /// tolerance, else `None`.
+    pub fn locate(&self, p: Point<D>, outside_by: impl Fn(usize) -> f64) -> Option<usize> {
+        let mut best: Option<(f64, usize)> = None;
+        for cell in self
+            .index
+            .locate_in_envelope_intersecting(&AABB::from_point(p))
+            .map(|c| c.cell)
+        {
+            let out = outside_by(cell);
+            if out <= 0.0 {
+                return Some(cell);
+            }
+            if best.is_none_or(|(b, _)| out < b) {
+                best = Some((out, cell));
+            }
+        }
+        best.filter(|&(out, _)| out <= self.tolerance)
+            .map(|(_, c)| c)
+    }
+}
+
+/// A numbering of cells along a Z-order (Morton) curve of their centres, so
+/// that neighbouring cells, and so neighbouring nodes, sit close in memory.
+pub struct ZOrder {
+    /// The old index of each new cell.
+    order: Vec<usize>,
+    /// The new index of each old cell.
+    rank: Vec<usize>,
+}
+
+impl ZOrder {
+    /// Orders cells by the Morton code of their centres quantized in
+    /// `bounds` (16 bits per axis in the plane, 21 in space); ties keep
+    /// their order.
+    pub fn new<const D: usize>(centres: &[Point<D>], bounds: &Aabb<D>) -> Self {
+        let bits: u32 = if D <= 2 { 16 } else { 63 / D as u32 };
+        let scale = ((1u64 << bits) - 1) as f64;
+        let code = |c: &Point<D>| {
+            let q: [u64; D] = std::array::from_fn(|i| {
+                (((c[i] - bounds.min[i]) / (bounds.max[i] - bounds.min[i])).clamp(0.0, 1.0) * scale)
+                    as u64
+            });
+            let mut code = 0u64;
+            for b in 0..bits {
+                for (i, &qi) in q.iter().enumerate() {
+                    code |= ((qi >> b) & 1) << (b as usize * D + i);
+                }
+            }
+            code
+        };
+        let mut order: Vec<usize> = (0..centres.len()).collect();
+        order.sort_by_key(|&i| code(&centres[i]));
+        let mut rank = vec![0; order.len()];
+        for (new, &old) in order.iter().enumerate() {
+            rank[old] = new;
+        }
+        ZOrder { order, rank }
+    }
+
+    /// The new index of the cell numbered `old` before.
+    pub fn rank(&self, old: usize) -> usize {
+        self.rank[old]
+    }
+
+    /// Per-cell items, renumbered.
+    pub fn apply<T>(&self, items: Vec<T>) -> Vec<T> {
+        let mut items: Vec<Option<T>> = items.into_iter().map(Some).collect();
+        self.order
+            .iter()
+            .map(|&o| items[o].take().expect("a permutation"))
+            .collect()
+    }
 }

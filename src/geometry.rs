@@ -1,9 +1,10 @@
-//! Small f64 vector helpers shared by both dimensions, and the planar
-//! predicates and closest-point routines the 2-D stages use.
+//! Small f64 vector helpers shared by both dimensions; the planar
+//! predicates and closest-point routines the 2-D stages use; the spatial
+//! predicates the mesh checks use.
 //!
 //! Orientation tests go through `robust` (Shewchuk's adaptive predicates), so
-//! every "does it cross / is it collinear" decision is exact for the input
-//! coordinates.
+//! every "does it cross / is it collinear / is it coplanar" decision is exact
+//! for the input coordinates.
 
 /// A point or vector in `D` dimensions.
 pub type Point<const D: usize> = [f64; D];
@@ -21,6 +22,21 @@ pub fn add_scaled<const D: usize>(a: Point<D>, s: f64, d: Point<D>) -> Point<D> 
 /// Dot product.
 pub fn dot<const D: usize>(a: Point<D>, b: Point<D>) -> f64 {
     (0..D).map(|i| a[i] * b[i]).sum()
+}
+
+/// Cross product.
+pub fn cross(a: Point<3>, b: Point<3>) -> Point<3> {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// `v` scaled to unit length, `None` for the zero vector.
+pub fn normalized<const D: usize>(v: Point<D>) -> Option<Point<D>> {
+    let l = dot(v, v).sqrt();
+    (l > 0.0).then(|| v.map(|c| c / l))
 }
 
 /// Euclidean distance between two points, without overflow or underflow
@@ -296,6 +312,118 @@ pub fn convex_hull(points: &[Point<2>]) -> Vec<Point<2>> {
         hull.pop();
     }
     hull
+}
+
+// ---------------------------------------------------------------------------
+// Spatial predicates: exact for the input coordinates, like the planar ones.
+
+fn coord(p: Point<3>) -> robust::Coord3D<f64> {
+    robust::Coord3D {
+        x: p[0],
+        y: p[1],
+        z: p[2],
+    }
+}
+
+/// Exact orientation of `d` against the plane through `a, b, c`: negative
+/// when `d` is on the side the normal `(b − a) × (c − a)` points to,
+/// positive on the other side, zero when coplanar (`robust::orient3d`).
+pub fn orient3d(a: Point<3>, b: Point<3>, c: Point<3>, d: Point<3>) -> f64 {
+    robust::orient3d(coord(a), coord(b), coord(c), coord(d))
+}
+
+/// `p` projected along coordinate `axis` onto the plane of the other two,
+/// in cyclic order, so the projected orientation of a triangle has the sign
+/// of its normal's `axis` component. Exact.
+pub fn drop_axis(p: Point<3>, axis: usize) -> Point<2> {
+    match axis {
+        0 => [p[1], p[2]],
+        1 => [p[2], p[0]],
+        _ => [p[0], p[1]],
+    }
+}
+
+/// Exact: are three points collinear? (True when all three projections on
+/// the coordinate planes are.)
+pub fn collinear(a: Point<3>, b: Point<3>, c: Point<3>) -> bool {
+    (0..3).all(|k| orient(drop_axis(a, k), drop_axis(b, k), drop_axis(c, k)) == 0.0)
+}
+
+/// A coordinate axis along which the non-degenerate triangle `a, b, c`
+/// projects without degenerating (the one its normal is most aligned with,
+/// unless rounding says otherwise).
+pub fn projection_axis(a: Point<3>, b: Point<3>, c: Point<3>) -> usize {
+    let n = cross(sub(b, a), sub(c, a));
+    let mut axes = [0, 1, 2];
+    axes.sort_by(|&i, &j| n[j].abs().total_cmp(&n[i].abs()));
+    axes.into_iter()
+        .find(|&k| orient(drop_axis(a, k), drop_axis(b, k), drop_axis(c, k)) != 0.0)
+        .unwrap_or(axes[0])
+}
+
+/// Exact: is `p` in the closed planar triangle `a, b, c` (either
+/// orientation, non-degenerate)?
+pub fn in_triangle_2d(p: Point<2>, a: Point<2>, b: Point<2>, c: Point<2>) -> bool {
+    let d = [orient(a, b, p), orient(b, c, p), orient(c, a, p)];
+    !(d.iter().any(|&x| x < 0.0) && d.iter().any(|&x| x > 0.0))
+}
+
+/// Exact: does the closed segment `p q` meet the closed triangle `t`
+/// (non-degenerate; `p ≠ q`)?
+pub fn segment_meets_triangle(p: Point<3>, q: Point<3>, t: [Point<3>; 3]) -> bool {
+    let [a, b, c] = t;
+    let op = orient3d(a, b, c, p);
+    let oq = orient3d(a, b, c, q);
+    if (op > 0.0 && oq > 0.0) || (op < 0.0 && oq < 0.0) {
+        return false;
+    }
+    let axis = || projection_axis(a, b, c);
+    let inside = |x: Point<3>, k: usize| {
+        in_triangle_2d(
+            drop_axis(x, k),
+            drop_axis(a, k),
+            drop_axis(b, k),
+            drop_axis(c, k),
+        )
+    };
+    match (op == 0.0, oq == 0.0) {
+        (true, true) => {
+            // Coplanar: the segment meets the triangle iff an endpoint is
+            // inside or it crosses an edge.
+            let k = axis();
+            let (p2, q2) = (drop_axis(p, k), drop_axis(q, k));
+            inside(p, k)
+                || inside(q, k)
+                || [(a, b), (b, c), (c, a)]
+                    .iter()
+                    .any(|&(u, v)| segments_meet(p2, q2, drop_axis(u, k), drop_axis(v, k)))
+        }
+        (true, false) => inside(p, axis()),
+        (false, true) => inside(q, axis()),
+        (false, false) => {
+            // The segment crosses the plane at one point: inside the closed
+            // triangle iff the line p q passes no edge on the wrong side.
+            let s = [
+                orient3d(p, q, a, b),
+                orient3d(p, q, b, c),
+                orient3d(p, q, c, a),
+            ];
+            !(s.iter().any(|&x| x < 0.0) && s.iter().any(|&x| x > 0.0))
+        }
+    }
+}
+
+/// Exact: do the closed triangles `t` and `u` (non-degenerate) meet?
+pub fn triangles_meet(t: [Point<3>; 3], u: [Point<3>; 3]) -> bool {
+    let strictly_one_side = |plane: [Point<3>; 3], other: [Point<3>; 3]| {
+        let o = other.map(|p| orient3d(plane[0], plane[1], plane[2], p));
+        o.iter().all(|&x| x > 0.0) || o.iter().all(|&x| x < 0.0)
+    };
+    if strictly_one_side(t, u) || strictly_one_side(u, t) {
+        return false;
+    }
+    (0..3).any(|k| segment_meets_triangle(t[k], t[(k + 1) % 3], u))
+        || (0..3).any(|k| segment_meets_triangle(u[k], u[(k + 1) % 3], t))
 }
 
 #[cfg(test)]

@@ -8,12 +8,12 @@ use std::time::{Duration, Instant};
 use crate::cage::{CageMap, Placement};
 use crate::critical::CriticalDistances;
 use crate::decompose::plane::{DecomposeError, PlanarFreeSpace};
-use crate::decompose::space::{Ball, Obstacle, SpatialDecomposeError, SpatialFreeSpace};
+use crate::decompose::space::{SpatialDecomposeError, SpatialFreeSpace};
 use crate::free_space::FreeSpace;
-use crate::geometry::Aabb;
 use crate::graph::Graph;
-use crate::object::plane::{sides_for_tolerance, Arcs, PolygonError, PolygonalObject};
-use crate::object::space::{MeshError, PolyhedralObject};
+use crate::object::plane::{sides_for_tolerance, PolygonError, PolygonalObject};
+use crate::object::space::{subdivisions_for_tolerance, MeshError, PolyhedralObject};
+use crate::object::Fit;
 
 /// Solver options: the `[solver]` table of a scenario.
 #[derive(Clone, Copy, Debug, serde::Deserialize)]
@@ -153,8 +153,8 @@ pub struct Solution<const D: usize, O, F: FreeSpace<D>> {
     /// The object as given.
     pub object: O,
     /// The object the fingers' centres avoid: grown by the radius, inner
-    /// approximation (equal to `object` for point fingers).
-    pub grown: O,
+    /// approximation (the object itself for point fingers).
+    pub grown: F::Obstacle,
     pub radius: f64,
     /// The answer on `grown`.
     pub map: CageMap<D, F>,
@@ -203,9 +203,9 @@ pub fn solve_planar(
     let size = object.bounds().longest_side();
     let sides = sides_for_tolerance(radius, options.chord_tolerance * size);
     let clock = Instant::now();
-    let grown = object.grown(radius, sides, Arcs::Inscribed)?;
+    let grown = object.grown(radius, sides, Fit::Inscribed)?;
     let outer = (radius > 0.0)
-        .then(|| object.grown(radius, sides, Arcs::Circumscribed))
+        .then(|| object.grown(radius, sides, Fit::Circumscribed))
         .transpose()?;
     let grow = clock.elapsed();
     let reach = outer.as_ref().unwrap_or(&grown).bounds();
@@ -244,46 +244,30 @@ pub fn solve_spatial(
     options: &SolverOptions,
 ) -> Result<SpatialSolution, SolveError> {
     let size = object.bounds().longest_side();
-    let level = options.sphere_subdivisions.unwrap_or_else(|| {
-        (0..=1)
-            .find(|&l| {
-                Ball::icosphere(1.0, l, false).error(1.0) * radius <= options.chord_tolerance * size
-            })
-            .unwrap_or(1)
-    });
-    let inner = Ball::icosphere(radius, level, false);
-    let outer = Ball::icosphere(radius, level, true);
-    let reach = object.bounds().expanded(if radius > 0.0 {
-        outer
-            .vertices
-            .iter()
-            .map(|v| crate::geometry::dot(*v, *v).sqrt())
-            .fold(0.0, f64::max)
-    } else {
-        0.0
-    });
-    let bounds: Aabb<3> = reach.expanded(options.box_margin * reach.longest_side());
-    if radius == 0.0 {
-        let (map, timings) =
-            solve_space(|| SpatialFreeSpace::new(Obstacle::Object(object), bounds))?;
-        return Ok(Solution {
-            object: object.clone(),
-            grown: object.clone(),
-            radius,
-            map,
-            brackets: None,
-            timings,
-        });
-    }
-    let (map, mut timings) =
-        solve_space(|| SpatialFreeSpace::new(Obstacle::Grown(object, &inner), bounds))?;
-    let (outer_map, t) =
-        solve_space(|| SpatialFreeSpace::new(Obstacle::Grown(object, &outer), bounds))?;
-    timings.add(&t);
-    let brackets = Some(brackets(&map, &outer_map));
+    let level = options
+        .sphere_subdivisions
+        .unwrap_or_else(|| subdivisions_for_tolerance(radius, options.chord_tolerance * size));
+    let clock = Instant::now();
+    let grown = object.grown(radius, level, Fit::Inscribed)?;
+    let outer = (radius > 0.0)
+        .then(|| object.grown(radius, level, Fit::Circumscribed))
+        .transpose()?;
+    let grow = clock.elapsed();
+    let reach = outer.as_ref().unwrap_or(&grown).bounds();
+    let bounds = reach.expanded(options.box_margin * reach.longest_side());
+    let (map, mut timings) = solve_space(|| SpatialFreeSpace::new(&grown, bounds))?;
+    timings.grow = grow;
+    let brackets = match outer {
+        None => None,
+        Some(outer) => {
+            let (outer_map, t) = solve_space(|| SpatialFreeSpace::new(&outer, bounds))?;
+            timings.add(&t);
+            Some(brackets(&map, &outer_map))
+        }
+    };
     Ok(Solution {
         object: object.clone(),
-        grown: object.clone(),
+        grown,
         radius,
         map,
         brackets,

@@ -356,7 +356,12 @@ fn cup_round_fingers_bracket_the_exact_value() {
             bracket.lower
         );
         // The inscribed ball stand-in reaches between r(1 − error) and r.
-        let err = cagecheck::decompose::space::Ball::icosphere(1.0, level, false).error(1.0);
+        let err = cagecheck::object::space::Ball::icosphere(
+            1.0,
+            level,
+            cagecheck::object::Fit::Inscribed,
+        )
+        .error(1.0);
         let t = sets[0].tightest.separation();
         assert!(
             t <= b + 2.0 * r + 1e-12 && t >= b + 2.0 * r * (1.0 - err),

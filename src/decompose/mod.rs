@@ -2,10 +2,12 @@
 //!
 //! [`plane`] decomposes the plane around a polygonal object (constrained
 //! Delaunay triangulation and Hertel–Mehlhorn merging); [`space`] the space
-//! around a polyhedral one (a binary space partition by the facet planes and
-//! greedy convex merging), with [`polytope`] the convex-polytope geometry it
-//! rests on.
+//! around a polyhedral one (the free leaves of an [`partition`] of the box
+//! by facet planes, merged while convex), with [`polytope`] the
+//! convex-polytope geometry it rests on. Both hand their cells to the
+//! dimension-free [`crate::free_space::CellTable`].
 
+pub mod partition;
 pub mod plane;
 pub mod polytope;
 pub mod space;

@@ -6,11 +6,12 @@
 //! convex cells possible. The diagonals left between free cells are the
 //! portals.
 
-use rstar::{RTree, RTreeObject, AABB};
+use std::collections::BTreeMap;
+
 use spade::handles::{FixedFaceHandle, InnerTag};
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
-use crate::free_space::{nearest_holder, FreeSpace, Portal};
+use crate::free_space::{CellTable, FreeSpace, Portal, ZOrder};
 use crate::geometry::{convex_convex, convex_hull, dot, orient, sub, Aabb, Closest, Point};
 use crate::object::plane::PolygonalObject;
 
@@ -32,30 +33,13 @@ pub struct PlanarStats {
     pub components: usize,
 }
 
-struct CellBox {
-    cell: usize,
-    envelope: AABB<[f64; 2]>,
-}
-
-impl RTreeObject for CellBox {
-    type Envelope = AABB<[f64; 2]>;
-    fn envelope(&self) -> Self::Envelope {
-        self.envelope
-    }
-}
-
 /// The decomposed planar free space.
 pub struct PlanarFreeSpace {
     cells: Vec<Vec<Point<2>>>,
-    cell_bounds: Vec<Aabb<2>>,
     /// The object or box edges on each cell's boundary.
     walls: Vec<Vec<[Point<2>; 2]>>,
-    portals: Vec<Portal>,
     segments: Vec<[Point<2>; 2]>,
-    escapable: Vec<bool>,
-    bounds: Aabb<2>,
-    index: RTree<CellBox>,
-    tolerance: f64,
+    table: CellTable<2>,
     stats: PlanarStats,
 }
 
@@ -70,136 +54,46 @@ impl PlanarFreeSpace {
     /// component touching the box are escapable.
     pub fn new(object: &PolygonalObject, bounds: Aabb<2>) -> Result<Self, DecomposeError> {
         let ob = object.bounds();
-        if !(bounds.min[0] < ob.min[0]
-            && bounds.min[1] < ob.min[1]
-            && bounds.max[0] > ob.max[0]
-            && bounds.max[1] > ob.max[1])
-        {
+        if !(0..2).all(|i| bounds.min[i] < ob.min[i] && bounds.max[i] > ob.max[i]) {
             return Err(DecomposeError::BoxTooSmall { bounds });
         }
         let cdt = triangulate(object, &bounds)?;
-
-        let faces = cdt.all_faces().len();
-        let (free, component, components) = classify_faces(&cdt, faces);
+        let free = free_faces(&cdt);
         let removed = hertel_mehlhorn(&cdt, &free);
-
-        // Cells: faces joined across removed diagonals.
-        let mut cell_of = vec![usize::MAX; faces];
-        let mut cells: Vec<Vec<Point<2>>> = Vec::new();
-        let mut escapable = Vec::new();
-        let mut walls: Vec<Vec<[Point<2>; 2]>> = Vec::new();
-        for face in cdt.inner_faces() {
-            let f = face.fix().index();
-            if !free[f] || cell_of[f] != usize::MAX {
-                continue;
-            }
-            let id = cells.len();
-            let mut stack = vec![face.fix()];
-            cell_of[f] = id;
-            let mut points = Vec::new();
-            let mut wall = Vec::new();
-            while let Some(h) = stack.pop() {
-                let fh = cdt.face(h);
-                points.extend(fh.positions().iter().map(|p| [p.x, p.y]));
-                for e in fh.adjacent_edges() {
-                    if e.is_constraint_edge() {
-                        let [p, q] = e.positions();
-                        wall.push([[p.x, p.y], [q.x, q.y]]);
-                    }
-                    if removed[e.as_undirected().index()] {
-                        if let Some(nb) = e.rev().face().as_inner() {
-                            if cell_of[nb.fix().index()] == usize::MAX {
-                                cell_of[nb.fix().index()] = id;
-                                stack.push(nb.fix());
-                            }
-                        }
-                    }
-                }
-            }
-            cells.push(convex_hull(&points));
-            walls.push(wall);
-            escapable.push(component[f] == 0);
-        }
-        // Number cells along a Z-order curve of their centres, so that
-        // neighbouring cells, and so neighbouring nodes, sit close in memory.
-        let order = z_order(&cells, &bounds);
-        let mut rank = vec![0; cells.len()];
-        for (new, &old) in order.iter().enumerate() {
-            rank[old] = new;
-        }
-        for c in cell_of.iter_mut().filter(|c| **c != usize::MAX) {
-            *c = rank[*c];
-        }
-        let cells: Vec<Vec<Point<2>>> = order
+        let merged = merge_faces(&cdt, &free, &removed);
+        let order = ZOrder::new(
+            &merged.polygons.iter().map(|c| mean(c)).collect::<Vec<_>>(),
+            &bounds,
+        );
+        let cell_of: Vec<usize> = merged
+            .cell_of
             .iter()
-            .map(|&o| std::mem::take(&mut cells[o]))
+            .map(|&c| if c == usize::MAX { c } else { order.rank(c) })
             .collect();
-        let walls: Vec<Vec<[Point<2>; 2]>> = order
-            .iter()
-            .map(|&o| std::mem::take(&mut walls[o]))
-            .collect();
-        let escapable: Vec<bool> = order.iter().map(|&o| escapable[o]).collect();
-
-        // Portals: kept diagonals between free faces, one per cell pair.
-        let mut by_pair: std::collections::BTreeMap<(usize, usize), Vec<Point<2>>> =
-            Default::default();
-        for e in cdt.undirected_edges() {
-            if e.is_constraint_edge() || removed[e.index()] {
-                continue;
-            }
-            let [d, r] = [e.as_directed(), e.as_directed().rev()];
-            let (Some(f1), Some(f2)) = (d.face().as_inner(), r.face().as_inner()) else {
-                continue;
-            };
-            let (c1, c2) = (cell_of[f1.fix().index()], cell_of[f2.fix().index()]);
-            if c1 == usize::MAX || c2 == usize::MAX || c1 == c2 {
-                continue;
-            }
-            let key = (c1.min(c2), c1.max(c2));
-            by_pair
-                .entry(key)
-                .or_default()
-                .extend(e.positions().iter().map(|p| [p.x, p.y]));
-        }
-        let mut portals = Vec::with_capacity(by_pair.len());
-        let mut segments = Vec::with_capacity(by_pair.len());
-        for ((c1, c2), pts) in by_pair {
-            portals.push(Portal { cells: [c1, c2] });
-            segments.push(farthest_pair(&pts));
-        }
-
-        let cell_bounds: Vec<Aabb<2>> = cells
+        let cells = order.apply(merged.polygons);
+        let walls = order.apply(merged.walls);
+        let on_box = order.apply(merged.on_box);
+        let (portals, segments) = kept_diagonals(&cdt, &removed, &cell_of);
+        let cell_bounds = cells
             .iter()
             .map(|c| Aabb::of_points(c.iter().copied()).expect("cell has vertices"))
             .collect();
-        let tolerance = 1e-9 * ob.longest_side();
-        let index = RTree::bulk_load(
-            cell_bounds
-                .iter()
-                .enumerate()
-                .map(|(cell, b)| {
-                    let g = b.expanded(tolerance);
-                    CellBox {
-                        cell,
-                        envelope: AABB::from_corners(g.min, g.max),
-                    }
-                })
-                .collect(),
+        let table = CellTable::new(
+            cell_bounds,
+            portals,
+            &on_box,
+            bounds,
+            1e-9 * ob.longest_side(),
         );
         let stats = PlanarStats {
             triangles: free.iter().filter(|&&f| f).count(),
-            components,
+            components: table.components(),
         };
         Ok(PlanarFreeSpace {
             cells,
-            cell_bounds,
             walls,
-            portals,
             segments,
-            escapable,
-            bounds,
-            index,
-            tolerance,
+            table,
             stats,
         })
     }
@@ -217,22 +111,6 @@ impl PlanarFreeSpace {
     /// Sizes of the decomposition.
     pub fn stats(&self) -> PlanarStats {
         self.stats
-    }
-
-    /// How far outside a convex cell `p` lies (≤ 0 inside).
-    fn outside_by(&self, cell: usize, p: Point<2>) -> f64 {
-        let c = &self.cells[cell];
-        let n = c.len();
-        let mut worst: f64 = 0.0;
-        for i in 0..n {
-            let (a, b) = (c[i], c[(i + 1) % n]);
-            let o = orient(a, b, p);
-            if o < 0.0 {
-                let e = sub(b, a);
-                worst = worst.max(-o / dot(e, e).sqrt());
-            }
-        }
-        worst
     }
 }
 
@@ -264,64 +142,108 @@ fn triangulate(object: &PolygonalObject, bounds: &Aabb<2>) -> Result<Cdt, Decomp
 pub fn convex_pieces(object: &PolygonalObject) -> Result<Vec<Vec<Point<2>>>, DecomposeError> {
     let ob = object.bounds();
     let cdt = triangulate(object, &ob.expanded(ob.longest_side().max(1.0)))?;
-    let faces = cdt.all_faces().len();
-    let (free, _, _) = classify_faces(&cdt, faces);
-    let mut solid = vec![false; faces];
+    let free = free_faces(&cdt);
+    let mut solid = vec![false; free.len()];
     for f in cdt.inner_faces() {
         solid[f.fix().index()] = !free[f.fix().index()];
     }
     let removed = hertel_mehlhorn(&cdt, &solid);
-    let mut seen = vec![false; faces];
-    let mut pieces = Vec::new();
+    Ok(merge_faces(&cdt, &solid, &removed).polygons)
+}
+
+/// The vertex mean of a polygon.
+fn mean(polygon: &[Point<2>]) -> Point<2> {
+    let k = polygon.len() as f64;
+    std::array::from_fn(|i| polygon.iter().map(|p| p[i]).sum::<f64>() / k)
+}
+
+/// Faces of a triangulation joined into convex polygons.
+struct MergedFaces {
+    /// Each polygon, counter-clockwise.
+    polygons: Vec<Vec<Point<2>>>,
+    /// The constraint edges (object or box) on each polygon's boundary.
+    walls: Vec<Vec<[Point<2>; 2]>>,
+    /// Whether each polygon has an edge on the box.
+    on_box: Vec<bool>,
+    /// Each face's polygon, `usize::MAX` for faces not joined.
+    cell_of: Vec<usize>,
+}
+
+/// Joins the faces marked in `member` across the `removed` diagonals,
+/// numbering the polygons in order of their first face.
+fn merge_faces(cdt: &Cdt, member: &[bool], removed: &[bool]) -> MergedFaces {
+    let mut out = MergedFaces {
+        polygons: Vec::new(),
+        walls: Vec::new(),
+        on_box: Vec::new(),
+        cell_of: vec![usize::MAX; member.len()],
+    };
     for face in cdt.inner_faces() {
         let f = face.fix().index();
-        if !solid[f] || seen[f] {
+        if !member[f] || out.cell_of[f] != usize::MAX {
             continue;
         }
-        seen[f] = true;
+        let id = out.polygons.len();
+        out.cell_of[f] = id;
         let mut stack = vec![face.fix()];
         let mut points = Vec::new();
+        let mut wall = Vec::new();
+        let mut on_box = false;
         while let Some(h) = stack.pop() {
             let fh = cdt.face(h);
             points.extend(fh.positions().iter().map(|p| [p.x, p.y]));
             for e in fh.adjacent_edges() {
+                if e.is_constraint_edge() {
+                    let [p, q] = e.positions();
+                    wall.push([[p.x, p.y], [q.x, q.y]]);
+                    on_box |= e.rev().face().is_outer();
+                }
                 if removed[e.as_undirected().index()] {
                     if let Some(nb) = e.rev().face().as_inner() {
-                        if !seen[nb.fix().index()] {
-                            seen[nb.fix().index()] = true;
+                        if out.cell_of[nb.fix().index()] == usize::MAX {
+                            out.cell_of[nb.fix().index()] = id;
                             stack.push(nb.fix());
                         }
                     }
                 }
             }
         }
-        pieces.push(convex_hull(&points));
+        out.polygons.push(convex_hull(&points));
+        out.walls.push(wall);
+        out.on_box.push(on_box);
     }
-    Ok(pieces)
+    out
 }
 
-/// Cell indices sorted by the Z-order (Morton) code of their vertex means.
-fn z_order(cells: &[Vec<Point<2>>], bounds: &Aabb<2>) -> Vec<usize> {
-    let spread = |v: u64| {
-        let mut v = v & 0xffff_ffff;
-        v = (v | (v << 16)) & 0x0000_ffff_0000_ffff;
-        v = (v | (v << 8)) & 0x00ff_00ff_00ff_00ff;
-        v = (v | (v << 4)) & 0x0f0f_0f0f_0f0f_0f0f;
-        v = (v | (v << 2)) & 0x3333_3333_3333_3333;
-        (v | (v << 1)) & 0x5555_5555_5555_5555
-    };
-    let code = |c: &Vec<Point<2>>| {
-        let k = c.len() as f64;
-        let q = |i: usize| {
-            let mean = c.iter().map(|p| p[i]).sum::<f64>() / k;
-            (((mean - bounds.min[i]) / (bounds.max[i] - bounds.min[i])).clamp(0.0, 1.0) * 65535.0)
-                as u64
+/// The portals: kept diagonals between faces of different cells, one per
+/// cell pair (ordered by the pair), with each portal's segment.
+fn kept_diagonals(
+    cdt: &Cdt,
+    removed: &[bool],
+    cell_of: &[usize],
+) -> (Vec<Portal>, Vec<[Point<2>; 2]>) {
+    let mut by_pair: BTreeMap<(usize, usize), Vec<Point<2>>> = BTreeMap::new();
+    for e in cdt.undirected_edges() {
+        if e.is_constraint_edge() || removed[e.index()] {
+            continue;
+        }
+        let [d, r] = [e.as_directed(), e.as_directed().rev()];
+        let (Some(f1), Some(f2)) = (d.face().as_inner(), r.face().as_inner()) else {
+            continue;
         };
-        spread(q(0)) | (spread(q(1)) << 1)
-    };
-    let mut order: Vec<usize> = (0..cells.len()).collect();
-    order.sort_by_key(|&i| code(&cells[i]));
-    order
+        let (c1, c2) = (cell_of[f1.fix().index()], cell_of[f2.fix().index()]);
+        if c1 == usize::MAX || c2 == usize::MAX || c1 == c2 {
+            continue;
+        }
+        by_pair
+            .entry((c1.min(c2), c1.max(c2)))
+            .or_default()
+            .extend(e.positions().iter().map(|p| [p.x, p.y]));
+    }
+    by_pair
+        .into_iter()
+        .map(|((c1, c2), pts)| (Portal { cells: [c1, c2] }, farthest_pair(&pts)))
+        .unzip()
 }
 
 /// The two points of a collinear set farthest apart.
@@ -340,10 +262,10 @@ fn farthest_pair(pts: &[Point<2>]) -> [Point<2>; 2] {
     best
 }
 
-/// Marks free faces (outside the object) and their free components, by a
-/// flood fill from the box that flips at every object edge. Component 0 is
-/// the one touching the box.
-fn classify_faces(cdt: &Cdt, faces: usize) -> (Vec<bool>, Vec<usize>, usize) {
+/// Marks the free faces (outside the object) by a flood fill from the box
+/// that flips at every object edge; indexed by face.
+fn free_faces(cdt: &Cdt) -> Vec<bool> {
+    let faces = cdt.all_faces().len();
     let mut free = vec![false; faces];
     let mut seen = vec![false; faces];
     let start = cdt
@@ -365,34 +287,7 @@ fn classify_faces(cdt: &Cdt, faces: usize) -> (Vec<bool>, Vec<usize>, usize) {
             }
         }
     }
-    let mut component = vec![usize::MAX; faces];
-    let mut count = 0;
-    // Start with the box's face so that it gets component 0.
-    let order = std::iter::once(start).chain(cdt.inner_faces());
-    for face in order {
-        let f = face.fix().index();
-        if !free[f] || component[f] != usize::MAX {
-            continue;
-        }
-        component[f] = count;
-        let mut stack = vec![face.fix()];
-        while let Some(h) = stack.pop() {
-            for e in cdt.face(h).adjacent_edges() {
-                if e.is_constraint_edge() {
-                    continue;
-                }
-                if let Some(nb) = e.rev().face().as_inner() {
-                    let i = nb.fix().index();
-                    if free[i] && component[i] == usize::MAX {
-                        component[i] = count;
-                        stack.push(nb.fix());
-                    }
-                }
-            }
-        }
-        count += 1;
-    }
-    (free, component, count)
+    free
 }
 
 /// Hertel–Mehlhorn: removes each diagonal between free faces whose removal
@@ -434,16 +329,10 @@ fn hertel_mehlhorn(cdt: &Cdt, free: &[bool]) -> Vec<bool> {
 }
 
 impl FreeSpace<2> for PlanarFreeSpace {
-    fn cell_count(&self) -> usize {
-        self.cells.len()
-    }
+    type Obstacle = PolygonalObject;
 
-    fn portals(&self) -> &[Portal] {
-        &self.portals
-    }
-
-    fn is_escapable(&self, cell: usize) -> bool {
-        self.escapable[cell]
+    fn cell_table(&self) -> &CellTable<2> {
+        &self.table
     }
 
     fn portal_to_cell(&self, portal: usize, cell: usize) -> Closest<2> {
@@ -456,10 +345,6 @@ impl FreeSpace<2> for PlanarFreeSpace {
         convex_convex(&self.cells[a], &self.cells[b])
     }
 
-    fn cell_gap_lower_bound(&self, a: usize, b: usize) -> f64 {
-        self.cell_bounds[a].distance(&self.cell_bounds[b])
-    }
-
     fn wall_to_wall(&self, a: usize, b: usize) -> f64 {
         let mut best = f64::INFINITY;
         for p in &self.walls[a] {
@@ -470,19 +355,18 @@ impl FreeSpace<2> for PlanarFreeSpace {
         best
     }
 
-    fn tolerance(&self) -> f64 {
-        self.tolerance
-    }
-
-    fn bounds(&self) -> Aabb<2> {
-        self.bounds
-    }
-
-    fn locate(&self, p: Point<2>) -> Option<usize> {
-        let candidates = self
-            .index
-            .locate_in_envelope_intersecting(&AABB::from_point(p))
-            .map(|c| c.cell);
-        nearest_holder(candidates, |c| self.outside_by(c, p), self.tolerance)
+    fn outside_by(&self, cell: usize, p: Point<2>) -> f64 {
+        let c = &self.cells[cell];
+        let n = c.len();
+        let mut worst: f64 = 0.0;
+        for i in 0..n {
+            let (a, b) = (c[i], c[(i + 1) % n]);
+            let o = orient(a, b, p);
+            if o < 0.0 {
+                let e = sub(b, a);
+                worst = worst.max(-o / dot(e, e).sqrt());
+            }
+        }
+        worst
     }
 }

@@ -6,19 +6,11 @@
 //! true`) or against it. Points closer than `eps` to a plane count as on it.
 
 use crate::geometry::{
-    add_scaled, closest_on_segment, distance, dot, lerp, sub, Aabb, Closest, Point,
+    add_scaled, closest_on_segment, cross, distance, dot, lerp, normalized, sub, Aabb, Closest,
+    Point,
 };
 
 pub type P3 = Point<3>;
-
-/// Cross product.
-pub fn cross(a: P3, b: P3) -> P3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
 
 /// A plane `normal · x = offset`, `normal` of unit length.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,6 +32,18 @@ pub struct Face {
     pub plane: usize,
     pub outward: bool,
     pub points: Vec<P3>,
+}
+
+impl Face {
+    /// The face's outward unit normal.
+    pub fn normal(&self, planes: &[Plane]) -> P3 {
+        let n = planes[self.plane].normal;
+        if self.outward {
+            n
+        } else {
+            [-n[0], -n[1], -n[2]]
+        }
+    }
 }
 
 /// A bounded convex polytope.
@@ -98,6 +102,12 @@ pub fn area_vector(points: &[P3]) -> P3 {
         }
     }
     acc
+}
+
+/// Unit normal of a planar polygon (counter-clockwise about it); `+z` for a
+/// degenerate one.
+pub fn polygon_normal(points: &[P3]) -> P3 {
+    normalized(area_vector(points)).unwrap_or([0.0, 0.0, 1.0])
 }
 
 /// Area of a planar polygon.

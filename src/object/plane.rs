@@ -11,6 +11,7 @@ use i_overlay::core::fill_rule::FillRule;
 use i_overlay::core::overlay_rule::OverlayRule;
 use i_overlay::float::overlay::FloatOverlay;
 
+use super::Fit;
 use crate::geometry::{convex_hull, inside_ring, orient, segments_meet, signed_area2, Aabb, Point};
 
 /// What is wrong with a polygonal object. Ring and vertex indices count from
@@ -291,12 +292,12 @@ impl PolygonalObject {
 
     /// The object grown by a disc of `radius` (its Minkowski sum), with the
     /// disc replaced by a regular polygon of `sides` sides: inscribed in the
-    /// disc (`Arcs::Inscribed`, a subset of the exact sum) or circumscribed
-    /// about it (`Arcs::Circumscribed`, a superset).
+    /// disc (`Fit::Inscribed`, a subset of the exact sum) or circumscribed
+    /// about it (`Fit::Circumscribed`, a superset).
     ///
     /// The union is computed by `i_overlay` on a 64-bit integer grid, which
     /// rounds vertices by about 1e-15 of the object's size.
-    pub fn grown(&self, radius: f64, sides: usize, arcs: Arcs) -> Result<Self, PolygonError> {
+    pub fn grown(&self, radius: f64, sides: usize, fit: Fit) -> Result<Self, PolygonError> {
         if !(radius.is_finite() && radius >= 0.0) {
             return Err(PolygonError::BadRadius(radius));
         }
@@ -305,9 +306,9 @@ impl PolygonalObject {
         }
         let sides = sides.max(3);
         let step = std::f64::consts::TAU / sides as f64;
-        let reach = match arcs {
-            Arcs::Inscribed => radius,
-            Arcs::Circumscribed => radius / (step / 2.0).cos(),
+        let reach = match fit {
+            Fit::Inscribed => radius,
+            Fit::Circumscribed => radius / (step / 2.0).cos(),
         };
         let disc: Vec<Point<2>> = (0..sides)
             .map(|k| {
@@ -332,15 +333,6 @@ impl PolygonalObject {
         let rings: Vec<Vec<Point<2>>> = shapes.into_iter().flatten().collect();
         PolygonalObject::new(&rings).map_err(|e| PolygonError::Grow(e.to_string()))
     }
-}
-
-/// Which polygonal stand-in for the finger's disc.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Arcs {
-    /// Vertices on the circle: the grown object is slightly too small.
-    Inscribed,
-    /// Edges tangent to the circle: the grown object is slightly too large.
-    Circumscribed,
 }
 
 /// The number of polygon sides whose inscribed chords stay within
@@ -392,8 +384,8 @@ mod tests {
         let exact = 1.0 + 4.0 * r + std::f64::consts::PI * r * r;
         let area =
             |o: &PolygonalObject| o.rings().iter().map(|r| signed_area2(r) / 2.0).sum::<f64>();
-        let inner = sq.grown(r, 64, Arcs::Inscribed).unwrap();
-        let outer = sq.grown(r, 64, Arcs::Circumscribed).unwrap();
+        let inner = sq.grown(r, 64, Fit::Inscribed).unwrap();
+        let outer = sq.grown(r, 64, Fit::Circumscribed).unwrap();
         assert!(
             area(&inner) < exact && exact < area(&outer),
             "{} {} {}",

@@ -1,5 +1,5 @@
 //! Polyhedral objects: closed surface meshes checked, triangulated and
-//! oriented for the 3-D solver.
+//! oriented for the 3-D solver; grown by a finger radius.
 //!
 //! The surface may have several connected components. They follow the
 //! even-odd rule, like the rings of a polygonal object: a component inside
@@ -22,9 +22,15 @@ use std::collections::HashMap;
 use rayon::prelude::*;
 
 use super::mesh_format::RawMesh;
+use super::Fit;
+use crate::decompose::partition::convex_decomposition;
+use crate::decompose::polytope::{area, planar_hull, Face, Plane, Polytope, P3};
 use crate::geometry::{
-    closest_on_segment, distance, dot, is_finite, orient, segments_meet, sub, Aabb, Point,
+    closest_on_segment, collinear, cross, distance, dot, drop_axis, is_finite, normalized, orient,
+    orient3d, projection_axis, segment_meets_triangle, segments_meet, sub, triangles_meet, Aabb,
+    Point,
 };
+use crate::union_find::DisjointSets;
 
 /// A polygon face (more than 3 vertices) is non-planar when a vertex lies
 /// farther than this fraction of the face's longest bounding-box side from
@@ -103,6 +109,8 @@ pub enum MeshError {
     },
     #[error("faces {face_a} and {face_b} intersect other than along a shared vertex or edge")]
     SelfIntersection { face_a: usize, face_b: usize },
+    #[error("finger radius {0} must be finite and at least 0")]
+    BadRadius(f64),
 }
 
 /// A validated polyhedral object: a closed, manifold, consistently oriented,
@@ -333,127 +341,364 @@ impl PolyhedralObject {
 }
 
 // ---------------------------------------------------------------------------
-// Small vector helpers and exact predicates.
+// Growing by the finger's ball.
 
-fn cross(a: Point<3>, b: Point<3>) -> Point<3> {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
+/// A polyhedral object grown by the finger's ball: the solid the fingers'
+/// centres avoid.
+#[derive(Clone, Debug)]
+pub struct GrownPolyhedron {
+    shape: GrownShape,
+    bounds: Aabb<3>,
+    reflex_edges: usize,
 }
+
+#[derive(Clone, Debug)]
+enum GrownShape {
+    /// Point fingers: the object itself.
+    Object(PolyhedralObject),
+    /// The union of convex pieces, each over its own plane table; a point is
+    /// inside when inside one piece by more than `eps`.
+    Pieces {
+        pieces: Vec<(Polytope, Vec<Plane>)>,
+        eps: f64,
+    },
+}
+
+impl GrownPolyhedron {
+    /// Planar convex polygons covering the boundary, whose planes partition
+    /// space into regions wholly inside or outside: the object's triangles,
+    /// or every face of every piece.
+    pub fn facets(&self) -> Vec<Vec<Point<3>>> {
+        match &self.shape {
+            GrownShape::Object(o) => o.triangle_polygons(),
+            GrownShape::Pieces { pieces, .. } => pieces
+                .iter()
+                .flat_map(|(k, _)| k.faces.iter().map(|f| f.points.clone()))
+                .collect(),
+        }
+    }
+
+    /// True when `p` lies in the open solid. Within rounding of the surface
+    /// (for the pieces, 1e-10 of their size) the answer is unspecified.
+    pub fn contains(&self, p: Point<3>) -> bool {
+        match &self.shape {
+            GrownShape::Object(o) => o.contains(p),
+            GrownShape::Pieces { pieces, eps } => pieces
+                .iter()
+                .any(|(k, planes)| k.outside_by(p, planes) < -eps),
+        }
+    }
+
+    /// A box holding the solid: the object's, grown by the ball's reach.
+    pub fn bounds(&self) -> Aabb<3> {
+        self.bounds
+    }
+
+    /// The reflex edges of the object that was grown (N in the paper).
+    pub fn reflex_edge_count(&self) -> usize {
+        self.reflex_edges
+    }
+
+    /// The convex pieces whose union is the solid, with their plane tables;
+    /// empty for point fingers (the solid is the object).
+    pub fn pieces(&self) -> &[(Polytope, Vec<Plane>)] {
+        match &self.shape {
+            GrownShape::Object(_) => &[],
+            GrownShape::Pieces { pieces, .. } => pieces,
+        }
+    }
+}
+
+impl PolyhedralObject {
+    /// The object grown by a ball of `radius` (its Minkowski sum), with the
+    /// ball replaced by an icosahedron subdivided `subdivisions` times,
+    /// inscribed in the ball (`Fit::Inscribed`, a subset of the exact sum)
+    /// or circumscribed about it (`Fit::Circumscribed`, a superset). Radius
+    /// 0 gives the object itself.
+    ///
+    /// The sum is the union of the object's convex pieces
+    /// ([`Self::convex_pieces`]) each summed with the stand-in, every face of
+    /// each sum built directly from the summands' support sets.
+    pub fn grown(
+        &self,
+        radius: f64,
+        subdivisions: u32,
+        fit: Fit,
+    ) -> Result<GrownPolyhedron, MeshError> {
+        if !(radius.is_finite() && radius >= 0.0) {
+            return Err(MeshError::BadRadius(radius));
+        }
+        let reflex_edges = self.reflex_edge_count();
+        if radius == 0.0 {
+            return Ok(GrownPolyhedron {
+                shape: GrownShape::Object(self.clone()),
+                bounds: self.bounds,
+                reflex_edges,
+            });
+        }
+        let ball = Ball::icosphere(radius, subdivisions, fit);
+        let (pieces, planes, eps) = self.convex_pieces();
+        let pieces = pieces
+            .iter()
+            .map(|c| minkowski(c, &planes, &ball, eps))
+            .collect();
+        Ok(GrownPolyhedron {
+            shape: GrownShape::Pieces { pieces, eps },
+            bounds: self.bounds.expanded(ball.reach()),
+            reflex_edges,
+        })
+    }
+
+    /// A convex decomposition of the solid (its autopartition's solid
+    /// leaves, merged while convex) over one plane table, with the
+    /// tolerance it was computed to (1e-10 of the partitioned box).
+    pub fn convex_pieces(&self) -> (Vec<Polytope>, Vec<Plane>, f64) {
+        let b = self.bounds;
+        let bounds = b.expanded(b.longest_side().max(1.0));
+        let eps = 1e-10 * bounds.longest_side();
+        let (pieces, planes) = convex_decomposition(
+            self.triangle_polygons(),
+            &|p| self.contains(p),
+            &bounds,
+            eps,
+        );
+        (pieces, planes, eps)
+    }
+
+    /// The triangles as polygons.
+    fn triangle_polygons(&self) -> Vec<Vec<Point<3>>> {
+        let v = &self.vertices;
+        self.triangles
+            .iter()
+            .map(|t| vec![v[t[0]], v[t[1]], v[t[2]]])
+            .collect()
+    }
+}
+
+/// The subdivisions of the icosahedron whose inscribed stand-in for a ball
+/// of `radius` stays within `tolerance` of the sphere: the least of 0 and 1
+/// that does, else 1.
+pub fn subdivisions_for_tolerance(radius: f64, tolerance: f64) -> u32 {
+    (0..=1)
+        .find(|&l| Ball::icosphere(1.0, l, Fit::Inscribed).error(1.0) * radius <= tolerance)
+        .unwrap_or(1)
+}
+
+/// A convex polytope about the origin standing in for a ball.
+#[derive(Clone, Debug)]
+pub struct Ball {
+    pub vertices: Vec<P3>,
+    /// Outward unit normals of its faces.
+    pub normals: Vec<P3>,
+    /// Unit directions of its edges.
+    pub edge_directions: Vec<P3>,
+}
+
+impl Ball {
+    /// An icosahedron subdivided `level` times, projected onto the sphere of
+    /// `radius` (`Fit::Inscribed`), or scaled so that every face is tangent
+    /// to the sphere (`Fit::Circumscribed`, containing it).
+    pub fn icosphere(radius: f64, level: u32, fit: Fit) -> Self {
+        let t = (1.0 + 5f64.sqrt()) / 2.0;
+        let mut v: Vec<P3> = [
+            [-1.0, t, 0.0],
+            [1.0, t, 0.0],
+            [-1.0, -t, 0.0],
+            [1.0, -t, 0.0],
+            [0.0, -1.0, t],
+            [0.0, 1.0, t],
+            [0.0, -1.0, -t],
+            [0.0, 1.0, -t],
+            [t, 0.0, -1.0],
+            [t, 0.0, 1.0],
+            [-t, 0.0, -1.0],
+            [-t, 0.0, 1.0],
+        ]
+        .iter()
+        .map(|p| normalized(*p).expect("nonzero"))
+        .collect();
+        let mut f: Vec<[usize; 3]> = vec![
+            [0, 11, 5],
+            [0, 5, 1],
+            [0, 1, 7],
+            [0, 7, 10],
+            [0, 10, 11],
+            [1, 5, 9],
+            [5, 11, 4],
+            [11, 10, 2],
+            [10, 7, 6],
+            [7, 1, 8],
+            [3, 9, 4],
+            [3, 4, 2],
+            [3, 2, 6],
+            [3, 6, 8],
+            [3, 8, 9],
+            [4, 9, 5],
+            [2, 4, 11],
+            [6, 2, 10],
+            [8, 6, 7],
+            [9, 8, 1],
+        ];
+        for _ in 0..level {
+            let mut mid = std::collections::HashMap::new();
+            let mut half = |a: usize, b: usize, v: &mut Vec<P3>| {
+                *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                    let m = normalized([
+                        (v[a][0] + v[b][0]) / 2.0,
+                        (v[a][1] + v[b][1]) / 2.0,
+                        (v[a][2] + v[b][2]) / 2.0,
+                    ])
+                    .expect("nonzero");
+                    v.push(m);
+                    v.len() - 1
+                })
+            };
+            let mut next = Vec::with_capacity(f.len() * 4);
+            for [a, b, c] in f {
+                let (ab, bc, ca) = (half(a, b, &mut v), half(b, c, &mut v), half(c, a, &mut v));
+                next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+            }
+            f = next;
+        }
+        let normals: Vec<P3> = f
+            .iter()
+            .map(|&[a, b, c]| normalized(cross(sub(v[b], v[a]), sub(v[c], v[a]))).expect("nonzero"))
+            .collect();
+        let inradius = f
+            .iter()
+            .zip(&normals)
+            .map(|(t, n)| dot(*n, v[t[0]]))
+            .fold(f64::INFINITY, f64::min);
+        let scale = match fit {
+            Fit::Inscribed => radius,
+            Fit::Circumscribed => radius / inradius,
+        };
+        let mut edge_directions: Vec<P3> = Vec::new();
+        for &[a, b, c] in &f {
+            for (p, q) in [(a, b), (b, c), (c, a)] {
+                let d = normalized(sub(v[q], v[p])).expect("nonzero");
+                if !edge_directions
+                    .iter()
+                    .any(|e| dot(*e, d).abs() > 1.0 - 1e-12)
+                {
+                    edge_directions.push(d);
+                }
+            }
+        }
+        Ball {
+            vertices: v
+                .iter()
+                .map(|p| [p[0] * scale, p[1] * scale, p[2] * scale])
+                .collect(),
+            normals,
+            edge_directions,
+        }
+    }
+
+    /// The largest distance from the origin to a vertex.
+    pub fn reach(&self) -> f64 {
+        self.vertices
+            .iter()
+            .map(|v| dot(*v, *v).sqrt())
+            .fold(0.0, f64::max)
+    }
+
+    /// The largest distance from the sphere of `radius` to the polytope's
+    /// surface, relative to `radius`: how far the stand-in can be off.
+    pub fn error(&self, radius: f64) -> f64 {
+        let far = self.reach();
+        let near = self
+            .normals
+            .iter()
+            .map(|n| {
+                self.vertices
+                    .iter()
+                    .map(|v| dot(*n, *v))
+                    .fold(f64::NEG_INFINITY, f64::max)
+            })
+            .fold(f64::INFINITY, f64::min);
+        ((far - radius).abs()).max((radius - near).abs()) / radius
+    }
+}
+
+/// The Minkowski sum of a convex polytope and a ball stand-in. Every facet
+/// normal of the sum is a facet normal of a summand or the cross product of
+/// an edge direction of each, and the sum's face for normal n is the sum of
+/// the summands' faces for n; so each face is built directly, as the hull
+/// of the sums of the two supporting point sets.
+fn minkowski(c: &Polytope, planes: &[Plane], ball: &Ball, eps: f64) -> (Polytope, Vec<Plane>) {
+    let verts = c.vertices(eps);
+    let mut normals: Vec<P3> = c.faces.iter().map(|f| f.normal(planes)).collect();
+    normals.extend(&ball.normals);
+    let mut dirs: Vec<P3> = Vec::new();
+    for [p, q] in c.edges(eps) {
+        if let Some(d) = normalized(sub(q, p)) {
+            if !dirs.iter().any(|e| dot(*e, d).abs() > 1.0 - 1e-12) {
+                dirs.push(d);
+            }
+        }
+    }
+    for d in &dirs {
+        for e in &ball.edge_directions {
+            if let Some(n) = normalized(cross(*d, *e)) {
+                normals.extend([n, [-n[0], -n[1], -n[2]]]);
+            }
+        }
+    }
+    let mut unique: Vec<P3> = Vec::new();
+    for n in normals {
+        if !unique.iter().any(|u| dot(*u, n) > 1.0 - 1e-12) {
+            unique.push(n);
+        }
+    }
+    // Supporting points: within a tolerance scaled to each set's size.
+    let reach = ball.reach();
+    let support = |n: P3, pts: &[P3], tol: f64| {
+        let h = pts
+            .iter()
+            .map(|p| dot(n, *p))
+            .fold(f64::NEG_INFINITY, f64::max);
+        (
+            h,
+            pts.iter()
+                .copied()
+                .filter(|p| dot(n, *p) >= h - tol)
+                .collect::<Vec<P3>>(),
+        )
+    };
+    let mut faces = Vec::new();
+    let mut local = Vec::new();
+    for n in unique {
+        let (hc, fc) = support(n, &verts, eps);
+        let (hb, fb) = support(n, &ball.vertices, 1e-9 * reach);
+        let sums: Vec<P3> = fc
+            .iter()
+            .flat_map(|a| {
+                fb.iter()
+                    .map(move |b| [a[0] + b[0], a[1] + b[1], a[2] + b[2]])
+            })
+            .collect();
+        let poly = planar_hull(&sums, n, eps);
+        if poly.len() >= 3 && area(&poly) > 1e-12 * reach * reach {
+            local.push(Plane {
+                normal: n,
+                offset: hc + hb,
+            });
+            faces.push(Face {
+                plane: local.len() - 1,
+                outward: true,
+                points: poly,
+            });
+        }
+    }
+    (Polytope { faces }, local)
+}
+
+// ---------------------------------------------------------------------------
+// Measures and mesh predicates.
 
 fn norm(a: Point<3>) -> f64 {
     dot(a, a).sqrt()
-}
-
-fn coord(p: Point<3>) -> robust::Coord3D<f64> {
-    robust::Coord3D {
-        x: p[0],
-        y: p[1],
-        z: p[2],
-    }
-}
-
-/// Exact orientation of `d` against the plane through `a, b, c`: negative
-/// when `d` is on the side the normal `(b − a) × (c − a)` points to,
-/// positive on the other side, zero when coplanar (`robust::orient3d`).
-fn orient3d(a: Point<3>, b: Point<3>, c: Point<3>, d: Point<3>) -> f64 {
-    robust::orient3d(coord(a), coord(b), coord(c), coord(d))
-}
-
-/// `p` projected along coordinate `axis` onto the plane of the other two,
-/// in cyclic order, so the projected orientation of a triangle has the sign
-/// of its normal's `axis` component. Exact.
-fn drop_axis(p: Point<3>, axis: usize) -> Point<2> {
-    match axis {
-        0 => [p[1], p[2]],
-        1 => [p[2], p[0]],
-        _ => [p[0], p[1]],
-    }
-}
-
-/// Exact: are three points collinear? (True when all three projections on
-/// the coordinate planes are.)
-fn collinear(a: Point<3>, b: Point<3>, c: Point<3>) -> bool {
-    (0..3).all(|k| orient(drop_axis(a, k), drop_axis(b, k), drop_axis(c, k)) == 0.0)
-}
-
-/// A coordinate axis along which the non-degenerate triangle `a, b, c`
-/// projects without degenerating (the one its normal is most aligned with,
-/// unless rounding says otherwise).
-fn projection_axis(a: Point<3>, b: Point<3>, c: Point<3>) -> usize {
-    let n = cross(sub(b, a), sub(c, a));
-    let mut axes = [0, 1, 2];
-    axes.sort_by(|&i, &j| n[j].abs().total_cmp(&n[i].abs()));
-    axes.into_iter()
-        .find(|&k| orient(drop_axis(a, k), drop_axis(b, k), drop_axis(c, k)) != 0.0)
-        .unwrap_or(axes[0])
-}
-
-/// Exact: is `p` in the closed planar triangle `a, b, c` (either
-/// orientation, non-degenerate)?
-fn in_triangle_2d(p: Point<2>, a: Point<2>, b: Point<2>, c: Point<2>) -> bool {
-    let d = [orient(a, b, p), orient(b, c, p), orient(c, a, p)];
-    !(d.iter().any(|&x| x < 0.0) && d.iter().any(|&x| x > 0.0))
-}
-
-/// Exact: does the closed segment `p q` meet the closed triangle `t`
-/// (non-degenerate; `p ≠ q`)?
-fn segment_meets_triangle(p: Point<3>, q: Point<3>, t: [Point<3>; 3]) -> bool {
-    let [a, b, c] = t;
-    let op = orient3d(a, b, c, p);
-    let oq = orient3d(a, b, c, q);
-    if (op > 0.0 && oq > 0.0) || (op < 0.0 && oq < 0.0) {
-        return false;
-    }
-    let axis = || projection_axis(a, b, c);
-    let inside = |x: Point<3>, k: usize| {
-        in_triangle_2d(
-            drop_axis(x, k),
-            drop_axis(a, k),
-            drop_axis(b, k),
-            drop_axis(c, k),
-        )
-    };
-    match (op == 0.0, oq == 0.0) {
-        (true, true) => {
-            // Coplanar: the segment meets the triangle iff an endpoint is
-            // inside or it crosses an edge.
-            let k = axis();
-            let (p2, q2) = (drop_axis(p, k), drop_axis(q, k));
-            inside(p, k)
-                || inside(q, k)
-                || [(a, b), (b, c), (c, a)]
-                    .iter()
-                    .any(|&(u, v)| segments_meet(p2, q2, drop_axis(u, k), drop_axis(v, k)))
-        }
-        (true, false) => inside(p, axis()),
-        (false, true) => inside(q, axis()),
-        (false, false) => {
-            // The segment crosses the plane at one point: inside the closed
-            // triangle iff the line p q passes no edge on the wrong side.
-            let s = [
-                orient3d(p, q, a, b),
-                orient3d(p, q, b, c),
-                orient3d(p, q, c, a),
-            ];
-            !(s.iter().any(|&x| x < 0.0) && s.iter().any(|&x| x > 0.0))
-        }
-    }
-}
-
-/// Exact: do the closed triangles `t` and `u` (non-degenerate) meet?
-fn triangles_meet(t: [Point<3>; 3], u: [Point<3>; 3]) -> bool {
-    let strictly_one_side = |plane: [Point<3>; 3], other: [Point<3>; 3]| {
-        let o = other.map(|p| orient3d(plane[0], plane[1], plane[2], p));
-        o.iter().all(|&x| x > 0.0) || o.iter().all(|&x| x < 0.0)
-    };
-    if strictly_one_side(t, u) || strictly_one_side(u, t) {
-        return false;
-    }
-    (0..3).any(|k| segment_meets_triangle(t[k], t[(k + 1) % 3], u))
-        || (0..3).any(|k| segment_meets_triangle(u[k], u[(k + 1) % 3], t))
 }
 
 /// Exact: do triangles `t` and `u` of one mesh (non-degenerate, no two
@@ -711,30 +956,6 @@ fn triangulate_polygon(
     Ok(out)
 }
 
-/// Union-find with path halving.
-struct Sets(Vec<usize>);
-
-impl Sets {
-    fn new(n: usize) -> Self {
-        Sets((0..n).collect())
-    }
-
-    fn find(&mut self, mut x: usize) -> usize {
-        while self.0[x] != x {
-            self.0[x] = self.0[self.0[x]];
-            x = self.0[x];
-        }
-        x
-    }
-
-    fn union(&mut self, a: usize, b: usize) {
-        let (a, b) = (self.find(a), self.find(b));
-        if a != b {
-            self.0[a.max(b)] = a.min(b);
-        }
-    }
-}
-
 /// One face's traversal of one edge.
 #[derive(Clone, Copy)]
 struct EdgeUse {
@@ -804,7 +1025,7 @@ fn check_topology(faces: &[Vec<usize>]) -> Result<(Vec<usize>, usize), MeshError
 
     // Around each vertex, join the corners of faces sharing an edge there;
     // a manifold vertex ends with one fan.
-    let mut corners = Sets::new(corner_vertex.len());
+    let mut corners = DisjointSets::new(corner_vertex.len());
     for g in &groups {
         let (x, y) = (g[0], g[1]);
         for v in [x.key.0, x.key.1] {
@@ -833,7 +1054,7 @@ fn check_topology(faces: &[Vec<usize>]) -> Result<(Vec<usize>, usize), MeshError
         });
     }
 
-    let mut sets = Sets::new(faces.len());
+    let mut sets = DisjointSets::new(faces.len());
     for g in &groups {
         sets.union(g[0].face, g[1].face);
     }
@@ -1126,6 +1347,40 @@ mod tests {
         for t in tris {
             let n = cross(sub(pts[t[1]], pts[t[0]]), sub(pts[t[2]], pts[t[0]]));
             assert!(n[2] > 0.0, "{t:?}");
+        }
+    }
+
+    #[test]
+    fn minkowski_of_a_cube_contains_its_inflated_corners() {
+        let (cube, planes) = Polytope::cuboid(
+            &Aabb {
+                min: [0.0; 3],
+                max: [1.0; 3],
+            },
+            0,
+        );
+        for level in 0..=1 {
+            let ball = Ball::icosphere(0.1, level, Fit::Inscribed);
+            let (k, local) = minkowski(&cube, &planes, &ball, 1e-10);
+            // Steiner: V + S r + (π) r² × (edge length sum)/4... compare with the
+            // polytope sum exactly: every cube vertex plus every ball vertex is inside.
+            for c in cube.vertices(1e-10) {
+                for b in &ball.vertices {
+                    let p = [c[0] + b[0], c[1] + b[1], c[2] + b[2]];
+                    assert!(
+                        k.outside_by(p, &local) <= 1e-9,
+                        "level {level}: {p:?} outside by {}",
+                        k.outside_by(p, &local)
+                    );
+                }
+            }
+            assert!(k.outside_by([0.5, 0.5, 0.5], &local) < -0.5);
+            assert!(k.outside_by([1.05, 0.5, 0.5], &local) < 0.0);
+            let v = k.volume();
+            assert!(
+                v > 1.0 && v < 1.0 + 6.0 * 0.1 + 3.0 * std::f64::consts::PI * 0.01 + 4.2 * 0.001,
+                "level {level}: volume {v}"
+            );
         }
     }
 }

@@ -1,0 +1,382 @@
+//! The autopartition of a box by the planes of a solid's facets, and the
+//! greedy convex merging of its leaves (paper §V.A in 3-D).
+//!
+//! Splitting only by planes of facets that cross the current region, every
+//! leaf lies entirely inside or outside the solid, so the free leaves
+//! partition the box minus the solid exactly and the solid leaves the solid.
+//! Leaves meet in planar convex portals found by intersecting opposite faces
+//! on each plane; neighbours are merged while their union stays convex
+//! (tested against each other's face planes). The free space merges its free
+//! leaves into cells; the object's convex pieces are its merged solid leaves.
+
+use crate::decompose::polytope::{
+    area, clip_polygon, planar_hull, polygon_normal, Face, Plane, Polytope, P3,
+};
+use crate::geometry::{cross, dot, normalized, sub, Aabb};
+use crate::union_find::DisjointSets;
+
+/// An autopartition: its plane table and every leaf.
+pub struct Partition {
+    /// The facets' distinct planes, then the box's six.
+    pub planes: Vec<Plane>,
+    /// How many of `planes` are facet planes.
+    pub facet_planes: usize,
+    /// Every leaf, with whether it is free (outside the solid).
+    pub leaves: Vec<(Polytope, bool)>,
+}
+
+/// A portal between two leaves: a convex polygon of positive area on
+/// `plane` where opposite faces of the two overlap.
+pub struct LeafPortal {
+    pub leaves: [usize; 2],
+    pub plane: usize,
+    pub polygon: Vec<P3>,
+}
+
+/// Leaves merged into convex shapes.
+pub struct Merged {
+    /// The merged shape of each set of leaves, at its representative (least)
+    /// leaf; `None` at the other leaves.
+    pub shapes: Vec<Option<Polytope>>,
+    /// The portals between the leaves, largest first.
+    pub portals: Vec<LeafPortal>,
+    /// Which leaves were merged.
+    pub sets: DisjointSets,
+}
+
+/// Partitions `bounds` by the planes of `facets` (planar polygons on the
+/// solid's boundary); `solid` tells whether a point is inside.
+///
+/// Guarantees: the leaves are convex polytopes with disjoint interiors
+/// covering the box, each wholly inside or outside the solid (as `solid`
+/// says of its centre). Points within `eps` of a plane count as on it.
+pub fn autopartition(
+    facets: Vec<Vec<P3>>,
+    solid: &dyn Fn(P3) -> bool,
+    bounds: &Aabb<3>,
+    eps: f64,
+) -> Partition {
+    let (mut planes, plane_of) = polygon_planes(&facets, eps);
+    let facet_planes = planes.len();
+    let (root, box_planes) = Polytope::cuboid(bounds, facet_planes);
+    planes.extend(box_planes);
+    let pieces: Vec<Piece> = facets
+        .into_iter()
+        .zip(plane_of)
+        .map(|(points, plane)| Piece { plane, points })
+        .collect();
+    let leaves = partition(solid, &planes, root, pieces, eps);
+    Partition {
+        planes,
+        facet_planes,
+        leaves,
+    }
+}
+
+/// A convex decomposition of a solid: the solid leaves of its
+/// autopartition in `bounds` (which must contain it), merged while convex,
+/// over the partition's plane table.
+pub fn convex_decomposition(
+    facets: Vec<Vec<P3>>,
+    solid: &dyn Fn(P3) -> bool,
+    bounds: &Aabb<3>,
+    eps: f64,
+) -> (Vec<Polytope>, Vec<Plane>) {
+    let p = autopartition(facets, solid, bounds, eps);
+    let inside: Vec<Polytope> = p.leaves.into_iter().filter(|l| !l.1).map(|l| l.0).collect();
+    let merged = merge_leaves(inside, &p.planes, eps);
+    (merged.shapes.into_iter().flatten().collect(), p.planes)
+}
+
+/// A piece of an object facet still crossing the region being split.
+struct Piece {
+    plane: usize,
+    points: Vec<P3>,
+}
+
+/// Distinct planes of a set of planar polygons (coplanar ones share one),
+/// and each polygon's plane.
+fn polygon_planes(polygons: &[Vec<P3>], eps: f64) -> (Vec<Plane>, Vec<usize>) {
+    let mut planes: Vec<Plane> = Vec::new();
+    let mut of = Vec::with_capacity(polygons.len());
+    for poly in polygons {
+        let n = polygon_normal(poly);
+        let plane = Plane {
+            normal: n,
+            offset: dot(n, poly[0]),
+        };
+        let same = planes.iter().position(|q| {
+            dot(q.normal, n).abs() > 1.0 - 1e-12 && poly.iter().all(|&p| q.signed(p).abs() <= eps)
+        });
+        of.push(match same {
+            Some(i) => i,
+            None => {
+                planes.push(plane);
+                planes.len() - 1
+            }
+        });
+    }
+    (planes, of)
+}
+
+/// Signed distances of a polygon's points to a plane, snapped to 0 within eps.
+fn sides(points: &[P3], plane: &Plane, eps: f64) -> (bool, bool) {
+    let mut pos = false;
+    let mut neg = false;
+    for &p in points {
+        let s = plane.signed(p);
+        if s > eps {
+            pos = true;
+        } else if s < -eps {
+            neg = true;
+        }
+    }
+    (pos, neg)
+}
+
+/// The binary space partition: every leaf of the box, with whether it is
+/// free (outside the solid).
+fn partition(
+    solid: &dyn Fn(P3) -> bool,
+    planes: &[Plane],
+    box_poly: Polytope,
+    pieces: Vec<Piece>,
+    eps: f64,
+) -> Vec<(Polytope, bool)> {
+    let mut leaves = Vec::new();
+    let mut stack = vec![(box_poly, pieces)];
+    while let Some((poly, pieces)) = stack.pop() {
+        if pieces.is_empty() {
+            let free = !solid(poly.centre(eps));
+            leaves.push((poly, free));
+            continue;
+        }
+        // Choose among the first few distinct planes the one cutting the
+        // fewest pieces, then the most balanced.
+        let mut candidates: Vec<usize> = Vec::new();
+        for p in &pieces {
+            if !candidates.contains(&p.plane) {
+                candidates.push(p.plane);
+                if candidates.len() == 12 {
+                    break;
+                }
+            }
+        }
+        let score = |id: usize| {
+            let (mut cut, mut front, mut back) = (0usize, 0usize, 0usize);
+            for p in pieces.iter().filter(|p| p.plane != id) {
+                match sides(&p.points, &planes[id], eps) {
+                    (true, true) => cut += 1,
+                    (true, false) => front += 1,
+                    (false, true) => back += 1,
+                    (false, false) => {}
+                }
+            }
+            (cut, front.abs_diff(back))
+        };
+        let id = candidates
+            .iter()
+            .copied()
+            .min_by_key(|&c| score(c))
+            .expect("pieces have planes");
+        let plane = planes[id];
+        let (front, back) = poly.split(id, planes, eps);
+        let mut fp = Vec::new();
+        let mut bp = Vec::new();
+        for p in pieces {
+            if p.plane == id {
+                continue;
+            }
+            match sides(&p.points, &plane, eps) {
+                (true, false) => fp.push(p),
+                (false, true) => bp.push(p),
+                (true, true) => {
+                    let f = clip_polygon(&p.points, &plane, 1.0, eps);
+                    let b = clip_polygon(&p.points, &plane, -1.0, eps);
+                    if f.len() >= 3 && area(&f) > eps * eps {
+                        fp.push(Piece {
+                            plane: p.plane,
+                            points: f,
+                        });
+                    }
+                    if b.len() >= 3 && area(&b) > eps * eps {
+                        bp.push(Piece {
+                            plane: p.plane,
+                            points: b,
+                        });
+                    }
+                }
+                (false, false) => {}
+            }
+        }
+        match (front, back) {
+            (Some(f), Some(b)) => {
+                stack.push((f, fp));
+                stack.push((b, bp));
+            }
+            // The plane misses the region's interior: nothing to split.
+            (Some(only), None) => stack.push((only, fp.into_iter().chain(bp).collect())),
+            (None, Some(only)) => stack.push((only, fp.into_iter().chain(bp).collect())),
+            (None, None) => {}
+        }
+    }
+    leaves
+}
+
+/// The intersection of two convex coplanar polygons (`b` counter-clockwise
+/// about `normal_b`).
+fn intersect_coplanar(a: &[P3], b: &[P3], normal_b: P3, eps: f64) -> Vec<P3> {
+    let mut out = a.to_vec();
+    let n = b.len();
+    for i in 0..n {
+        let e = sub(b[(i + 1) % n], b[i]);
+        let Some(inward) = normalized(cross(normal_b, e)) else {
+            continue;
+        };
+        out = clip_polygon(
+            &out,
+            &Plane {
+                normal: inward,
+                offset: dot(inward, b[i]),
+            },
+            1.0,
+            eps,
+        );
+        if out.len() < 3 {
+            return Vec::new();
+        }
+    }
+    out
+}
+
+/// Portals between leaves: for each plane, opposite faces of different
+/// leaves overlapping with positive area.
+fn find_portals(cells: &[Polytope], planes: &[Plane], eps: f64) -> Vec<LeafPortal> {
+    let mut by_plane: Vec<Vec<(usize, usize)>> = vec![Vec::new(); planes.len()];
+    for (c, cell) in cells.iter().enumerate() {
+        for (f, face) in cell.faces.iter().enumerate() {
+            by_plane[face.plane].push((c, f));
+        }
+    }
+    let mut out = Vec::new();
+    for (plane, faces) in by_plane.iter().enumerate() {
+        let mut boxes: Vec<(Aabb<3>, usize, usize)> = faces
+            .iter()
+            .map(|&(c, f)| {
+                (
+                    Aabb::of_points(cells[c].faces[f].points.iter().copied())
+                        .expect("face has points")
+                        .expanded(eps),
+                    c,
+                    f,
+                )
+            })
+            .collect();
+        boxes.sort_by(|x, y| x.0.min[0].total_cmp(&y.0.min[0]));
+        for i in 0..boxes.len() {
+            let (bi, ci, fi) = boxes[i];
+            for &(bj, cj, fj) in boxes[i + 1..]
+                .iter()
+                .take_while(|b| b.0.min[0] <= bi.max[0])
+            {
+                let (x, y) = (&cells[ci].faces[fi], &cells[cj].faces[fj]);
+                if x.outward == y.outward || ci == cj || bi.distance(&bj) > 0.0 {
+                    continue;
+                }
+                let polygon = intersect_coplanar(&x.points, &y.points, y.normal(planes), eps);
+                if polygon.len() >= 3 && area(&polygon) > eps * eps * 1e3 {
+                    out.push(LeafPortal {
+                        leaves: [ci, cj],
+                        plane,
+                        polygon,
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The union of two convex cells meeting across `plane`, if it is convex.
+fn merged(
+    a: &Polytope,
+    b: &Polytope,
+    plane: usize,
+    planes: &[Plane],
+    eps: f64,
+) -> Option<Polytope> {
+    let va = a.vertices(eps);
+    let vb = b.vertices(eps);
+    let inside = |p: &Polytope, others: &[P3]| {
+        p.faces.iter().filter(|f| f.plane != plane).all(|f| {
+            let n = f.normal(planes);
+            let off = dot(n, f.points[0]);
+            others.iter().all(|&q| dot(n, q) - off <= eps)
+        })
+    };
+    if !inside(a, &vb) || !inside(b, &va) {
+        return None;
+    }
+    let all: Vec<P3> = va.iter().chain(&vb).copied().collect();
+    let mut keys: Vec<(usize, bool)> = a
+        .faces
+        .iter()
+        .chain(&b.faces)
+        .filter(|f| f.plane != plane)
+        .map(|f| (f.plane, f.outward))
+        .collect();
+    keys.sort();
+    keys.dedup();
+    let mut faces = Vec::with_capacity(keys.len());
+    for (pl, out) in keys {
+        let n = if out {
+            planes[pl].normal
+        } else {
+            planes[pl].normal.map(|c| -c)
+        };
+        let on: Vec<P3> = all
+            .iter()
+            .copied()
+            .filter(|&p| planes[pl].signed(p).abs() <= eps)
+            .collect();
+        let poly = planar_hull(&on, n, eps);
+        if poly.len() >= 3 && area(&poly) > eps * eps {
+            faces.push(Face {
+                plane: pl,
+                outward: out,
+                points: poly,
+            });
+        }
+    }
+    let m = Polytope { faces };
+    let (vm, vs) = (m.volume(), a.volume() + b.volume());
+    ((vm - vs).abs() <= 1e-9 * vs.max(eps * eps * eps)).then_some(m)
+}
+
+/// Greedy merging of leaves across their largest portals while the union
+/// stays convex.
+pub fn merge_leaves(leaves: Vec<Polytope>, planes: &[Plane], eps: f64) -> Merged {
+    let mut portals = find_portals(&leaves, planes, eps);
+    portals.sort_by(|x, y| area(&y.polygon).total_cmp(&area(&x.polygon)));
+    let mut sets = DisjointSets::new(leaves.len());
+    let mut shapes: Vec<Option<Polytope>> = leaves.into_iter().map(Some).collect();
+    for p in &portals {
+        let [ra, rb] = p.leaves.map(|l| sets.find(l));
+        if ra == rb {
+            continue;
+        }
+        let (Some(pa), Some(pb)) = (&shapes[ra], &shapes[rb]) else {
+            continue;
+        };
+        if let Some(m) = merged(pa, pb, p.plane, planes, eps) {
+            let (keep, gone) = sets.union(ra, rb).expect("distinct roots");
+            shapes[keep] = Some(m);
+            shapes[gone] = None;
+        }
+    }
+    Merged {
+        shapes,
+        portals,
+        sets,
+    }
+}
