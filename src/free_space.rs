@@ -9,6 +9,12 @@
 //!
 //! The graph, the bottleneck search, the cage sets and the queries
 //! ([`crate::graph`], [`crate::critical`], [`crate::cage`]) see nothing else.
+//!
+//! What does not depend on the dimension is kept here once: a
+//! [`CellTable`] of the cells' boxes (with an R-tree for point location),
+//! the portals, the free components and the tie tolerance, and the
+//! [`ZOrder`] numbering of cells. A decomposition builds its cells, numbers
+//! them, and keeps only their geometry.
 
 use rstar::{RTree, RTreeObject, AABB};
 

@@ -10,9 +10,12 @@ use crate::critical::CriticalDistances;
 use crate::decompose::plane::{DecomposeError, PlanarFreeSpace};
 use crate::decompose::space::{SpatialDecomposeError, SpatialFreeSpace};
 use crate::free_space::FreeSpace;
+use crate::geometry::Aabb;
 use crate::graph::Graph;
 use crate::object::plane::{sides_for_tolerance, PolygonError, PolygonalObject};
-use crate::object::space::{subdivisions_for_tolerance, MeshError, PolyhedralObject};
+use crate::object::space::{
+    subdivisions_for_tolerance, GrownPolyhedron, MeshError, PolyhedralObject,
+};
 use crate::object::Fit;
 
 /// Solver options: the `[solver]` table of a scenario.
@@ -189,6 +192,46 @@ fn solve_space<const D: usize, F: FreeSpace<D>, E>(
     Ok((map, t))
 }
 
+/// The pipeline from growth on, the same in both dimensions: grows the
+/// object with the stand-in fitting the finger from inside (and, for round
+/// fingers, from outside), boxes the larger with `options.box_margin`, and
+/// solves both, matching cage sets into brackets.
+fn solve_grown<const D: usize, O: Clone, F: FreeSpace<D>>(
+    object: &O,
+    radius: f64,
+    options: &SolverOptions,
+    grow: impl Fn(Fit) -> Result<F::Obstacle, SolveError>,
+    bounds_of: impl Fn(&F::Obstacle) -> Aabb<D>,
+    decompose: impl Fn(&F::Obstacle, Aabb<D>) -> Result<F, SolveError>,
+) -> Result<Solution<D, O, F>, SolveError> {
+    let clock = Instant::now();
+    let grown = grow(Fit::Inscribed)?;
+    let outer = (radius > 0.0)
+        .then(|| grow(Fit::Circumscribed))
+        .transpose()?;
+    let grow_time = clock.elapsed();
+    let reach = bounds_of(outer.as_ref().unwrap_or(&grown));
+    let bounds = reach.expanded(options.box_margin * reach.longest_side());
+    let (map, mut timings) = solve_space(|| decompose(&grown, bounds))?;
+    timings.grow = grow_time;
+    let brackets = match outer {
+        None => None,
+        Some(outer) => {
+            let (outer_map, t) = solve_space(|| decompose(&outer, bounds))?;
+            timings.add(&t);
+            Some(brackets(&map, &outer_map))
+        }
+    };
+    Ok(Solution {
+        object: object.clone(),
+        grown,
+        radius,
+        map,
+        brackets,
+        timings,
+    })
+}
+
 /// Solves a polygonal object for fingers of `radius`.
 ///
 /// For `radius > 0` the object is grown twice, with arcs inscribed in and
@@ -202,32 +245,14 @@ pub fn solve_planar(
 ) -> Result<PlanarSolution, SolveError> {
     let size = object.bounds().longest_side();
     let sides = sides_for_tolerance(radius, options.chord_tolerance * size);
-    let clock = Instant::now();
-    let grown = object.grown(radius, sides, Fit::Inscribed)?;
-    let outer = (radius > 0.0)
-        .then(|| object.grown(radius, sides, Fit::Circumscribed))
-        .transpose()?;
-    let grow = clock.elapsed();
-    let reach = outer.as_ref().unwrap_or(&grown).bounds();
-    let bounds = reach.expanded(options.box_margin * reach.longest_side());
-    let (map, mut timings) = solve_space(|| PlanarFreeSpace::new(&grown, bounds))?;
-    timings.grow = grow;
-    let brackets = match outer {
-        None => None,
-        Some(outer) => {
-            let (outer_map, t) = solve_space(|| PlanarFreeSpace::new(&outer, bounds))?;
-            timings.add(&t);
-            Some(brackets(&map, &outer_map))
-        }
-    };
-    Ok(Solution {
-        object: object.clone(),
-        grown,
+    solve_grown(
+        object,
         radius,
-        map,
-        brackets,
-        timings,
-    })
+        options,
+        |fit| Ok(object.grown(radius, sides, fit)?),
+        PolygonalObject::bounds,
+        |grown, bounds| Ok(PlanarFreeSpace::new(grown, bounds)?),
+    )
 }
 
 /// Solves a polyhedral object for fingers of `radius`.
@@ -247,32 +272,14 @@ pub fn solve_spatial(
     let level = options
         .sphere_subdivisions
         .unwrap_or_else(|| subdivisions_for_tolerance(radius, options.chord_tolerance * size));
-    let clock = Instant::now();
-    let grown = object.grown(radius, level, Fit::Inscribed)?;
-    let outer = (radius > 0.0)
-        .then(|| object.grown(radius, level, Fit::Circumscribed))
-        .transpose()?;
-    let grow = clock.elapsed();
-    let reach = outer.as_ref().unwrap_or(&grown).bounds();
-    let bounds = reach.expanded(options.box_margin * reach.longest_side());
-    let (map, mut timings) = solve_space(|| SpatialFreeSpace::new(&grown, bounds))?;
-    timings.grow = grow;
-    let brackets = match outer {
-        None => None,
-        Some(outer) => {
-            let (outer_map, t) = solve_space(|| SpatialFreeSpace::new(&outer, bounds))?;
-            timings.add(&t);
-            Some(brackets(&map, &outer_map))
-        }
-    };
-    Ok(Solution {
-        object: object.clone(),
-        grown,
+    solve_grown(
+        object,
         radius,
-        map,
-        brackets,
-        timings,
-    })
+        options,
+        |fit| Ok(object.grown(radius, level, fit)?),
+        GrownPolyhedron::bounds,
+        |grown, bounds| Ok(SpatialFreeSpace::new(grown, bounds)?),
+    )
 }
 
 /// Matches each outer cage set to the inner set holding its tightest

@@ -88,7 +88,7 @@ pub fn convex_decomposition(
     (merged.shapes.into_iter().flatten().collect(), p.planes)
 }
 
-/// A piece of an object facet still crossing the region being split.
+/// A piece of a facet still crossing the region being split.
 struct Piece {
     plane: usize,
     points: Vec<P3>,
@@ -119,7 +119,8 @@ fn polygon_planes(polygons: &[Vec<P3>], eps: f64) -> (Vec<Plane>, Vec<usize>) {
     (planes, of)
 }
 
-/// Signed distances of a polygon's points to a plane, snapped to 0 within eps.
+/// Whether a polygon has points on the positive and on the negative side of
+/// a plane, by more than `eps`.
 fn sides(points: &[P3], plane: &Plane, eps: f64) -> (bool, bool) {
     let mut pos = false;
     let mut neg = false;
@@ -251,10 +252,10 @@ fn intersect_coplanar(a: &[P3], b: &[P3], normal_b: P3, eps: f64) -> Vec<P3> {
 
 /// Portals between leaves: for each plane, opposite faces of different
 /// leaves overlapping with positive area.
-fn find_portals(cells: &[Polytope], planes: &[Plane], eps: f64) -> Vec<LeafPortal> {
+fn find_portals(leaves: &[Polytope], planes: &[Plane], eps: f64) -> Vec<LeafPortal> {
     let mut by_plane: Vec<Vec<(usize, usize)>> = vec![Vec::new(); planes.len()];
-    for (c, cell) in cells.iter().enumerate() {
-        for (f, face) in cell.faces.iter().enumerate() {
+    for (c, leaf) in leaves.iter().enumerate() {
+        for (f, face) in leaf.faces.iter().enumerate() {
             by_plane[face.plane].push((c, f));
         }
     }
@@ -264,7 +265,7 @@ fn find_portals(cells: &[Polytope], planes: &[Plane], eps: f64) -> Vec<LeafPorta
             .iter()
             .map(|&(c, f)| {
                 (
-                    Aabb::of_points(cells[c].faces[f].points.iter().copied())
+                    Aabb::of_points(leaves[c].faces[f].points.iter().copied())
                         .expect("face has points")
                         .expanded(eps),
                     c,
@@ -279,7 +280,7 @@ fn find_portals(cells: &[Polytope], planes: &[Plane], eps: f64) -> Vec<LeafPorta
                 .iter()
                 .take_while(|b| b.0.min[0] <= bi.max[0])
             {
-                let (x, y) = (&cells[ci].faces[fi], &cells[cj].faces[fj]);
+                let (x, y) = (&leaves[ci].faces[fi], &leaves[cj].faces[fj]);
                 if x.outward == y.outward || ci == cj || bi.distance(&bj) > 0.0 {
                     continue;
                 }
@@ -297,7 +298,8 @@ fn find_portals(cells: &[Polytope], planes: &[Plane], eps: f64) -> Vec<LeafPorta
     out
 }
 
-/// The union of two convex cells meeting across `plane`, if it is convex.
+/// The union of two convex leaves (or merged shapes) meeting across
+/// `plane`, if it is convex.
 fn merged(
     a: &Polytope,
     b: &Polytope,

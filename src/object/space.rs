@@ -487,6 +487,7 @@ pub fn subdivisions_for_tolerance(radius: f64, tolerance: f64) -> u32 {
 /// A convex polytope about the origin standing in for a ball.
 #[derive(Clone, Debug)]
 pub struct Ball {
+    /// Its vertices, about the origin.
     pub vertices: Vec<P3>,
     /// Outward unit normals of its faces.
     pub normals: Vec<P3>,

@@ -1,12 +1,14 @@
 //! A Wavefront OBJ picture of a spatial solution, for any mesh viewer: the
-//! object, every cell's faces, and each cage set's tightest grasp as a line
-//! between the two finger points.
+//! object, the convex pieces of the grown object (round fingers), every
+//! cell's faces, and each cage set's tightest grasp as a line between the
+//! two finger points.
 
 use std::fmt::Write;
 
 use crate::solve::SpatialSolution;
 
-/// The picture as OBJ text: groups `object`, `cells/<k>` and
+/// The picture as OBJ text: groups `object`, `grown/<k>` (one per convex
+/// piece of the grown object, for round fingers), `cells/<k>` and
 /// `cage_set_<id>` (named with the critical distance).
 pub fn spatial(s: &SpatialSolution) -> String {
     let mut out = String::from("# cagecheck: object, free-space cells, cage-set grasps\n");
@@ -19,9 +21,11 @@ pub fn spatial(s: &SpatialSolution) -> String {
         let _ = writeln!(out, "f {} {} {}", t[0] + next, t[1] + next, t[2] + next);
     }
     next += s.object.vertices().len();
-    for (k, cell) in s.map.space().cells().iter().enumerate() {
-        let _ = writeln!(out, "o cells/{k}");
-        for face in &cell.faces {
+    let pieces = s.grown.pieces().iter().map(|(piece, _)| ("grown", piece));
+    let cells = s.map.space().cells().iter().map(|cell| ("cells", cell));
+    for (k, (group, polytope)) in pieces.enumerate().chain(cells.enumerate()) {
+        let _ = writeln!(out, "o {group}/{k}");
+        for face in &polytope.faces {
             for p in &face.points {
                 let _ = writeln!(out, "v {} {} {}", p[0], p[1], p[2]);
             }
