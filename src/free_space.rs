@@ -294,3 +294,49 @@ impl ZOrder {
             .collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit(lo: f64, hi: f64) -> Aabb<2> {
+        Aabb {
+            min: [lo; 2],
+            max: [hi; 2],
+        }
+    }
+
+    #[test]
+    fn z_order_interleaves_x_then_y() {
+        let centres = [[0.75, 0.75], [0.25, 0.75], [0.75, 0.25], [0.25, 0.25]];
+        let z = ZOrder::new(&centres, &unit(0.0, 1.0));
+        assert_eq!(z.apply(vec![0, 1, 2, 3]), vec![3, 2, 1, 0]);
+        assert_eq!((0..4).map(|c| z.rank(c)).collect::<Vec<_>>(), [3, 2, 1, 0]);
+        let space = [[0.9, 0.1, 0.1], [0.1, 0.1, 0.9], [0.1, 0.9, 0.1]];
+        let box3 = Aabb {
+            min: [0.0; 3],
+            max: [1.0; 3],
+        };
+        assert_eq!(ZOrder::new(&space, &box3).apply(vec![0, 1, 2]), [0, 2, 1]);
+    }
+
+    #[test]
+    fn only_the_component_on_the_box_escapes() {
+        // Cells 0-1-2 joined by portals with 2 on the box; 3-4 enclosed.
+        let portal = |a, b| Portal { cells: [a, b] };
+        let table = CellTable::new(
+            (0..5).map(|k| unit(k as f64, k as f64 + 1.0)).collect(),
+            vec![portal(0, 1), portal(1, 2), portal(3, 4)],
+            &[false, false, true, false, false],
+            unit(-1.0, 7.0),
+            1e-9,
+        );
+        assert_eq!(table.components(), 2);
+        assert_eq!(table.escapable, [true, true, true, false, false]);
+        // Boxes 0 and 1 share the corner (1, 1): either holds it.
+        assert!(matches!(table.locate([1.0, 1.0], |_| 0.0), Some(0 | 1)));
+        assert_eq!(table.locate([0.5, 0.5], |_| 0.0), Some(0));
+        assert_eq!(table.locate([0.5, 0.5], |_| 1e-10), Some(0));
+        assert_eq!(table.locate([0.5, 0.5], |_| 1.0), None);
+    }
+}

@@ -363,7 +363,7 @@ pub fn projection_axis(a: Point<3>, b: Point<3>, c: Point<3>) -> usize {
 
 /// Exact: is `p` in the closed planar triangle `a, b, c` (either
 /// orientation, non-degenerate)?
-pub fn in_triangle_2d(p: Point<2>, a: Point<2>, b: Point<2>, c: Point<2>) -> bool {
+fn in_triangle_2d(p: Point<2>, a: Point<2>, b: Point<2>, c: Point<2>) -> bool {
     let d = [orient(a, b, p), orient(b, c, p), orient(c, a, p)];
     !(d.iter().any(|&x| x < 0.0) && d.iter().any(|&x| x > 0.0))
 }
