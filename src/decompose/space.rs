@@ -28,7 +28,7 @@ pub enum SpatialDecomposeError {
 /// Sizes of the decomposition, for reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct SpatialStats {
-    /// Distinct facet planes of the object.
+    /// Distinct facet planes of the (grown) object.
     pub planes: usize,
     /// Free leaves of the partition, before merging.
     pub leaves: usize,
@@ -43,7 +43,8 @@ pub struct SpatialFreeSpace {
     planes: Vec<Plane>,
     cells: Vec<Polytope>,
     cell_features: Vec<Features>,
-    /// The faces (or parts) of each cell on the object or the box.
+    /// The faces of each cell not wholly covered by portals: on the object
+    /// or the box.
     walls: Vec<Vec<Features>>,
     portal_polygons: Vec<Vec<P3>>,
     portal_features: Vec<Features>,
