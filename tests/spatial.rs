@@ -374,3 +374,29 @@ fn cup_round_fingers_bracket_the_exact_value() {
         "a finer ball narrows the bracket: {widths:?}"
     );
 }
+
+/// The solution holds the grown object: for round fingers a point within
+/// the ball's inner radius of the cup's surface is inside it, one beyond
+/// the ball is not, and the circumscribed growth reaches farther.
+#[test]
+fn solution_holds_the_grown_polyhedron() {
+    use cagecheck::object::Fit;
+    let (object, _) = PolyhedralObject::new(&cup(2.0, 1.0, 0.5, 3.0)).unwrap();
+    let r = 0.05;
+    let s = cagecheck::solve::solve_spatial(&object, r, &Default::default()).unwrap();
+    let top = object.bounds().max[2];
+    let centre_x = object.bounds().max[0] - 0.25;
+    let above = |h: f64| [centre_x, 0.0, top + h];
+    assert!(!object.contains(above(0.5 * r)));
+    assert!(s.grown.contains(above(0.5 * r)));
+    assert!(!s.grown.contains(above(1.5 * r)));
+    assert!(!s.grown.pieces().is_empty());
+    assert_eq!(s.grown.reflex_edge_count(), object.reflex_edge_count());
+    let outer = object.grown(r, 1, Fit::Circumscribed).unwrap();
+    assert!(outer.bounds().max[2] > s.grown.bounds().max[2]);
+    // Point fingers: the object itself.
+    let point = object.grown(0.0, 1, Fit::Inscribed).unwrap();
+    assert!(point.pieces().is_empty());
+    assert_eq!(point.facets().len(), object.triangles().len());
+    assert!(object.grown(-1.0, 1, Fit::Inscribed).is_err());
+}
