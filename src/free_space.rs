@@ -45,7 +45,7 @@ impl Portal {
 pub trait FreeSpace<const D: usize>: Sync {
     /// What the fingers' centres avoid: the object grown by the finger
     /// radius, which the free space is the complement of (in its box).
-    type Obstacle;
+    type Obstacle: Sync;
 
     /// The cells' boxes, portals, components, box and tolerance.
     fn cell_table(&self) -> &CellTable<D>;
