@@ -288,7 +288,7 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
     }
 
     /// The cells holding the two fingers, after projecting points outside
-    /// the box onto it (which changes no answer: NOTES 1).
+    /// the box onto it (which changes no answer: docs/NOTES.md, note 1).
     fn locate(&self, x: &Placement<D>) -> Result<(Placement<D>, usize, usize), PlacementError> {
         let mut cells = [0; 2];
         let mut pts = [x.a, x.b];
