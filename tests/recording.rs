@@ -118,7 +118,18 @@ fn mcap_reads_back_with_foxglove_schemas_in_time_order() {
         assert_eq!(m.channel.message_encoding, "json");
         let v: Value = serde_json::from_slice(&m.data).unwrap();
         if topic == "/tf" && first_tf.len() < traces[0].frames.len() {
-            first_tf.push(v);
+            first_tf.push(v.clone());
+        }
+        if topic == "/outcomes" {
+            // Seeds are decimal strings (a JavaScript viewer rounds a u64
+            // number) and reproduce a recorded trial's seed exactly.
+            let seed: u64 = v["seed"].as_str().unwrap().parse().unwrap();
+            assert!(
+                traces
+                    .iter()
+                    .any(|t| t.trial as u64 == v["trial"].as_u64().unwrap() && t.seed == seed),
+                "{v}"
+            );
         }
     }
     let frames: usize = traces.iter().map(|t| t.frames.len()).sum();

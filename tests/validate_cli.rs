@@ -50,7 +50,9 @@ fn outcomes(v: &Value) -> Vec<(u64, String, u64)> {
             (
                 r["trial"].as_u64().unwrap(),
                 r["outcome"].as_str().unwrap().to_string(),
-                r["seed"].as_u64().unwrap(),
+                // Seeds are decimal strings: a JavaScript reader would round
+                // a u64 number.
+                r["seed"].as_str().unwrap().parse::<u64>().unwrap(),
             )
         })
         .collect();
@@ -68,6 +70,22 @@ fn a_run_writes_a_full_report_and_passes() {
         Some(0),
         "{}",
         String::from_utf8_lossy(&out.stderr)
+    );
+    // The summary fits 100 columns, names the simulated finger radius, and
+    // rounds its rates (no digit grouping, no decimals on trials/s).
+    let text = String::from_utf8_lossy(&out.stdout);
+    for line in text.lines() {
+        assert!(line.chars().count() <= 100, "too wide: {line:?}");
+    }
+    assert!(text.contains("δ* for round fingers of radius"), "{text}");
+    let rate = text
+        .split(" trials/s")
+        .next()
+        .and_then(|t| t.rsplit(' ').next())
+        .unwrap();
+    assert!(
+        rate.chars().all(|c| c.is_ascii_digit()),
+        "{rate:?} in {text}"
     );
     let v = report(&dir.path("out"), "beam");
     for key in [
@@ -277,13 +295,21 @@ fn record_writes_rrd_and_mcap_beside_the_report() {
         .iter()
         .map(|x| x.as_str().unwrap())
         .collect();
-    assert!(
-        files.iter().any(|f| f.ends_with("seed-1.rrd"))
-            && files.iter().any(|f| f.ends_with("seed-1.mcap")),
+    // Links are relative to the report's folder and lead to the files.
+    assert_eq!(
+        files,
+        [
+            "../../recordings/beam/seed-1.rrd",
+            "../../recordings/beam/seed-1.mcap"
+        ],
         "{files:?}"
     );
+    for f in &files {
+        assert!(dir.path("out/beam").join(f).is_file(), "{f}");
+    }
+    assert_eq!(v["options"]["record"], "default", "the selection used");
     let md = std::fs::read_to_string(dir.path("out/beam/report.md")).unwrap();
-    assert!(md.contains("seed-1.rrd") && md.contains("seed-1.mcap"));
+    assert!(md.contains("(../../recordings/beam/seed-1.rrd)") && md.contains("seed-1.mcap"));
     // A scenario key turns it on too.
     dir.write(
         "rec.toml",

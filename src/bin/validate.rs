@@ -143,10 +143,29 @@ fn run_scenario(
             None => format!("seed-{}", settings.trials.seed),
         };
         let base = rec.dir.join(&name).join(tag);
-        v.recordings = write_recordings(&name, &base, scene, traces, rec.connect.as_deref())?;
+        let files = write_recordings(&name, &base, scene, traces, rec.connect.as_deref())?;
+        let report_dir = out_dir.join(&name);
+        v.recordings = files.iter().map(|f| relative(f, &report_dir)).collect();
     }
     write_report(&v, &out_dir.join(&name), Some(&outline(&object)))?;
     Ok(v)
+}
+
+/// `file` as a path relative to the folder `from` (both taken from the
+/// current directory), with `/` separators: links in a report that still
+/// work when the folders are moved together.
+fn relative(file: &Path, from: &Path) -> String {
+    let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let (file, from) = (abs(file), abs(from));
+    let (f, d): (Vec<_>, Vec<_>) = (file.components().collect(), from.components().collect());
+    let common = f.iter().zip(&d).take_while(|(a, b)| a == b).count();
+    let mut parts: Vec<String> = vec!["..".to_string(); d.len() - common];
+    parts.extend(
+        f[common..]
+            .iter()
+            .map(|c| c.as_os_str().to_string_lossy().into_owned()),
+    );
+    parts.join("/")
 }
 
 /// The progress of one scenario's run on the terminal: a spinner while it
@@ -167,7 +186,7 @@ impl Progress {
         match p {
             P::Solving => {
                 if let Ok(style) =
-                    ProgressStyle::with_template("{prefix:>24} {spinner} {msg} {elapsed}")
+                    ProgressStyle::with_template("{prefix:>20} {spinner} {msg} {elapsed}")
                 {
                     self.bar.set_style(style);
                 }
@@ -180,7 +199,7 @@ impl Progress {
                 self.bar.set_length(trials as u64);
                 self.bar.set_position(0);
                 if let Ok(style) = ProgressStyle::with_template(
-                    "{prefix:>24} [{bar:40}] {pos}/{len} {msg}, {per_sec}, eta {eta}",
+                    "{prefix:>20} [{bar:30}] {pos}/{len} {msg}, {elapsed} (eta {eta})",
                 ) {
                     self.bar.set_style(style.progress_chars("=> "));
                 }
@@ -206,7 +225,7 @@ fn write_recordings(
     scene: &Scene,
     traces: &[TrialTrace],
     connect: Option<&str>,
-) -> Result<Vec<String>, Failure> {
+) -> Result<Vec<PathBuf>, Failure> {
     let mut files = Vec::new();
     let failed = |e: record::RecordError| Failure::output(format!("recording {name}: {e}"));
     match connect {
@@ -227,7 +246,7 @@ fn write_recordings(
             let rrd = record::rerun::rrd(name, scene, traces).map_err(failed)?;
             let file = base.with_extension("rrd");
             write_atomic(&file, &rrd)?;
-            files.push(file.display().to_string());
+            files.push(file);
         }
     }
     if let Some(t) = traces
@@ -240,7 +259,7 @@ fn write_recordings(
     let bytes = record::mcap::mcap(scene, traces).map_err(failed)?;
     let file = base.with_extension("mcap");
     write_atomic(&file, &bytes)?;
-    files.push(file.display().to_string());
+    files.push(file);
     Ok(files)
 }
 
@@ -254,8 +273,7 @@ fn write_report(
     write_atomic(&dir.join("report.json"), json.as_bytes())?;
     let mut links = vec![("escape rate against d/δ*", "escape-rate.svg".to_string())];
     for r in &v.recordings {
-        let abs = std::path::absolute(r).unwrap_or_else(|_| PathBuf::from(r));
-        links.push(("recording", abs.display().to_string()));
+        links.push(("recording", r.clone()));
     }
     write_atomic(&dir.join("escape-rate.svg"), escape_rate_svg(v).as_bytes())?;
     if let Some(o) = outline {
@@ -266,27 +284,32 @@ fn write_report(
     write_atomic(&dir.join("report.md"), markdown(v, &links).as_bytes())
 }
 
+/// The one-screen summary of a run: at most 100 columns, figures rounded.
 fn screen(v: &Validation, dir: &Path) -> String {
     let s = &v.summary;
-    let mut line = format!(
-        "{:<28} {:>6} trials  {:>3} violations  {:>5} confirmed  {:>5} unconfirmed  {:>4.1}% invalid  {:>7.1} trials/s  {}",
+    let mut out = format!(
+        "{}: {} {}",
         v.scenario,
-        s.trials,
-        s.violations.len(),
-        s.confirmed_by_escape + s.confirmed_by_replay,
-        s.unconfirmed,
-        100.0 * s.invalid_share,
-        v.timings.trials_per_second,
-        if v.failures.is_empty() { "ok".to_string() } else { format!("FAIL: {}", v.failures.join("; ")) }
+        if v.failures.is_empty() { "ok" } else { "FAILED" },
+        format_args!(
+            "({} trials, {} violations, {} confirmed, {} unconfirmed, {:.1}% invalid, {:.0} trials/s)",
+            s.trials,
+            s.violations.len(),
+            s.confirmed_by_escape + s.confirmed_by_replay,
+            s.unconfirmed,
+            100.0 * s.invalid_share,
+            v.timings.trials_per_second,
+        )
     );
-    for c in s
+    out += &format!("\n  {}", radius_note(v));
+    let sets: Vec<_> = s
         .cage_sets
         .iter()
         .filter(|c| c.critical_distance.is_some())
-        .take(4)
-    {
-        line += &format!(
-            "\n    set {:<3} δ* {:>9}  smallest escape {:>6} δ*  largest hold {:>6} δ*",
+        .collect();
+    for c in sets.iter().take(4) {
+        out += &format!(
+            "\n  set {:<3} δ* {:>8}  smallest escape {:>6} δ*  largest hold {:>6} δ*",
             c.id,
             c.critical_distance
                 .map_or("∞".into(), |d| format!("{d:.4}")),
@@ -295,8 +318,27 @@ fn screen(v: &Validation, dir: &Path) -> String {
             c.max_held_ratio.map_or("–".into(), |r| format!("{r:.3}"))
         );
     }
-    line += &format!("\n    report: {}", dir.join("report.md").display());
-    line
+    if sets.len() > 4 {
+        out += &format!("\n  … and {} more cage sets in the report", sets.len() - 4);
+    }
+    for f in &v.failures {
+        out += &format!("\n  FAIL: {f}");
+    }
+    out += &format!("\n  report: {}", dir.join("report.md").display());
+    out
+}
+
+/// Which fingers the predictions are for: point fingers cannot be simulated,
+/// so a point-finger scenario is solved and run with small round ones.
+fn radius_note(v: &Validation) -> String {
+    let r = v.finger_radius;
+    if v.scenario_finger_radius == Some(0.0) {
+        format!(
+            "δ* for round fingers of radius {r:.4} (simulated; for the scenario's point fingers: cage solve)"
+        )
+    } else {
+        format!("δ* for round fingers of radius {r:.4}")
+    }
 }
 
 fn main() -> ExitCode {

@@ -231,7 +231,7 @@ pub fn mcap(scene: &Scene, traces: &[TrialTrace]) -> Result<Vec<u8>, RecordError
         let end = start + t.frames.last().map_or(0.0, |f| f.time);
         let outcome = serde_json::to_value(&t.outcome).unwrap_or(Value::Null);
         let msg = json!({
-            "timestamp": time(end), "trial": t.trial, "mode": t.mode.to_string(), "seed": t.seed,
+            "timestamp": time(end), "trial": t.trial, "mode": t.mode.to_string(), "seed": t.seed.to_string(),
             "outcome": outcome, "separation": t.separation,
             "critical_distance": t.critical_distance.map_or(json!("inf"), |d| json!(d)),
             "cage_set": t.cage_set, "start": time(start),

@@ -36,7 +36,9 @@ pub enum Selection {
 pub struct TrialOptions {
     /// Finger modes to run.
     pub modes: Vec<Mode>,
-    /// Seed of the whole plan.
+    /// Seed of the whole plan (a decimal string in JSON reports; see
+    /// [`crate::compare::seed_text`]).
+    #[serde(with = "crate::compare::seed_text")]
     pub seed: u64,
     /// Trials per placement and mode.
     pub per_placement: usize,

@@ -50,16 +50,17 @@ impl Settings {
         }
     }
 
-    /// A quick plan: one trial per placement and mode, at most 4 uniform
-    /// placements, sweeps of at most 6 placements over at most the 2
-    /// strongest cage sets, trials of at most 1.5 s.
+    /// A quick plan: at most two trials per placement and mode, at most 4
+    /// uniform placements, and the full sweep (with full-length trials) over
+    /// at most the 2 strongest cage sets, so that it still reaches the
+    /// escapes just above δ*. A smoke test: with so few trials a single
+    /// invalid trial or a missed escape can break an `[expect]` threshold
+    /// set for the full plan.
     pub fn quick(&mut self) {
         let t = &mut self.trials;
-        t.per_placement = 1;
+        t.per_placement = t.per_placement.min(2);
         t.uniform = t.uniform.min(4);
-        t.sweep = t.sweep.min(6);
         t.sweep_sets = t.sweep_sets.min(2);
-        self.physics.duration = self.physics.duration.min(1.5);
     }
 }
 
@@ -165,7 +166,13 @@ pub struct RunTimings {
 pub struct Validation {
     pub scenario: String,
     pub dimension: usize,
+    /// The finger radius simulated and solved for: every δ* in the report
+    /// is for fingers of this radius.
     pub finger_radius: f64,
+    /// The scenario's own `[fingers].radius` (0: point fingers, simulated
+    /// with `finger_radius`), when the caller knows it.
+    #[serde(default)]
+    pub scenario_finger_radius: Option<f64>,
     /// The classification band τ.
     pub tau: f64,
     pub physics: PhysicsParams,
@@ -305,6 +312,7 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
         scenario: name.to_string(),
         dimension: D,
         finger_radius: engine.radius(),
+        scenario_finger_radius: Some(settings.radius),
         tau,
         physics: *physics,
         options: options.clone(),

@@ -28,9 +28,15 @@ pub fn markdown(v: &Validation, links: &[(&str, &str)]) -> String {
         format!("**fails** its `[expect]`: {}", v.failures.join("; "))
     };
     let _ = writeln!(out, "The scenario {verdict}.\n");
+    let points = if v.scenario_finger_radius == Some(0.0) {
+        " (the scenario's fingers are points, which cannot be simulated: every δ* here is \
+         for this radius; `cage solve` gives the point-finger answer)"
+    } else {
+        ""
+    };
     let _ = writeln!(
         out,
-        "- dimension {}, finger radius {}, band τ = {:.3e}",
+        "- dimension {}, finger radius {}{points}, band τ = {:.3e}",
         v.dimension, v.finger_radius, v.tau
     );
     let _ = writeln!(
