@@ -96,6 +96,243 @@ fn the_default_selection_is_small_and_replays_exactly() {
     }
 }
 
+/// Checks `v` against a JSON schema, for the keywords the vendored schemas
+/// use (`type`, `properties`, `items`, `enum`, `const`, `oneOf`, `minimum`,
+/// `maximum`; `title`, `description` and `$comment` are annotations);
+/// any other keyword fails the check rather than pass unchecked.
+fn check_schema(schema: &Value, v: &Value, at: &str) -> Result<(), String> {
+    let s = schema
+        .as_object()
+        .ok_or(format!("{at}: schema not an object"))?;
+    for key in s.keys() {
+        if ![
+            "type",
+            "properties",
+            "items",
+            "enum",
+            "const",
+            "oneOf",
+            "minimum",
+            "maximum",
+            "title",
+            "description",
+            "$comment",
+        ]
+        .contains(&key.as_str())
+        {
+            return Err(format!("{at}: unchecked schema keyword {key}"));
+        }
+    }
+    if let Some(t) = s.get("type") {
+        let types: Vec<&str> = match t {
+            Value::String(t) => vec![t.as_str()],
+            Value::Array(ts) => ts.iter().filter_map(Value::as_str).collect(),
+            _ => return Err(format!("{at}: bad type keyword")),
+        };
+        let ok = types.iter().any(|t| match *t {
+            "object" => v.is_object(),
+            "array" => v.is_array(),
+            "string" => v.is_string(),
+            "number" => v.is_number(),
+            "integer" => v.is_i64() || v.is_u64(),
+            "boolean" => v.is_boolean(),
+            "null" => v.is_null(),
+            _ => false,
+        });
+        if !ok {
+            return Err(format!("{at}: {v} is not of type {types:?}"));
+        }
+    }
+    if let Some(c) = s.get("const") {
+        if c != v {
+            return Err(format!("{at}: {v} is not {c}"));
+        }
+    }
+    if let Some(Value::Array(e)) = s.get("enum") {
+        if !e.contains(v) {
+            return Err(format!("{at}: {v} not in {e:?}"));
+        }
+    }
+    if let (Some(min), Some(x)) = (s.get("minimum").and_then(Value::as_f64), v.as_f64()) {
+        if x < min {
+            return Err(format!("{at}: {x} below {min}"));
+        }
+    }
+    if let (Some(max), Some(x)) = (s.get("maximum").and_then(Value::as_f64), v.as_f64()) {
+        if x > max {
+            return Err(format!("{at}: {x} above {max}"));
+        }
+    }
+    if let Some(Value::Array(alts)) = s.get("oneOf") {
+        let n = alts
+            .iter()
+            .filter(|a| check_schema(a, v, at).is_ok())
+            .count();
+        if n != 1 {
+            return Err(format!("{at}: {v} matches {n} of oneOf"));
+        }
+    }
+    if let (Some(Value::Object(props)), Some(obj)) = (s.get("properties"), v.as_object()) {
+        for (k, sub) in props {
+            if let Some(x) = obj.get(k) {
+                check_schema(sub, x, &format!("{at}.{k}"))?;
+            }
+        }
+    }
+    if let (Some(items), Some(arr)) = (s.get("items"), v.as_array()) {
+        for (i, x) in arr.iter().enumerate() {
+            check_schema(items, x, &format!("{at}[{i}]"))?;
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn the_schema_checker_rejects_what_it_should() {
+    let schema: Value =
+        serde_json::from_str(include_str!("../src/record/schemas/TrialOutcome.json")).unwrap();
+    let good = serde_json::json!({"trial": 1, "mode": "fixed", "seed": "18446744073709551615", "critical_distance": "inf", "cage_set": null});
+    assert!(check_schema(&schema, &good, "").is_ok());
+    for bad in [
+        serde_json::json!({"seed": 14194966728679492740u64}),
+        serde_json::json!({"mode": "loose"}),
+        serde_json::json!({"critical_distance": "infinite"}),
+        serde_json::json!({"timestamp": {"sec": 0, "nsec": 1_000_000_000}}),
+        serde_json::json!({"trial": 1.5}),
+    ] {
+        assert!(check_schema(&schema, &bad, "").is_err(), "{bad}");
+    }
+}
+
+#[test]
+fn mcap_is_one_transform_tree_with_trials_deleted_and_provenance() {
+    let (scene, traces, _) = recorded();
+    let provenance = record::mcap::Provenance {
+        entries: [("seed".to_string(), "1".to_string())]
+            .into_iter()
+            .collect(),
+        attachments: vec![(
+            "report.json".into(),
+            "application/json".into(),
+            b"{}".to_vec(),
+        )],
+    };
+    let bytes = record::mcap::mcap_with(&scene, &traces, &provenance).unwrap();
+    let mut parents: BTreeMap<String, String> = BTreeMap::new();
+    let mut frames_used = std::collections::BTreeSet::new();
+    // Per entity id: (first time shown, time deleted).
+    let mut shown: BTreeMap<String, u64> = BTreeMap::new();
+    let mut deleted: BTreeMap<String, u64> = BTreeMap::new();
+    let mut objects_sent: BTreeMap<String, usize> = BTreeMap::new();
+    let schemas: BTreeMap<&str, Value> = [
+        (
+            "foxglove.SceneUpdate",
+            include_str!("../src/record/schemas/SceneUpdate.json"),
+        ),
+        (
+            "foxglove.FrameTransform",
+            include_str!("../src/record/schemas/FrameTransform.json"),
+        ),
+        (
+            "cagecheck.TrialOutcome",
+            include_str!("../src/record/schemas/TrialOutcome.json"),
+        ),
+    ]
+    .into_iter()
+    .map(|(k, s)| (k, serde_json::from_str(s).unwrap()))
+    .collect();
+    let mut outcome_times = Vec::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let v: Value = serde_json::from_slice(&m.data).unwrap();
+        let schema = m.channel.schema.as_ref().unwrap();
+        // The schema stored in the file is the vendored one, and the message
+        // satisfies it.
+        let vendored = &schemas[schema.name.as_str()];
+        assert_eq!(
+            &serde_json::from_slice::<Value>(&schema.data).unwrap(),
+            vendored
+        );
+        check_schema(vendored, &v, &m.channel.topic).unwrap();
+        match m.channel.topic.as_str() {
+            "/tf" => {
+                let child = v["child_frame_id"].as_str().unwrap().to_string();
+                let parent = v["parent_frame_id"].as_str().unwrap().to_string();
+                assert_ne!(child, parent);
+                if let Some(p) = parents.insert(child.clone(), parent.clone()) {
+                    assert_eq!(p, parent, "{child} has two parents");
+                }
+            }
+            "/scene" | "/trials" => {
+                for e in v["entities"].as_array().unwrap() {
+                    frames_used.insert(e["frame_id"].as_str().unwrap().to_string());
+                    let id = e["id"].as_str().unwrap().to_string();
+                    shown.entry(id.clone()).or_insert(m.log_time);
+                    if id.ends_with("/object") {
+                        *objects_sent.entry(id).or_default() += 1;
+                    }
+                }
+                for d in v["deletions"].as_array().unwrap() {
+                    assert_eq!(d["type"], 0);
+                    deleted.insert(d["id"].as_str().unwrap().to_string(), m.log_time);
+                }
+            }
+            "/outcomes" => outcome_times.push(m.log_time),
+            _ => {}
+        }
+    }
+    // Every frame an entity is drawn in reaches `world` through /tf.
+    for f in &frames_used {
+        let mut at = f.clone();
+        let mut hops = 0;
+        while at != "world" {
+            at = parents
+                .get(&at)
+                .unwrap_or_else(|| panic!("frame {f} not linked to world"))
+                .clone();
+            hops += 1;
+            assert!(hops < 10, "a cycle at {f}");
+        }
+    }
+    assert!(frames_used.contains("object") && parents["object"] == "world");
+    // Each trial's object is sent once; its entities are deleted at its end,
+    // before the next trial appears.
+    for (k, t) in traces.iter().enumerate() {
+        let object = format!("trial_{}/object", t.trial);
+        assert_eq!(objects_sent.get(&object), Some(&1), "{object}");
+        for id in [object, format!("trial_{}/fingers", t.trial)] {
+            let gone = deleted
+                .get(&id)
+                .unwrap_or_else(|| panic!("{id} never deleted"));
+            assert!(*gone >= shown[&id]);
+            assert_eq!(*gone, outcome_times[k], "{id} deleted when its trial ends");
+            if let Some(next) = traces.get(k + 1) {
+                assert!(*gone < shown[&format!("trial_{}/fingers", next.trial)]);
+            }
+        }
+    }
+    // Provenance: metadata and attachment read back.
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let meta: Vec<_> = summary
+        .metadata_indexes
+        .iter()
+        .map(|i| mcap::read::metadata(&bytes, i).unwrap())
+        .collect();
+    assert_eq!(meta.len(), 1);
+    assert_eq!(meta[0].name, "provenance");
+    assert_eq!(meta[0].metadata["seed"], "1");
+    let att: Vec<_> = summary
+        .attachment_indexes
+        .iter()
+        .map(|i| mcap::read::attachment(&bytes, i).unwrap())
+        .collect();
+    assert_eq!(att.len(), 1);
+    assert_eq!(
+        (att[0].name.as_str(), &att[0].data[..]),
+        ("report.json", &b"{}"[..])
+    );
+}
+
 #[test]
 fn mcap_reads_back_with_foxglove_schemas_in_time_order() {
     let (scene, traces, _) = recorded();
@@ -117,7 +354,10 @@ fn mcap_reads_back_with_foxglove_schemas_in_time_order() {
         );
         assert_eq!(m.channel.message_encoding, "json");
         let v: Value = serde_json::from_slice(&m.data).unwrap();
-        if topic == "/tf" && first_tf.len() < traces[0].frames.len() {
+        if topic == "/tf"
+            && v["child_frame_id"] != "object"
+            && first_tf.len() < traces[0].frames.len()
+        {
             first_tf.push(v.clone());
         }
         if topic == "/outcomes" {
@@ -134,8 +374,10 @@ fn mcap_reads_back_with_foxglove_schemas_in_time_order() {
     }
     let frames: usize = traces.iter().map(|t| t.frames.len()).sum();
     assert_eq!(counts["/scene"], 1);
-    assert_eq!(counts["/tf"], frames);
-    assert_eq!(counts["/trials"], frames);
+    // One root transform, then one per frame.
+    assert_eq!(counts["/tf"], frames + 1);
+    // Per trial: its object, one message per frame, its deletion.
+    assert_eq!(counts["/trials"], frames + 2 * traces.len());
     assert_eq!(counts["/outcomes"], traces.len());
     assert_eq!(
         schemas["/scene"],
@@ -178,7 +420,7 @@ fn rrd_decodes_with_the_expected_entities() {
     let t = traces[0].trial;
     for want in [
         "/object/outline".to_string(),
-        "/cells/0".into(),
+        "/cells".into(),
         "/portals".into(),
         "/cage_sets/0/grasp".into(),
         format!("/trials/{t}/world/object"),

@@ -41,6 +41,38 @@ fn report(dir: &Path, name: &str) -> Value {
     serde_json::from_str(&text).expect("report.json parses")
 }
 
+/// Renders an SVG with resvg; the counts of its pixels near each of `colours`
+/// (RGB), and the image size.
+fn render(svg: &str, colours: &[[u8; 3]]) -> (Vec<usize>, (u32, u32)) {
+    let tree =
+        resvg::usvg::Tree::from_str(svg, &resvg::usvg::Options::default()).expect("the SVG parses");
+    let size = tree.size().to_int_size();
+    let mut pixmap =
+        resvg::tiny_skia::Pixmap::new(size.width(), size.height()).expect("a non-empty image");
+    resvg::render(
+        &tree,
+        resvg::tiny_skia::Transform::default(),
+        &mut pixmap.as_mut(),
+    );
+    let counts = colours
+        .iter()
+        .map(|c| {
+            pixmap
+                .pixels()
+                .iter()
+                .filter(|p| {
+                    let q = p.demultiply();
+                    [q.red(), q.green(), q.blue()]
+                        .iter()
+                        .zip(c)
+                        .all(|(a, b)| a.abs_diff(*b) <= 12)
+                })
+                .count()
+        })
+        .collect();
+    (counts, (size.width(), size.height()))
+}
+
 fn outcomes(v: &Value) -> Vec<(u64, String, u64)> {
     let mut o: Vec<(u64, String, u64)> = v["records"]
         .as_array()
@@ -117,6 +149,19 @@ fn a_run_writes_a_full_report_and_passes() {
     ] {
         assert!(set.get(key).is_some(), "cage set lacks {key}");
     }
+    // Both plots render: the escape-rate plot draws both modes' markers
+    // (blue fixed, orange squeeze) and its d = δ* line; the placement plot
+    // both an escape (red) and a hold (green), as the records say.
+    let read = |f: &str| std::fs::read_to_string(dir.path("out/beam").join(f)).unwrap();
+    let rate = read("escape-rate.svg");
+    let (counts, (w, h)) = render(&rate, &[[0x1f, 0x77, 0xb4], [0xff, 0x7f, 0x0e]]);
+    assert!(w >= 600 && h >= 300, "{w}×{h}");
+    assert!(counts.iter().all(|&n| n > 50), "mode markers: {counts:?}");
+    assert!(rate.contains("d = δ*") && rate.contains("Wilson"));
+    let placements = read("placements.svg");
+    let (counts, _) = render(&placements, &[[0xd6, 0x27, 0x28], [0x2c, 0xa0, 0x2c]]);
+    assert!(counts.iter().all(|&n| n > 20), "outcome dots: {counts:?}");
+    assert!(placements.contains("escaped") && placements.contains("(object units)"));
     // The explicit caged placement (fingers either side of the web) held in
     // both modes; the far-apart one escaped.
     let records = v["records"].as_array().unwrap();

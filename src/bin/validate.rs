@@ -20,7 +20,7 @@ use cagecheck::scenario::Scenario;
 use cagecheck::sim::plan::{Selection, Shard};
 use cagecheck::sim::Outcome;
 use cagecheck::validation::report::{
-    escape_rate_svg, markdown, outline, placements_svg, trace_svg,
+    escape_rate_svg, markdown, placements_svg, trace_svg, views, View,
 };
 use cagecheck::validation::{self, merge, Settings, Validation};
 use cli::{load_object, write_atomic, Failure};
@@ -143,11 +143,54 @@ fn run_scenario(
             None => format!("seed-{}", settings.trials.seed),
         };
         let base = rec.dir.join(&name).join(tag);
-        let files = write_recordings(&name, &base, scene, traces, rec.connect.as_deref())?;
+        let mut files = Vec::new();
+        if rec.connect.is_none() {
+            files.push(base.with_extension("rrd"));
+        }
+        files.push(base.with_extension("mcap"));
         let report_dir = out_dir.join(&name);
         v.recordings = files.iter().map(|f| relative(f, &report_dir)).collect();
+        // The recording carries where it came from, and the report that
+        // will be written beside it (which links the recording).
+        let report = serde_json::to_vec_pretty(&v)
+            .map_err(|e| Failure::output(format!("cannot encode the report: {e}")))?;
+        let scenario_text = std::fs::read(path)
+            .map_err(|e| Failure::input(format!("{}: cannot read: {e}", path.display())))?;
+        let provenance = record::mcap::Provenance {
+            entries: [
+                ("scenario", path.display().to_string()),
+                ("scenario_name", name.clone()),
+                ("crate", format!("cagecheck {}", env!("CARGO_PKG_VERSION"))),
+                (
+                    "command_line",
+                    std::env::args().collect::<Vec<_>>().join(" "),
+                ),
+                ("seed", settings.trials.seed.to_string()),
+                ("finger_radius", v.finger_radius.to_string()),
+            ]
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect(),
+            attachments: vec![
+                (
+                    path.file_name()
+                        .map_or("scenario.toml".into(), |f| f.to_string_lossy().into_owned()),
+                    "application/toml".into(),
+                    scenario_text,
+                ),
+                ("report.json".into(), "application/json".into(), report),
+            ],
+        };
+        write_recordings(
+            &name,
+            &base,
+            scene,
+            traces,
+            rec.connect.as_deref(),
+            &provenance,
+        )?;
     }
-    write_report(&v, &out_dir.join(&name), Some(&outline(&object)))?;
+    write_report(&v, &out_dir.join(&name), Some(&views(&object)))?;
     Ok(v)
 }
 
@@ -218,15 +261,16 @@ impl Progress {
     }
 }
 
-/// Writes (or streams) the recordings of one run; returns the files written.
+/// Writes (or streams) the recordings of one run: `base`.rrd (unless
+/// streamed), `base`.mcap with its provenance, and a frame strip `base`.svg.
 fn write_recordings(
     name: &str,
     base: &Path,
     scene: &Scene,
     traces: &[TrialTrace],
     connect: Option<&str>,
-) -> Result<Vec<PathBuf>, Failure> {
-    let mut files = Vec::new();
+    provenance: &record::mcap::Provenance,
+) -> Result<(), Failure> {
     let failed = |e: record::RecordError| Failure::output(format!("recording {name}: {e}"));
     match connect {
         Some(url) => {
@@ -246,7 +290,6 @@ fn write_recordings(
             let rrd = record::rerun::rrd(name, scene, traces).map_err(failed)?;
             let file = base.with_extension("rrd");
             write_atomic(&file, &rrd)?;
-            files.push(file);
         }
     }
     if let Some(t) = traces
@@ -256,18 +299,12 @@ fn write_recordings(
     {
         write_atomic(&base.with_extension("svg"), trace_svg(scene, t).as_bytes())?;
     }
-    let bytes = record::mcap::mcap(scene, traces).map_err(failed)?;
-    let file = base.with_extension("mcap");
-    write_atomic(&file, &bytes)?;
-    files.push(file);
-    Ok(files)
+    let bytes = record::mcap::mcap_with(scene, traces, provenance).map_err(failed)?;
+    write_atomic(&base.with_extension("mcap"), &bytes)?;
+    Ok(())
 }
 
-fn write_report(
-    v: &Validation,
-    dir: &Path,
-    outline: Option<&[[[f64; 2]; 2]]>,
-) -> Result<(), Failure> {
+fn write_report(v: &Validation, dir: &Path, views: Option<&[View]>) -> Result<(), Failure> {
     let json = serde_json::to_string_pretty(v)
         .map_err(|e| Failure::output(format!("cannot encode the report: {e}")))?;
     write_atomic(&dir.join("report.json"), json.as_bytes())?;
@@ -276,7 +313,7 @@ fn write_report(
         links.push(("recording", r.clone()));
     }
     write_atomic(&dir.join("escape-rate.svg"), escape_rate_svg(v).as_bytes())?;
-    if let Some(o) = outline {
+    if let Some(o) = views {
         write_atomic(&dir.join("placements.svg"), placements_svg(v, o).as_bytes())?;
         links.push(("tested placements", "placements.svg".to_string()));
     }

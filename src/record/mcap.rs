@@ -5,14 +5,22 @@
 //! - `/scene` (`foxglove.SceneUpdate`): the object, the cells and portals
 //!   and each cage set's tightest grasp (labelled with δ*), in frame
 //!   `object`, once at the start;
-//! - `/tf` (`foxglove.FrameTransform`): per recorded trial, `world` →
-//!   `trial_<id>/object` over time;
-//! - `/trials` (`foxglove.SceneUpdate`): per frame, the trial's object (in
-//!   its moving frame), its fingers and contacts (in `world`);
-//! - `/outcomes` (`cagecheck.TrialOutcome`): one message per trial.
+//! - `/tf` (`foxglove.FrameTransform`): `world` → `object` (the object at
+//!   rest, where the solver's answer is drawn) once at the start, then per
+//!   recorded trial `world` → `trial_<id>/object` over time: one transform
+//!   tree rooted at `world`;
+//! - `/trials` (`foxglove.SceneUpdate`): per trial, its object once at the
+//!   trial's start (frame-locked to `trial_<id>/object`, so it moves with
+//!   the transform), then per frame its fingers (coloured by the trial's
+//!   outcome: red escaped, green held, grey invalid) and contacts in
+//!   `world`; at the trial's end a deletion of both entities;
+//! - `/outcomes` (`cagecheck.TrialOutcome`): one message per trial, its seed
+//!   as a decimal string.
 //!
 //! Trials follow one another on the log clock, each starting half a second
-//! after the previous one ended, so every channel is in time order.
+//! after the previous one ended, so every channel is in time order and no
+//! two trials are on screen at once. [`Provenance`] adds MCAP metadata
+//! (`provenance`) and attachments (the scenario file, the report).
 
 use std::collections::BTreeMap;
 use std::io::Cursor;
@@ -154,15 +162,41 @@ fn sphere(p: P3, radius: f64, c: Value) -> Value {
     json!({ "pose": { "position": point(p), "orientation": { "x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0 } }, "size": point([2.0 * radius; 3]), "color": c })
 }
 
+/// The fingers' colour for a trial's outcome.
+fn outcome_colour(o: &crate::sim::Outcome) -> Value {
+    match o {
+        crate::sim::Outcome::Escaped { .. } => colour(0.84, 0.15, 0.16, 1.0),
+        crate::sim::Outcome::Held => colour(0.17, 0.63, 0.17, 1.0),
+        crate::sim::Outcome::Invalid { .. } => colour(0.6, 0.6, 0.6, 1.0),
+    }
+}
+
+/// The trial's object, once, frame-locked to its moving frame.
+fn trial_object(scene: &Scene, t: &TrialTrace, at: f64) -> Value {
+    let child = format!("trial_{}/object", t.trial);
+    let (lines, triangles) = object_geometry(scene);
+    json!({ "deletions": [], "entities": [
+        entity(at, &child, &child, lines, triangles, vec![], vec![]),
+    ]})
+}
+
+/// The deletion of a trial's entities at its end.
+fn trial_deletion(t: &TrialTrace, at: f64) -> Value {
+    let del = |id: String| json!({ "timestamp": time(at), "type": 0, "id": id });
+    json!({ "deletions": [
+        del(format!("trial_{}/object", t.trial)),
+        del(format!("trial_{}/fingers", t.trial)),
+    ], "entities": [] })
+}
+
 fn frame_messages(scene: &Scene, t: &TrialTrace, f: &Frame, at: f64) -> (Value, Value) {
     let child = format!("trial_{}/object", t.trial);
     let (tr, q) = f.object;
     let tf = json!({ "timestamp": time(at), "parent_frame_id": "world", "child_frame_id": child, "translation": point(tr), "rotation": { "x": q[0], "y": q[1], "z": q[2], "w": q[3] } });
-    let (lines, triangles) = object_geometry(scene);
     let fingers: Vec<Value> = f
         .fingers
         .iter()
-        .map(|&p| sphere(p, scene.finger_radius, colour(0.1, 0.1, 0.9, 1.0)))
+        .map(|&p| sphere(p, scene.finger_radius, outcome_colour(&t.outcome)))
         .collect();
     let contacts: Vec<Value> = f
         .contacts
@@ -170,14 +204,33 @@ fn frame_messages(scene: &Scene, t: &TrialTrace, f: &Frame, at: f64) -> (Value, 
         .map(|&(p, _)| sphere(p, 0.3 * scene.finger_radius, colour(1.0, 0.6, 0.0, 1.0)))
         .collect();
     let update = json!({ "deletions": [], "entities": [
-        entity(at, &child, &format!("trial_{}/object", t.trial), lines, triangles, vec![], vec![]),
         entity(at, "world", &format!("trial_{}/fingers", t.trial), vec![], vec![], fingers.into_iter().chain(contacts).collect(), vec![]),
     ]});
     (tf, update)
 }
 
-/// The recording as MCAP bytes.
+/// Where a recording came from: key–value pairs written as the MCAP
+/// metadata record `provenance` (the scenario file, the crate version, the
+/// command line, the seed), and files attached to it (name, media type,
+/// bytes).
+#[derive(Clone, Debug, Default)]
+pub struct Provenance {
+    pub entries: BTreeMap<String, String>,
+    pub attachments: Vec<(String, String, Vec<u8>)>,
+}
+
+/// The recording as MCAP bytes, without provenance.
 pub fn mcap(scene: &Scene, traces: &[TrialTrace]) -> Result<Vec<u8>, RecordError> {
+    mcap_with(scene, traces, &Provenance::default())
+}
+
+/// The recording as MCAP bytes, with its provenance as metadata and
+/// attachments.
+pub fn mcap_with(
+    scene: &Scene,
+    traces: &[TrialTrace],
+    provenance: &Provenance,
+) -> Result<Vec<u8>, RecordError> {
     let err = |e: mcap::McapError| RecordError::Mcap(e.to_string());
     let mut w = mcap::Writer::new(Cursor::new(Vec::new())).map_err(err)?;
     let su = w
@@ -219,9 +272,12 @@ pub fn mcap(scene: &Scene, traces: &[TrialTrace]) -> Result<Vec<u8>, RecordError
         w.write_to_known_channel(&header, v.to_string().as_bytes())
             .map_err(err)
     };
+    let root = json!({ "timestamp": time(0.0), "parent_frame_id": "world", "child_frame_id": "object", "translation": point([0.0; 3]), "rotation": { "x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0 } });
+    put(&mut w, tf_ch, 0.0, &root)?;
     put(&mut w, scene_ch, 0.0, &scene_update(scene))?;
     let mut start = 0.5;
     for t in traces {
+        put(&mut w, trials_ch, start, &trial_object(scene, t, start))?;
         for f in &t.frames {
             let at = start + f.time;
             let (tf, update) = frame_messages(scene, t, f, at);
@@ -237,7 +293,25 @@ pub fn mcap(scene: &Scene, traces: &[TrialTrace]) -> Result<Vec<u8>, RecordError
             "cage_set": t.cage_set, "start": time(start),
         });
         put(&mut w, outcome_ch, end, &msg)?;
+        put(&mut w, trials_ch, end, &trial_deletion(t, end))?;
         start = end + 0.5;
+    }
+    if !provenance.entries.is_empty() {
+        w.write_metadata(&mcap::records::Metadata {
+            name: "provenance".into(),
+            metadata: provenance.entries.clone(),
+        })
+        .map_err(err)?;
+    }
+    for (name, media_type, data) in &provenance.attachments {
+        w.attach(&mcap::Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: name.clone(),
+            media_type: media_type.clone(),
+            data: std::borrow::Cow::Borrowed(data),
+        })
+        .map_err(err)?;
     }
     w.finish().map_err(err)?;
     Ok(w.into_inner().into_inner())

@@ -170,6 +170,9 @@ pub struct TrialTrace {
     /// δ*_ν of the placement's node; `None` stands for ∞.
     pub critical_distance: Option<f64>,
     pub cage_set: Option<usize>,
+    /// The solver's class of the placement (clearly caged, borderline,
+    /// clearly free): an escape of a clearly caged one is a violation.
+    pub class: crate::compare::Class,
     pub frames: Vec<Frame>,
     /// The solver's escape path from the placement (object frame), when it
     /// was replayed.
@@ -258,6 +261,7 @@ pub fn trace<const D: usize, E: Engine<D>>(
         separation: record.separation,
         critical_distance: record.critical_distance,
         cage_set: record.cage_set,
+        class: record.class,
         frames,
         escape_path,
     }

@@ -1,18 +1,25 @@
 //! Recordings for the rerun viewer.
 //!
 //! Entity paths:
-//! - `object`, `cells/<k>`, `portals`, `cage_sets/<id>` (static, object frame;
-//!   each cage set's cells and tightest grasp coloured, labelled with δ*);
+//! - `object`, `cells` (every cell's boundary, one batch), `portals`,
+//!   `cage_sets/<id>` (static, object frame; each cage set's cells and
+//!   tightest grasp coloured, labelled with δ*);
 //! - `trials/<id>/world/object` (the object's pose over `sim_time`, with its
 //!   geometry under it) and `trials/<id>/world/fingers`, `…/contacts`;
 //! - `trials/<id>/object_frame/fingers` (the fingers seen from the object)
 //!   and `…/escape_path` (the solver's path, when replayed);
-//! - `trials/<id>/outcome` (text) and `trials/<id>/critical_distance`
-//!   (scalar).
+//! - `trials/<id>/outcome` (a text log entry: info for a hold, warning for
+//!   an escape or an invalid trial, error for a violation) and
+//!   `trials/<id>/critical_distance` (scalar).
+//!
+//! Fingers are coloured by the trial's outcome: red escaped, green held,
+//! grey invalid.
 
 use ::rerun as rr;
 
 use super::{RecordError, Scene, TrialTrace, P3};
+use crate::compare::Class;
+use crate::sim::Outcome;
 
 const PALETTE: [[u8; 3]; 6] = [
     [214, 39, 40],
@@ -54,6 +61,41 @@ fn object(rec: &rr::RecordingStream, path: &str, scene: &Scene) -> Result<(), Re
     Ok(())
 }
 
+/// A trial's outcome as a sentence, and its log level: error for a
+/// violation (a clearly caged placement escaped), warning for any other
+/// escape or an invalid trial, info for a hold.
+pub fn outcome_text(t: &TrialTrace) -> (String, &'static str) {
+    let predicted = match t.critical_distance {
+        Some(d) => format!(
+            "d = {:.4} = {:.3} δ* (δ* = {d:.4})",
+            t.separation,
+            t.separation / d
+        ),
+        None => format!("d = {:.4}, δ* = ∞", t.separation),
+    };
+    let head = format!("trial {} ({}, seed {})", t.trial, t.mode, t.seed);
+    match &t.outcome {
+        Outcome::Escaped { time } if t.class == Class::ClearlyCaged => (
+            format!(
+                "{head}: VIOLATION, escaped at {time:.2} s though predicted caged; {predicted}"
+            ),
+            rr::components::TextLogLevel::ERROR,
+        ),
+        Outcome::Escaped { time } => (
+            format!("{head}: escaped at {time:.2} s; {predicted}"),
+            rr::components::TextLogLevel::WARN,
+        ),
+        Outcome::Held => (
+            format!("{head}: held to the end; {predicted}"),
+            rr::components::TextLogLevel::INFO,
+        ),
+        Outcome::Invalid { time, reason } => (
+            format!("{head}: invalid at {time:.2} s ({reason}); {predicted}"),
+            rr::components::TextLogLevel::WARN,
+        ),
+    }
+}
+
 /// Logs a whole recording into `rec` (a file, memory or a live viewer).
 pub fn log(
     rec: &rr::RecordingStream,
@@ -61,17 +103,17 @@ pub fn log(
     traces: &[TrialTrace],
 ) -> Result<(), RecordError> {
     object(rec, "object", scene)?;
-    for (k, cell) in scene.cells.iter().enumerate() {
-        let strips: Vec<Vec<[f32; 3]>> = cell
-            .iter()
-            .map(|l| l.iter().map(|&p| f32s(p)).collect())
-            .collect();
-        rec.log_static(
-            format!("cells/{k}"),
-            &rr::LineStrips3D::new(strips).with_colors([rr::Color::from_rgb(180, 180, 180)]),
-        )
-        .map_err(err)?;
-    }
+    let cells: Vec<Vec<[f32; 3]>> = scene
+        .cells
+        .iter()
+        .flatten()
+        .map(|l| l.iter().map(|&p| f32s(p)).collect())
+        .collect();
+    rec.log_static(
+        "cells",
+        &rr::LineStrips3D::new(cells).with_colors([rr::Color::from_rgb(180, 180, 180)]),
+    )
+    .map_err(err)?;
     let portals: Vec<Vec<[f32; 3]>> = scene
         .portals
         .iter()
@@ -116,6 +158,11 @@ pub fn log(
     let radius = scene.finger_radius as f32;
     for t in traces {
         let base = format!("trials/{}", t.trial);
+        let finger_colour = match t.outcome {
+            Outcome::Escaped { .. } => rr::Color::from_rgb(214, 39, 40),
+            Outcome::Held => rr::Color::from_rgb(44, 160, 44),
+            Outcome::Invalid { .. } => rr::Color::from_rgb(150, 150, 150),
+        };
         object(rec, &format!("{base}/world/object"), scene)?;
         if let Some(path) = &t.escape_path {
             let strips = vec![
@@ -141,14 +188,14 @@ pub fn log(
                 format!("{base}/world/fingers"),
                 &rr::Points3D::new(f.fingers.map(f32s))
                     .with_radii([radius])
-                    .with_colors([rr::Color::from_rgb(30, 30, 220)]),
+                    .with_colors([finger_colour]),
             )
             .map_err(err)?;
             rec.log(
                 format!("{base}/object_frame/fingers"),
                 &rr::Points3D::new(f.fingers_local.map(f32s))
                     .with_radii([radius])
-                    .with_colors([rr::Color::from_rgb(30, 30, 220)]),
+                    .with_colors([finger_colour]),
             )
             .map_err(err)?;
             let contacts: Vec<[f32; 3]> = f.contacts.iter().map(|c| f32s(c.0)).collect();
@@ -162,12 +209,12 @@ pub fn log(
         }
         let end = t.frames.last().map_or(0.0, |f| f.time);
         rec.set_duration_secs("sim_time", end);
-        let critical = t
-            .critical_distance
-            .map_or("inf".to_string(), |d| format!("{d:.6}"));
-        let text = format!("trial {} ({} mode, seed {}): {:?}; separation {:.6}, predicted critical distance {critical}", t.trial, t.mode, t.seed, t.outcome, t.separation);
-        rec.log(format!("{base}/outcome"), &rr::TextLog::new(text))
-            .map_err(err)?;
+        let (text, level) = outcome_text(t);
+        rec.log(
+            format!("{base}/outcome"),
+            &rr::TextLog::new(text).with_level(level),
+        )
+        .map_err(err)?;
         if let Some(d) = t.critical_distance {
             rec.log(format!("{base}/critical_distance"), &rr::Scalars::single(d))
                 .map_err(err)?;

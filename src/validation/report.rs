@@ -7,7 +7,6 @@ use std::fmt::Write;
 use super::Validation;
 use crate::compare::Class;
 use crate::object::Object;
-use crate::report::svg::PALETTE;
 use crate::sim::{Mode, Outcome};
 
 fn opt(v: Option<f64>) -> String {
@@ -105,191 +104,560 @@ pub fn markdown(v: &Validation, links: &[(&str, &str)]) -> String {
     out
 }
 
-/// Escape rate against d/δ* per cage set and mode, with the prediction (a
-/// step at d/δ* = 1) drawn in.
+/// Colours of the two finger modes in the plots.
+const MODE_COLOURS: [(Mode, &str, &str); 2] = [
+    (Mode::Fixed, "#1f77b4", "fixed"),
+    (Mode::Squeeze, "#ff7f0e", "squeeze"),
+];
+
+/// An SVG marker of shape `k` (circle, square, triangle, diamond, …)
+/// centred at (x, y).
+fn marker(k: usize, x: f64, y: f64, fill: &str) -> String {
+    let r = 4.5;
+    match k % 4 {
+        0 => format!(r#"<circle cx="{x:.1}" cy="{y:.1}" r="{r}" fill="{fill}"/>"#),
+        1 => format!(
+            r#"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="{fill}"/>"#,
+            x - r * 0.9,
+            y - r * 0.9,
+            1.8 * r,
+            1.8 * r
+        ),
+        2 => format!(
+            r#"<polygon points="{:.1},{:.1} {:.1},{:.1} {:.1},{:.1}" fill="{fill}"/>"#,
+            x,
+            y - 1.2 * r,
+            x - 1.1 * r,
+            y + 0.8 * r,
+            x + 1.1 * r,
+            y + 0.8 * r
+        ),
+        _ => format!(
+            r#"<polygon points="{:.1},{:.1} {:.1},{:.1} {:.1},{:.1} {:.1},{:.1}" fill="{fill}"/>"#,
+            x,
+            y - 1.3 * r,
+            x + 1.1 * r,
+            y,
+            x,
+            y + 1.3 * r,
+            x - 1.1 * r,
+            y
+        ),
+    }
+}
+
+/// The Wilson score interval (95%, z = 1.96) of `k` successes in `n` trials.
+pub fn wilson(k: usize, n: usize) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let (z, n, p) = (1.96_f64, n as f64, k as f64 / n as f64);
+    let denom = 1.0 + z * z / n;
+    let centre = (p + z * z / (2.0 * n)) / denom;
+    let half = z * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt() / denom;
+    ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
+/// Tick positions: multiples of a round step (1, 2 or 5 × 10^k) within
+/// [lo, hi], about `n` of them.
+fn ticks(lo: f64, hi: f64, n: usize) -> (f64, Vec<f64>) {
+    let raw = (hi - lo) / n.max(1) as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (step, (first..=last).map(|k| k as f64 * step).collect())
+}
+
+/// Escape rate of the swept placements against d/δ*: one panel per swept
+/// cage set (the four strongest), one colour and marker per finger mode, a
+/// marker at each measured separation with its 95% Wilson interval and its
+/// trial count, and a marked line at d/δ* = 1 with the band τ shaded
+/// around it. The prediction is a threshold (caged below δ*, free above),
+/// not a rate, so no predicted rate is drawn. The legend sits beside the
+/// panels.
 pub fn escape_rate_svg(v: &Validation) -> String {
-    let (w, h, m) = (720.0, 420.0, 50.0);
     let sets: Vec<_> = v
         .summary
         .cage_sets
         .iter()
-        .filter(|c| !c.escape_rate.is_empty())
-        .take(PALETTE.len())
+        .filter(|c| !c.escape_rate.is_empty() && c.critical_distance.is_some())
+        .take(4)
         .collect();
-    let max_ratio = sets
+    let panel_h = 260.0;
+    let (w, head, foot) = (900.0, 48.0, 44.0);
+    let h = head + panel_h * sets.len().max(1) as f64 + foot;
+    let (left, right) = (64.0, w - 270.0);
+    let ratios = sets
         .iter()
-        .flat_map(|c| c.escape_rate.iter().map(|p| p.ratio))
-        .fold(1.4, f64::max);
-    let x = |r: f64| m + (w - 2.0 * m) * r / max_ratio;
-    let y = |e: f64| h - m - (h - 2.0 * m) * e;
+        .flat_map(|c| c.escape_rate.iter().map(|p| p.ratio));
+    let (lo, hi) = ratios.fold((1.0_f64, 1.0_f64), |(a, b), r| (a.min(r), b.max(r)));
+    let pad = 0.04 * (hi - lo).max(0.1);
+    let (lo, hi) = (lo - pad, hi + pad);
+    let x = |r: f64| left + (right - left) * (r - lo) / (hi - lo);
     let mut out = format!(
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">"#
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="12">"#
+    );
+    let _ = write!(out, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
+    let _ = write!(
+        out,
+        r#"<text x="{}" y="22" font-size="15" font-weight="bold" text-anchor="middle">{}: escape rate of the swept placements</text>"#,
+        (left + right) / 2.0,
+        xml(&v.scenario)
     );
     let _ = write!(
         out,
-        r##"<rect width="{w}" height="{h}" fill="white"/><line x1="{m}" y1="{}" x2="{}" y2="{}" stroke="#333"/><line x1="{m}" y1="{m}" x2="{m}" y2="{}" stroke="#333"/>"##,
-        h - m,
-        w - m,
-        h - m,
-        h - m
+        r##"<text x="{}" y="38" font-size="11" fill="#555" text-anchor="middle">fingers of radius {}, {} s per trial; δ* is the solver's critical distance for that radius</text>"##,
+        (left + right) / 2.0,
+        fmt_num(v.finger_radius),
+        fmt_num(v.physics.duration)
     );
-    let _ = write!(
-        out,
-        r##"<polyline points="{},{} {},{} {},{} {},{}" fill="none" stroke="#999" stroke-dasharray="6 4"/>"##,
-        x(0.0),
-        y(0.0),
-        x(1.0),
-        y(0.0),
-        x(1.0),
-        y(1.0),
-        x(max_ratio),
-        y(1.0)
-    );
-    let _ = write!(
-        out,
-        r#"<text x="{}" y="{}" text-anchor="middle">d / δ*</text><text x="14" y="{}" transform="rotate(-90 14 {})" text-anchor="middle">escape rate</text>"#,
-        w / 2.0,
-        h - 12.0,
-        h / 2.0,
-        h / 2.0
-    );
-    for k in 0..=4 {
-        let r = max_ratio * k as f64 / 4.0;
-        let _ = write!(
-            out,
-            r#"<text x="{}" y="{}" text-anchor="middle">{r:.2}</text>"#,
-            x(r),
-            h - m + 16.0
-        );
-        let e = k as f64 / 4.0;
-        let _ = write!(
-            out,
-            r#"<text x="{}" y="{}" text-anchor="end">{e:.2}</text>"#,
-            m - 6.0,
-            y(e) + 4.0
-        );
+    let (_, mut xt) = ticks(lo, hi, 8);
+    if !xt.iter().any(|t| (t - 1.0).abs() < 1e-9) {
+        xt.push(1.0);
     }
-    for (i, c) in sets.iter().enumerate() {
-        let colour = PALETTE[i % PALETTE.len()];
-        for (mode, dash) in [(Mode::Fixed, ""), (Mode::Squeeze, "4 3")] {
-            let pts: Vec<String> = c
+    for (si, c) in sets.iter().enumerate() {
+        let top = head + panel_h * si as f64 + 22.0;
+        let bottom = head + panel_h * (si + 1) as f64 - 30.0;
+        let y = |e: f64| bottom - (bottom - top) * e;
+        let d = c.critical_distance.unwrap_or(1.0);
+        let _ = write!(
+            out,
+            r#"<text x="{left}" y="{:.1}" font-weight="bold">cage set {} (δ* = {}), {} swept trials</text>"#,
+            top - 8.0,
+            c.id,
+            opt(c.critical_distance),
+            c.escape_rate.iter().map(|p| p.trials).sum::<usize>()
+        );
+        // The band τ around d = δ*.
+        let half = v.tau / d;
+        let (a, b) = (x(1.0 - half), x(1.0 + half));
+        let _ = write!(
+            out,
+            r##"<rect x="{:.2}" y="{top}" width="{:.2}" height="{}" fill="#bbbbbb" fill-opacity="0.45"/>"##,
+            a.min(x(1.0) - 1.0),
+            (b - a).max(2.0),
+            bottom - top
+        );
+        for t in &xt {
+            let _ = write!(
+                out,
+                r##"<line x1="{0:.1}" y1="{bottom}" x2="{0:.1}" y2="{1}" stroke="#333"/><text x="{0:.1}" y="{2}" text-anchor="middle">{3}</text>"##,
+                x(*t),
+                bottom + 5.0,
+                bottom + 18.0,
+                fmt_tick(*t)
+            );
+        }
+        for k in 0..=4 {
+            let e = k as f64 / 4.0;
+            let _ = write!(
+                out,
+                r##"<line x1="{left}" y1="{0:.1}" x2="{right}" y2="{0:.1}" stroke="#e4e4e4"/><text x="{1}" y="{2:.1}" text-anchor="end">{3}</text>"##,
+                y(e),
+                left - 6.0,
+                y(e) + 4.0,
+                fmt_tick(e)
+            );
+        }
+        let _ = write!(
+            out,
+            r##"<line x1="{left}" y1="{bottom}" x2="{right}" y2="{bottom}" stroke="#333"/><line x1="{left}" y1="{top}" x2="{left}" y2="{bottom}" stroke="#333"/><line x1="{0:.1}" y1="{top}" x2="{0:.1}" y2="{bottom}" stroke="#222" stroke-width="1.5" stroke-dasharray="6 4"/><text x="{1:.1}" y="{2}" font-size="11" fill="#222">d = δ*</text>"##,
+            x(1.0),
+            x(1.0) + 4.0,
+            top + 12.0
+        );
+        let _ = write!(
+            out,
+            r#"<text x="16" y="{0}" transform="rotate(-90 16 {0})" text-anchor="middle">escape rate</text>"#,
+            (top + bottom) / 2.0
+        );
+        // Measured points: marker, Wilson interval, trial count.
+        for (mi, (mode, colour, _)) in MODE_COLOURS.iter().enumerate() {
+            let offset = (mi as f64 - 0.5) * 7.0;
+            for p in c
                 .escape_rate
                 .iter()
-                .filter(|p| p.mode == mode)
-                .map(|p| {
-                    format!(
-                        "{:.1},{:.1}",
-                        x(p.ratio),
-                        y(p.escaped as f64 / p.trials as f64)
-                    )
-                })
-                .collect();
-            if !pts.is_empty() {
+                .filter(|p| p.mode == *mode && p.trials > 0)
+            {
+                let px = x(p.ratio) + offset;
+                let (l, u) = wilson(p.escaped, p.trials);
                 let _ = write!(
                     out,
-                    r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="2" stroke-dasharray="{dash}"/>"#,
-                    pts.join(" ")
+                    r#"<line x1="{px:.1}" y1="{:.1}" x2="{px:.1}" y2="{:.1}" stroke="{colour}" stroke-width="1.2"/><line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{colour}"/><line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{colour}"/>"#,
+                    y(l),
+                    y(u),
+                    px - 3.0,
+                    y(l),
+                    px + 3.0,
+                    y(l),
+                    px - 3.0,
+                    y(u),
+                    px + 3.0,
+                    y(u)
+                );
+                let rate = p.escaped as f64 / p.trials as f64;
+                out += &marker(mi, px, y(rate), colour);
+                // Fixed counts above the interval, squeeze counts below it,
+                // so neighbouring labels of the two modes do not collide.
+                let ly = if mi == 0 { y(u) - 4.0 } else { y(l) + 11.0 };
+                let _ = write!(
+                    out,
+                    r#"<text x="{px:.1}" y="{ly:.1}" font-size="9" fill="{colour}" text-anchor="middle">{}/{}</text>"#,
+                    p.escaped, p.trials
                 );
             }
         }
-        let _ = write!(
-            out,
-            r#"<text x="{}" y="{}" fill="{colour}">set {} (δ* = {})</text>"#,
-            w - m - 150.0,
-            m + 16.0 * i as f64,
-            c.id,
-            opt(c.critical_distance)
-        );
     }
     let _ = write!(
         out,
-        r##"<text x="{}" y="{}" fill="#333">solid: fixed, dashed: squeeze; grey: prediction</text>"##,
-        m + 8.0,
-        m - 10.0
+        r#"<text x="{}" y="{}" text-anchor="middle">finger separation d / critical distance δ*</text>"#,
+        (left + right) / 2.0,
+        h - 12.0
     );
-    out.push_str("</svg>\n");
-    out
-}
-
-/// The object's outline as segments in the xy plane: the rings of a
-/// polygon, or the triangle edges of a polyhedron projected along z.
-pub fn outline(object: &Object) -> Vec<[[f64; 2]; 2]> {
-    match object {
-        Object::Planar(o) => o
-            .rings()
-            .iter()
-            .flat_map(|r| (0..r.len()).map(move |i| [r[i], r[(i + 1) % r.len()]]))
-            .collect(),
-        Object::Spatial(o, _) => {
-            let v = o.vertices();
-            let xy = |i: usize| [v[i][0], v[i][1]];
-            o.triangles()
-                .iter()
-                .flat_map(|t| (0..3).map(move |i| [xy(t[i]), xy(t[(i + 1) % 3])]))
-                .collect()
-        }
+    // The legend, beside the panels.
+    let lx = right + 24.0;
+    let mut ly = head + 24.0;
+    let mut line = |out: &mut String, text: &str| {
+        let _ = write!(out, r#"<text x="{}" y="{ly:.1}">{text}</text>"#, lx + 18.0);
+        ly += 18.0;
+        ly - 18.0
+    };
+    for (mi, (_, colour, name)) in MODE_COLOURS.iter().enumerate() {
+        let at = line(&mut out, &format!("{name} fingers"));
+        out += &marker(mi, lx + 6.0, at - 4.0, colour);
     }
-}
-
-/// The object (as outline segments in the plot's plane) with each tested
-/// placement's fingers coloured by outcome: escaped red, held green,
-/// invalid grey; clearly caged placements drawn larger.
-pub fn placements_svg(v: &Validation, outline: &[[[f64; 2]; 2]]) -> String {
-    let pts: Vec<[f64; 2]> = outline
+    let at = line(&mut out, "95% Wilson interval");
+    let _ = write!(
+        out,
+        r##"<line x1="{0}" y1="{1:.1}" x2="{0}" y2="{2:.1}" stroke="#444"/>"##,
+        lx + 6.0,
+        at - 12.0,
+        at + 2.0
+    );
+    line(&mut out, "k/n: k escaped of n valid trials");
+    let widest = sets
         .iter()
-        .flatten()
-        .copied()
-        .chain(
-            v.records
-                .iter()
-                .flat_map(|r| [[r.a[0], r.a[1]], [r.b[0], r.b[1]]]),
-        )
-        .collect();
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in &pts {
-        for k in 0..2 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
-    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-9);
-    let (w, m) = (720.0, 20.0);
-    let s = (w - 2.0 * m) / span;
-    let hgt = (hi[1] - lo[1]) * s + 2.0 * m;
-    let tx = |p: [f64; 2]| (m + (p[0] - lo[0]) * s, hgt - m - (p[1] - lo[1]) * s);
-    let mut out = format!(
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{hgt:.0}"><rect width="{w}" height="{hgt:.0}" fill="white"/>"#
+        .filter_map(|c| c.critical_distance)
+        .map(|d| v.tau / d)
+        .fold(0.0, f64::max);
+    let at = line(
+        &mut out,
+        &format!(
+            "band τ = {}: ±{}% of δ*",
+            fmt_num(v.tau),
+            fmt_num(100.0 * widest)
+        ),
     );
-    for [a, b] in outline {
-        let (p, q) = (tx(*a), tx(*b));
+    let _ = write!(
+        out,
+        r##"<rect x="{lx}" y="{:.1}" width="12" height="12" fill="#bbbbbb" fill-opacity="0.6"/>"##,
+        at - 10.0
+    );
+    let at = line(&mut out, "d = δ*: predicted caged below,");
+    line(&mut out, "free above (no rate predicted)");
+    let _ = write!(
+        out,
+        r##"<line x1="{0}" y1="{1:.1}" x2="{0}" y2="{2:.1}" stroke="#222" stroke-width="1.5" stroke-dasharray="3 2"/>"##,
+        lx + 6.0,
+        at - 12.0,
+        at + 2.0
+    );
+    if sets.is_empty() {
         let _ = write!(
             out,
-            r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#444" stroke-width="1"/>"##,
-            p.0, p.1, q.0, q.1
+            r##"<text x="{}" y="{}" text-anchor="middle" fill="#555">no swept placements with a finite δ*</text>"##,
+            (left + right) / 2.0,
+            head + panel_h / 2.0
         );
-    }
-    for r in &v.records {
-        let colour = match r.result.outcome {
-            Outcome::Escaped { .. } => "#d62728",
-            Outcome::Held => "#2ca02c",
-            Outcome::Invalid { .. } => "#999999",
-        };
-        let size = if r.class == Class::ClearlyCaged {
-            3.0
-        } else {
-            1.8
-        };
-        for f in [&r.a, &r.b] {
-            let p = tx([f[0], f[1]]);
-            let _ = write!(
-                out,
-                r#"<circle cx="{:.1}" cy="{:.1}" r="{size}" fill="{colour}" fill-opacity="0.5"/>"#,
-                p.0, p.1
-            );
-        }
     }
     out.push_str("</svg>\n");
     out
+}
+
+/// A number in at most four significant figures, without trailing zeros.
+fn fmt_num(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let digits = (3 - x.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{x:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+fn fmt_tick(t: f64) -> String {
+    let s = format!("{t:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
+}
+
+fn xml(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// One orthographic view of the object: its edges projected onto two
+/// coordinate axes.
+#[derive(Clone, Debug)]
+pub struct View {
+    /// What the view is, for its caption ("x–y plane", "top view …").
+    pub label: String,
+    /// The two coordinates shown, horizontal then vertical.
+    pub axes: [usize; 2],
+    /// The object's edges in those coordinates.
+    pub segments: Vec<[[f64; 2]; 2]>,
+}
+
+/// The object's views for the placement plot: the plane of a polygon; for
+/// a polyhedron two orthographic projections of its triangle edges, the
+/// top view (onto x–y, along z) and the front view (onto x–z, along y).
+pub fn views(object: &Object) -> Vec<View> {
+    match object {
+        Object::Planar(o) => vec![View {
+            label: "the plane of the object".into(),
+            axes: [0, 1],
+            segments: o
+                .rings()
+                .iter()
+                .flat_map(|r| (0..r.len()).map(move |i| [r[i], r[(i + 1) % r.len()]]))
+                .collect(),
+        }],
+        Object::Spatial(o, _) => {
+            let v = o.vertices();
+            let view = |label: &str, axes: [usize; 2]| View {
+                label: label.into(),
+                axes,
+                segments: o
+                    .triangles()
+                    .iter()
+                    .flat_map(|t| {
+                        (0..3).map(move |i| {
+                            let (p, q) = (v[t[i]], v[t[(i + 1) % 3]]);
+                            [[p[axes[0]], p[axes[1]]], [q[axes[0]], q[axes[1]]]]
+                        })
+                    })
+                    .collect(),
+            };
+            vec![
+                view(
+                    "top view: orthographic projection onto x–y (along z)",
+                    [0, 1],
+                ),
+                view(
+                    "front view: orthographic projection onto x–z (along y)",
+                    [0, 2],
+                ),
+            ]
+        }
+    }
+}
+
+/// The object with every tested placement: for each view (one for a
+/// polygon, two orthographic projections for a polyhedron) the object's
+/// edges, each placement's two fingers joined by a thin line and coloured
+/// by outcome (escaped red, held green, invalid grey; clearly caged
+/// placements drawn larger), axes with coordinates, a scale bar, a title
+/// and a legend below the views.
+pub fn placements_svg(v: &Validation, views: &[View]) -> String {
+    let panel = 520.0;
+    let (m, title_h, axis_h, legend_h) = (56.0, 56.0, 40.0, 64.0);
+    // Each view's extent, over the object and all fingers.
+    let frames: Vec<([f64; 2], [f64; 2])> = views
+        .iter()
+        .map(|view| {
+            let pts = view.segments.iter().flatten().copied().chain(
+                v.records
+                    .iter()
+                    .flat_map(|r| [r.a.as_slice(), r.b.as_slice()])
+                    .filter(|f| f.len() > view.axes[0].max(view.axes[1]))
+                    .map(|f| [f[view.axes[0]], f[view.axes[1]]]),
+            );
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for p in pts {
+                for k in 0..2 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+            if !lo[0].is_finite() {
+                (lo, hi) = ([-1.0; 2], [1.0; 2]);
+            }
+            (lo, hi)
+        })
+        .collect();
+    let span = frames
+        .iter()
+        .map(|(lo, hi)| (hi[0] - lo[0]).max(hi[1] - lo[1]))
+        .fold(1e-9, f64::max);
+    let s = panel / span;
+    let heights: Vec<f64> = frames.iter().map(|(lo, hi)| (hi[1] - lo[1]) * s).collect();
+    let plot_h = heights.iter().fold(0.0, |a: f64, b| a.max(*b));
+    let w = views.len() as f64 * (panel + m) + m;
+    let h = title_h + plot_h + axis_h + legend_h + 24.0;
+    let mut out = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}" font-family="sans-serif" font-size="12"><rect width="{w:.0}" height="{h:.0}" fill="white"/>"#
+    );
+    let _ = write!(
+        out,
+        r#"<text x="{:.1}" y="22" font-size="15" font-weight="bold" text-anchor="middle">{}: the {} tested placements ({} trials) by outcome</text>"#,
+        w / 2.0,
+        xml(&v.scenario),
+        v.records
+            .iter()
+            .map(|r| r.placement)
+            .collect::<std::collections::BTreeSet<_>>()
+            .len(),
+        v.records.len()
+    );
+    let names = ["x", "y", "z"];
+    for (k, (view, (lo, hi))) in views.iter().zip(&frames).enumerate() {
+        let ox = m + k as f64 * (panel + m);
+        let oy = title_h + plot_h; // the view's bottom edge
+        let tx = |p: [f64; 2]| (ox + (p[0] - lo[0]) * s, oy - (p[1] - lo[1]) * s);
+        let _ = write!(
+            out,
+            r##"<text x="{:.1}" y="{:.1}" font-size="12" fill="#333" text-anchor="middle">{}</text>"##,
+            ox + panel / 2.0,
+            title_h - 12.0,
+            xml(&view.label)
+        );
+        // Axes with coordinate ticks.
+        let (x0, y0) = tx(*lo);
+        let (x1, y1) = tx(*hi);
+        let _ = write!(
+            out,
+            r##"<line x1="{x0:.1}" y1="{0:.1}" x2="{x1:.1}" y2="{0:.1}" stroke="#333"/><line x1="{1:.1}" y1="{y0:.1}" x2="{1:.1}" y2="{y1:.1}" stroke="#333"/>"##,
+            y0 + 8.0,
+            x0 - 8.0
+        );
+        for t in ticks(lo[0], hi[0], 6).1 {
+            let (px, _) = tx([t, lo[1]]);
+            let _ = write!(
+                out,
+                r##"<line x1="{px:.1}" y1="{0:.1}" x2="{px:.1}" y2="{1:.1}" stroke="#333"/><text x="{px:.1}" y="{2:.1}" text-anchor="middle" font-size="10">{3}</text>"##,
+                y0 + 8.0,
+                y0 + 12.0,
+                y0 + 24.0,
+                fmt_tick(t)
+            );
+        }
+        for t in ticks(lo[1], hi[1], 6).1 {
+            let (_, py) = tx([lo[0], t]);
+            let _ = write!(
+                out,
+                r##"<line x1="{0:.1}" y1="{py:.1}" x2="{1:.1}" y2="{py:.1}" stroke="#333"/><text x="{2:.1}" y="{3:.1}" text-anchor="end" font-size="10">{4}</text>"##,
+                x0 - 12.0,
+                x0 - 8.0,
+                x0 - 14.0,
+                py + 3.0,
+                fmt_tick(t)
+            );
+        }
+        let _ = write!(
+            out,
+            r#"<text x="{:.1}" y="{:.1}" text-anchor="middle" font-style="italic">{}</text><text x="{:.1}" y="{:.1}" text-anchor="middle" font-style="italic">{}</text>"#,
+            (x0 + x1) / 2.0,
+            y0 + 38.0,
+            names[view.axes[0]],
+            x0 - 40.0,
+            (y0 + y1) / 2.0,
+            names[view.axes[1]]
+        );
+        for [a, b] in &view.segments {
+            let (p, q) = (tx(*a), tx(*b));
+            let _ = write!(
+                out,
+                r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#444" stroke-width="1"/>"##,
+                p.0, p.1, q.0, q.1
+            );
+        }
+        for r in &v.records {
+            if r.a.len() <= view.axes[0].max(view.axes[1]) || r.b.len() != r.a.len() {
+                continue;
+            }
+            let colour = outcome_colour(&r.result.outcome);
+            let size = if r.class == Class::ClearlyCaged {
+                3.2
+            } else {
+                2.2
+            };
+            let pa = tx([r.a[view.axes[0]], r.a[view.axes[1]]]);
+            let pb = tx([r.b[view.axes[0]], r.b[view.axes[1]]]);
+            let _ = write!(
+                out,
+                r#"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{colour}" stroke-opacity="0.35" stroke-width="0.8"/>"#,
+                pa.0, pa.1, pb.0, pb.1
+            );
+            for p in [pa, pb] {
+                let _ = write!(
+                    out,
+                    r#"<circle cx="{:.1}" cy="{:.1}" r="{size}" fill="{colour}" fill-opacity="0.6"/>"#,
+                    p.0, p.1
+                );
+            }
+        }
+    }
+    // Scale bar and legend, below the views.
+    let ly = title_h + plot_h + axis_h + 20.0;
+    let (step, _) = ticks(0.0, span, 4);
+    let bar = step * s;
+    let _ = write!(
+        out,
+        r##"<line x1="{m}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="#000" stroke-width="3"/><text x="{m}" y="{:.1}" font-size="11">{} (object units)</text>"##,
+        m + bar,
+        ly + 16.0,
+        fmt_tick(step)
+    );
+    let mut lx = m + bar.max(120.0) + 40.0;
+    for (label, colour) in [
+        ("escaped", outcome_colour(&Outcome::Escaped { time: 0.0 })),
+        ("held", outcome_colour(&Outcome::Held)),
+        (
+            "invalid (physics failure)",
+            outcome_colour(&Outcome::Invalid {
+                time: 0.0,
+                reason: String::new(),
+            }),
+        ),
+    ] {
+        let _ = write!(
+            out,
+            r#"<circle cx="{lx:.1}" cy="{:.1}" r="4" fill="{colour}"/><text x="{:.1}" y="{:.1}">{label}</text>"#,
+            ly - 4.0,
+            lx + 8.0,
+            ly
+        );
+        lx += 24.0 + 7.0 * label.chars().count() as f64;
+    }
+    let _ = write!(
+        out,
+        r##"<text x="{m}" y="{:.1}" font-size="11" fill="#333">A thin line joins the two fingers of a trial; larger dots: clearly caged (d &lt; δ* − τ). Fingers of radius {}.</text>"##,
+        ly + 34.0,
+        fmt_num(v.finger_radius)
+    );
+    out.push_str("</svg>\n");
+    out
+}
+
+fn outcome_colour(o: &Outcome) -> &'static str {
+    match o {
+        Outcome::Escaped { .. } => "#d62728",
+        Outcome::Held => "#2ca02c",
+        Outcome::Invalid { .. } => "#999999",
+    }
 }
 
 /// A rendered frame strip of a recorded trial, in the world frame (the
@@ -390,4 +758,34 @@ pub fn trace_svg(scene: &crate::record::Scene, t: &crate::record::TrialTrace) ->
     );
     out.push_str("</svg>\n");
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wilson_matches_its_closed_form() {
+        // No successes: [0, z²/(n + z²)]; all successes: the mirror image.
+        let z2 = 1.96f64 * 1.96;
+        let (l, u) = wilson(0, 4);
+        assert_eq!(l, 0.0);
+        assert!((u - z2 / (4.0 + z2)).abs() < 1e-12);
+        let (l, u) = wilson(4, 4);
+        assert!((l - 4.0 / (4.0 + z2)).abs() < 1e-12 && (u - 1.0).abs() < 1e-12);
+        // Half: symmetric about 1/2, narrowing with n.
+        let (l, u) = wilson(5, 10);
+        assert!((l + u - 1.0).abs() < 1e-12);
+        let (l2, u2) = wilson(50, 100);
+        assert!(u2 - l2 < u - l);
+    }
+
+    #[test]
+    fn ticks_are_round_and_inside() {
+        let (step, t) = ticks(0.37, 1.33, 8);
+        assert_eq!(step, 0.2);
+        assert_eq!(t.len(), 5);
+        assert!((t[0] - 0.4).abs() < 1e-12 && (t[4] - 1.2).abs() < 1e-12);
+        assert_eq!(fmt_tick(t[3]), "1");
+    }
 }
