@@ -403,30 +403,80 @@ fn mcap_reads_back_with_foxglove_schemas_in_time_order() {
 }
 
 #[test]
-fn rrd_decodes_with_the_expected_entities() {
+fn rrd_decodes_with_its_blueprint_and_trials_one_after_another() {
     let (scene, traces, _) = recorded();
+    assert!(traces.len() >= 2, "need trials to order");
     let bytes = record::rerun::rrd("i-beam", &scene, &traces).unwrap();
     let mut paths = std::collections::BTreeSet::new();
-    let mut messages = 0;
+    let mut blueprint_text = String::new();
+    let mut blueprint_chunks = 0;
+    // Per trial: the range of each timeline its entities are logged on.
+    let mut ranges: BTreeMap<(String, usize), (i64, i64)> = BTreeMap::new();
     for msg in re_log_encoding::DecoderApp::decode_eager(std::io::Cursor::new(&bytes)).unwrap() {
         let msg = msg.unwrap();
-        messages += 1;
-        if let rerun::log::LogMsg::ArrowMsg(_, arrow) = &msg {
+        if let rerun::log::LogMsg::ArrowMsg(store, arrow) = &msg {
             let chunk = rerun::log::Chunk::from_arrow_msg(arrow).unwrap();
-            paths.insert(chunk.entity_path().to_string());
+            if store.is_blueprint() {
+                blueprint_chunks += 1;
+                blueprint_text += &chunk.to_string();
+                continue;
+            }
+            let path = chunk.entity_path().to_string();
+            paths.insert(path.clone());
+            let parts: Vec<&str> = path.trim_start_matches('/').split('/').collect();
+            let trial = match parts.as_slice() {
+                ["world" | "object_frame", "trials", id, ..] | ["plots" | "outcomes", id, ..] => {
+                    id.parse::<usize>().ok()
+                }
+                _ => None,
+            };
+            let Some(trial) = trial else { continue };
+            assert!(
+                !chunk.is_static(),
+                "{path} is static: it would show in every trial"
+            );
+            for (name, column) in chunk.timelines() {
+                let r = column.time_range();
+                let e = ranges
+                    .entry((name.to_string(), trial))
+                    .or_insert((i64::MAX, i64::MIN));
+                e.0 = e.0.min(r.min().as_i64());
+                e.1 = e.1.max(r.max().as_i64());
+            }
         }
     }
-    assert!(messages > 1);
+    // The blueprint is in the file and names the views.
+    assert!(blueprint_chunks > 0, "no blueprint");
+    for name in record::rerun::VIEW_NAMES {
+        assert!(
+            blueprint_text.contains(name),
+            "blueprint lacks view {name:?}"
+        );
+    }
+    // On every timeline, trials (in recording order) do not overlap.
+    let timelines: std::collections::BTreeSet<String> =
+        ranges.keys().map(|(n, _)| n.clone()).collect();
+    assert!(timelines.contains("recording_time") && timelines.contains("trial"));
+    for name in &timelines {
+        let spans: Vec<(i64, i64)> = traces
+            .iter()
+            .map(|t| ranges[&(name.clone(), t.trial)])
+            .collect();
+        for w in spans.windows(2) {
+            assert!(w[0].1 < w[1].0, "trials overlap on {name}: {spans:?}");
+        }
+    }
     let t = traces[0].trial;
     for want in [
-        "/object/outline".to_string(),
-        "/cells".into(),
-        "/portals".into(),
-        "/cage_sets/0/grasp".into(),
-        format!("/trials/{t}/world/object"),
-        format!("/trials/{t}/world/fingers"),
-        format!("/trials/{t}/object_frame/fingers"),
-        format!("/trials/{t}/outcome"),
+        "/object_frame/object/outline".to_string(),
+        "/object_frame/cells".into(),
+        "/object_frame/portals".into(),
+        "/object_frame/cage_sets/0/grasp".into(),
+        format!("/world/trials/{t}/object"),
+        format!("/world/trials/{t}/fingers"),
+        format!("/object_frame/trials/{t}/fingers"),
+        format!("/outcomes/{t}"),
+        format!("/plots/{t}/separation"),
     ] {
         assert!(paths.contains(&want), "missing {want} in {paths:?}");
     }

@@ -281,6 +281,15 @@ fn write_recordings(
                 builder.connect_grpc_opts(url.to_string())
             }
             .map_err(|e| Failure::output(format!("--connect: {e}")))?;
+            record::rerun::blueprint()
+                .send(
+                    &stream,
+                    rerun::blueprint::BlueprintActivation {
+                        make_active: true,
+                        make_default: true,
+                    },
+                )
+                .map_err(|e| Failure::output(format!("--connect: {e}")))?;
             record::rerun::log(&stream, scene, traces).map_err(failed)?;
             stream
                 .flush_blocking()

@@ -1,21 +1,32 @@
-//! Recordings for the rerun viewer.
+//! Recordings for the rerun viewer, with a blueprint so that they open
+//! laid out.
 //!
 //! Entity paths:
-//! - `object`, `cells` (every cell's boundary, one batch), `portals`,
-//!   `cage_sets/<id>` (static, object frame; each cage set's cells and
-//!   tightest grasp coloured, labelled with δ*);
-//! - `trials/<id>/world/object` (the object's pose over `sim_time`, with its
-//!   geometry under it) and `trials/<id>/world/fingers`, `…/contacts`;
-//! - `trials/<id>/object_frame/fingers` (the fingers seen from the object)
-//!   and `…/escape_path` (the solver's path, when replayed);
-//! - `trials/<id>/outcome` (a text log entry: info for a hold, warning for
-//!   an escape or an invalid trial, error for a violation) and
-//!   `trials/<id>/critical_distance` (scalar).
+//! - `object_frame/object`, `object_frame/cells` (every cell's boundary, one
+//!   batch), `object_frame/portals`, `object_frame/cage_sets/<id>` (static:
+//!   the solver's answer; each cage set's cells and tightest grasp coloured,
+//!   labelled with δ*);
+//! - `world/trials/<id>/object` (the object's pose, with its geometry under
+//!   it), `world/trials/<id>/fingers` and `…/contacts`;
+//! - `object_frame/trials/<id>/fingers` (the fingers seen from the object,
+//!   beside the solver's answer) and `…/escape_path` (the solver's path,
+//!   when replayed);
+//! - `outcomes/<id>` (a text log entry: info for a hold, warning for an
+//!   escape or an invalid trial, error for a violation);
+//! - `plots/<id>/separation`, `plots/<id>/critical_distance` (δ* of the
+//!   placement, a line over the trial) and `plots/<id>/contacts` (count).
 //!
-//! Fingers are coloured by the trial's outcome: red escaped, green held,
-//! grey invalid.
+//! Trials follow one another on the `recording_time` timeline (each starts
+//! half a second after the previous one ended; `trial` counts them), and
+//! each trial's entities are cleared when it ends, so no two trials are on
+//! screen at once. Fingers are coloured by the trial's outcome: red
+//! escaped, green held, grey invalid. The blueprint: the world and the
+//! object frame side by side (3-D views, z up), the plots and the outcome
+//! log below.
 
 use ::rerun as rr;
+
+use ::rerun::blueprint as bp;
 
 use super::{RecordError, Scene, TrialTrace, P3};
 use crate::compare::Class;
@@ -38,13 +49,28 @@ fn err(e: impl std::fmt::Display) -> RecordError {
     RecordError::Rerun(e.to_string())
 }
 
-fn object(rec: &rr::RecordingStream, path: &str, scene: &Scene) -> Result<(), RecordError> {
+/// The object's outline (and surface) at `path`: static for the solver's
+/// answer, at the current time for a trial (so that clearing the trial
+/// removes it).
+fn object(
+    rec: &rr::RecordingStream,
+    path: &str,
+    scene: &Scene,
+    is_static: bool,
+) -> Result<(), RecordError> {
+    let put = |p: String, a: &dyn rr::AsComponents| {
+        if is_static {
+            rec.log_static(p, a)
+        } else {
+            rec.log(p, a)
+        }
+    };
     let strips: Vec<Vec<[f32; 3]>> = scene
         .object_lines
         .iter()
         .map(|l| l.iter().map(|&p| f32s(p)).collect())
         .collect();
-    rec.log_static(
+    put(
         format!("{path}/outline"),
         &rr::LineStrips3D::new(strips).with_colors([rr::Color::from_rgb(60, 60, 60)]),
     )
@@ -55,8 +81,7 @@ fn object(rec: &rr::RecordingStream, path: &str, scene: &Scene) -> Result<(), Re
             .with_albedo_factor(rr::datatypes::Rgba32::from_unmultiplied_rgba(
                 150, 150, 150, 200,
             ));
-        rec.log_static(format!("{path}/surface"), &mesh)
-            .map_err(err)?;
+        put(format!("{path}/surface"), &mesh).map_err(err)?;
     }
     Ok(())
 }
@@ -102,7 +127,9 @@ pub fn log(
     scene: &Scene,
     traces: &[TrialTrace],
 ) -> Result<(), RecordError> {
-    object(rec, "object", scene)?;
+    rec.log_static("/", &rr::ViewCoordinates::RIGHT_HAND_Z_UP())
+        .map_err(err)?;
+    object(rec, "object_frame/object", scene, true)?;
     let cells: Vec<Vec<[f32; 3]>> = scene
         .cells
         .iter()
@@ -110,7 +137,7 @@ pub fn log(
         .map(|l| l.iter().map(|&p| f32s(p)).collect())
         .collect();
     rec.log_static(
-        "cells",
+        "object_frame/cells",
         &rr::LineStrips3D::new(cells).with_colors([rr::Color::from_rgb(180, 180, 180)]),
     )
     .map_err(err)?;
@@ -120,7 +147,7 @@ pub fn log(
         .map(|l| l.iter().map(|&p| f32s(p)).collect())
         .collect();
     rec.log_static(
-        "portals",
+        "object_frame/portals",
         &rr::LineStrips3D::new(portals).with_colors([rr::Color::from_rgb(106, 159, 212)]),
     )
     .map_err(err)?;
@@ -134,7 +161,7 @@ pub fn log(
         let grasp = rr::LineStrips3D::new([vec![f32s(s.tightest.0), f32s(s.tightest.1)]])
             .with_colors([rr::Color::from_rgb(r, g, b)])
             .with_labels([label]);
-        rec.log_static(format!("cage_sets/{}/grasp", s.id), &grasp)
+        rec.log_static(format!("object_frame/cage_sets/{}/grasp", s.id), &grasp)
             .map_err(err)?;
         let strips: Vec<Vec<[f32; 3]>> = s
             .cells
@@ -143,56 +170,55 @@ pub fn log(
             .map(|l| l.iter().map(|&p| f32s(p)).collect())
             .collect();
         rec.log_static(
-            format!("cage_sets/{}/cells", s.id),
+            format!("object_frame/cage_sets/{}/cells", s.id),
             &rr::LineStrips3D::new(strips).with_colors([rr::Color::from_rgb(r, g, b)]),
         )
         .map_err(err)?;
-        if s.critical_distance.is_finite() {
-            rec.log_static(
-                format!("cage_sets/{}/critical_distance", s.id),
-                &rr::Scalars::single(s.critical_distance),
-            )
-            .map_err(err)?;
-        }
     }
     let radius = scene.finger_radius as f32;
-    for t in traces {
-        let base = format!("trials/{}", t.trial);
+    let mut start = 0.0;
+    for (k, t) in traces.iter().enumerate() {
+        let (world, local) = (
+            format!("world/trials/{}", t.trial),
+            format!("object_frame/trials/{}", t.trial),
+        );
+        let plots = format!("plots/{}", t.trial);
         let finger_colour = match t.outcome {
             Outcome::Escaped { .. } => rr::Color::from_rgb(214, 39, 40),
             Outcome::Held => rr::Color::from_rgb(44, 160, 44),
             Outcome::Invalid { .. } => rr::Color::from_rgb(150, 150, 150),
         };
-        object(rec, &format!("{base}/world/object"), scene)?;
+        rec.set_duration_secs("recording_time", start);
+        rec.set_time_sequence("trial", k as i64);
+        object(rec, &format!("{world}/object"), scene, false)?;
         if let Some(path) = &t.escape_path {
             let strips = vec![
                 path.iter().map(|w| f32s(w.0)).collect::<Vec<_>>(),
                 path.iter().map(|w| f32s(w.1)).collect::<Vec<_>>(),
             ];
-            rec.log_static(
-                format!("{base}/object_frame/escape_path"),
+            rec.log(
+                format!("{local}/escape_path"),
                 &rr::LineStrips3D::new(strips).with_colors([rr::Color::from_rgb(230, 120, 20)]),
             )
             .map_err(err)?;
         }
         for f in &t.frames {
-            rec.set_duration_secs("sim_time", f.time);
+            rec.set_duration_secs("recording_time", start + f.time);
             let (tr, q) = f.object;
             let pose = rr::Transform3D::from_translation_rotation(
                 f32s(tr),
                 rr::Quaternion::from_xyzw([q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32]),
             );
-            rec.log(format!("{base}/world/object"), &pose)
-                .map_err(err)?;
+            rec.log(format!("{world}/object"), &pose).map_err(err)?;
             rec.log(
-                format!("{base}/world/fingers"),
+                format!("{world}/fingers"),
                 &rr::Points3D::new(f.fingers.map(f32s))
                     .with_radii([radius])
                     .with_colors([finger_colour]),
             )
             .map_err(err)?;
             rec.log(
-                format!("{base}/object_frame/fingers"),
+                format!("{local}/fingers"),
                 &rr::Points3D::new(f.fingers_local.map(f32s))
                     .with_radii([radius])
                     .with_colors([finger_colour]),
@@ -200,27 +226,85 @@ pub fn log(
             .map_err(err)?;
             let contacts: Vec<[f32; 3]> = f.contacts.iter().map(|c| f32s(c.0)).collect();
             rec.log(
-                format!("{base}/world/contacts"),
+                format!("{world}/contacts"),
                 &rr::Points3D::new(contacts)
                     .with_radii([0.3 * radius])
                     .with_colors([rr::Color::from_rgb(255, 150, 0)]),
             )
             .map_err(err)?;
+            let [a, b] = f.fingers;
+            let separation =
+                ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+            rec.log(
+                format!("{plots}/separation"),
+                &rr::Scalars::single(separation),
+            )
+            .map_err(err)?;
+            rec.log(
+                format!("{plots}/contacts"),
+                &rr::Scalars::single(f.contacts.len() as f64),
+            )
+            .map_err(err)?;
+            if let Some(d) = t.critical_distance {
+                rec.log(
+                    format!("{plots}/critical_distance"),
+                    &rr::Scalars::single(d),
+                )
+                .map_err(err)?;
+            }
         }
-        let end = t.frames.last().map_or(0.0, |f| f.time);
-        rec.set_duration_secs("sim_time", end);
+        let end = start + t.frames.last().map_or(0.0, |f| f.time);
+        rec.set_duration_secs("recording_time", end);
         let (text, level) = outcome_text(t);
         rec.log(
-            format!("{base}/outcome"),
+            format!("outcomes/{}", t.trial),
             &rr::TextLog::new(text).with_level(level),
         )
         .map_err(err)?;
-        if let Some(d) = t.critical_distance {
-            rec.log(format!("{base}/critical_distance"), &rr::Scalars::single(d))
+        // The trial leaves the stage before the next one enters.
+        rec.set_duration_secs("recording_time", end + 0.25);
+        for path in [&world, &local, &plots] {
+            rec.log(path.as_str(), &rr::Clear::recursive())
                 .map_err(err)?;
         }
+        start = end + 0.5;
     }
     Ok(())
+}
+
+/// The names of the blueprint's views, in order: world, object frame,
+/// plots, outcome log.
+pub const VIEW_NAMES: [&str; 4] = [
+    "World: the trials",
+    "Object frame: the solver's answer and the fingers",
+    "Separation, δ* and contacts over recording_time",
+    "Outcomes",
+];
+
+/// The layout the recording opens with: the world and the object frame side
+/// by side, the plots and the outcome log below.
+pub fn blueprint() -> bp::Blueprint {
+    bp::Blueprint::new(bp::Vertical::new([
+        bp::Horizontal::new([
+            bp::Spatial3DView::new(VIEW_NAMES[0])
+                .with_origin("/world")
+                .into(),
+            bp::Spatial3DView::new(VIEW_NAMES[1])
+                .with_origin("/object_frame")
+                .into(),
+        ])
+        .into(),
+        bp::Horizontal::new([
+            bp::TimeSeriesView::new(VIEW_NAMES[2])
+                .with_origin("/plots")
+                .into(),
+            bp::TextLogView::new(VIEW_NAMES[3])
+                .with_origin("/outcomes")
+                .into(),
+        ])
+        .into(),
+    ]))
+    .with_auto_views(false)
 }
 
 /// The recording as `.rrd` bytes.
@@ -228,6 +312,15 @@ pub fn rrd(name: &str, scene: &Scene, traces: &[TrialTrace]) -> Result<Vec<u8>, 
     let (rec, storage) = rr::RecordingStreamBuilder::new("cagecheck")
         .recording_name(name)
         .memory()
+        .map_err(err)?;
+    blueprint()
+        .send(
+            &rec,
+            bp::BlueprintActivation {
+                make_active: true,
+                make_default: true,
+            },
+        )
         .map_err(err)?;
     log(&rec, scene, traces)?;
     rec.flush_blocking().map_err(err)?;
