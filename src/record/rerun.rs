@@ -282,7 +282,8 @@ pub const VIEW_NAMES: [&str; 4] = [
 ];
 
 /// The layout the recording opens with: the world and the object frame side
-/// by side, the plots and the outcome log below.
+/// by side, the plots and the outcome log below; the time panel on
+/// `recording_time`, playing the trials in a loop.
 pub fn blueprint() -> bp::Blueprint {
     bp::Blueprint::new(bp::Vertical::new([
         bp::Horizontal::new([
@@ -305,6 +306,12 @@ pub fn blueprint() -> bp::Blueprint {
         .into(),
     ]))
     .with_auto_views(false)
+    .with_time_panel(
+        bp::TimePanel::new()
+            .with_timeline("recording_time")
+            .with_play_state(bp::components::PlayState::Playing)
+            .with_loop_mode(bp::components::LoopMode::All),
+    )
 }
 
 /// The recording as `.rrd` bytes.
