@@ -406,8 +406,13 @@ fn mcap_reads_back_with_foxglove_schemas_in_time_order() {
 fn rrd_decodes_with_its_blueprint_and_trials_one_after_another() {
     let (scene, traces, _) = recorded();
     assert!(traces.len() >= 2, "need trials to order");
-    let bytes = record::rerun::rrd("i-beam", &scene, &traces).unwrap();
+    let provenance: BTreeMap<String, String> =
+        [("seed".to_string(), "14194966728679492740".to_string())]
+            .into_iter()
+            .collect();
+    let bytes = record::rerun::rrd_with("i-beam", &scene, &traces, &provenance).unwrap();
     let mut paths = std::collections::BTreeSet::new();
+    let mut properties_text = String::new();
     let mut blueprint_text = String::new();
     let mut blueprint_chunks = 0;
     // Per trial: the range of each timeline its entities are logged on.
@@ -423,6 +428,9 @@ fn rrd_decodes_with_its_blueprint_and_trials_one_after_another() {
             }
             let path = chunk.entity_path().to_string();
             paths.insert(path.clone());
+            if path.contains("provenance") {
+                properties_text += &chunk.to_string();
+            }
             let parts: Vec<&str> = path.trim_start_matches('/').split('/').collect();
             let trial = match parts.as_slice() {
                 ["world" | "object_frame", "trials", id, ..] | ["plots" | "outcomes", id, ..] => {
@@ -445,6 +453,11 @@ fn rrd_decodes_with_its_blueprint_and_trials_one_after_another() {
             }
         }
     }
+    // The provenance is a recording property, the seed in full.
+    assert!(
+        properties_text.contains("14194966728679492740"),
+        "{properties_text}"
+    );
     // The blueprint is in the file and names the views.
     assert!(blueprint_chunks > 0, "no blueprint");
     for name in record::rerun::VIEW_NAMES {

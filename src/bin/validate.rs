@@ -290,13 +290,15 @@ fn write_recordings(
                     },
                 )
                 .map_err(|e| Failure::output(format!("--connect: {e}")))?;
+            record::rerun::send_provenance(&stream, &provenance.entries).map_err(failed)?;
             record::rerun::log(&stream, scene, traces).map_err(failed)?;
             stream
                 .flush_blocking()
                 .map_err(|e| Failure::output(format!("--connect: {e}")))?;
         }
         None => {
-            let rrd = record::rerun::rrd(name, scene, traces).map_err(failed)?;
+            let rrd = record::rerun::rrd_with(name, scene, traces, &provenance.entries)
+                .map_err(failed)?;
             let file = base.with_extension("rrd");
             write_atomic(&file, &rrd)?;
         }

@@ -314,8 +314,38 @@ pub fn blueprint() -> bp::Blueprint {
     )
 }
 
-/// The recording as `.rrd` bytes.
+/// Sends `properties` (the scenario file, the crate version, the command
+/// line, the seed, …) as the recording property `provenance`, one text
+/// field per key.
+pub fn send_provenance(
+    rec: &rr::RecordingStream,
+    properties: &std::collections::BTreeMap<String, String>,
+) -> Result<(), RecordError> {
+    if properties.is_empty() {
+        return Ok(());
+    }
+    let mut values = rr::AnyValues::default();
+    for (key, value) in properties {
+        let field = rr::ComponentIdentifier::try_new(key)
+            .map_err(|e| RecordError::Rerun(format!("property {key:?}: {e}")))?;
+        values = values.with_component::<rr::components::Text>(field, [value.as_str()]);
+    }
+    rec.send_property("provenance", &values).map_err(err)
+}
+
+/// The recording as `.rrd` bytes, without provenance.
 pub fn rrd(name: &str, scene: &Scene, traces: &[TrialTrace]) -> Result<Vec<u8>, RecordError> {
+    rrd_with(name, scene, traces, &Default::default())
+}
+
+/// The recording as `.rrd` bytes, with its blueprint and its provenance
+/// as recording properties.
+pub fn rrd_with(
+    name: &str,
+    scene: &Scene,
+    traces: &[TrialTrace],
+    properties: &std::collections::BTreeMap<String, String>,
+) -> Result<Vec<u8>, RecordError> {
     let (rec, storage) = rr::RecordingStreamBuilder::new("cagecheck")
         .recording_name(name)
         .memory()
@@ -329,6 +359,7 @@ pub fn rrd(name: &str, scene: &Scene, traces: &[TrialTrace]) -> Result<Vec<u8>, 
             },
         )
         .map_err(err)?;
+    send_provenance(&rec, properties)?;
     log(&rec, scene, traces)?;
     rec.flush_blocking().map_err(err)?;
     rr::sink::MemorySinkStorage::concat_memory_sinks_as_bytes(&[&storage]).map_err(err)
