@@ -210,6 +210,19 @@ pub fn band<const D: usize, O, F: FreeSpace<D>>(
     bracket + (2.0 * physics.allowed_error + physics.prediction) * size
 }
 
+/// The pushes' guide: the rigid motion that makes the fingers at `x`
+/// follow the solver's escape path (none for a shut-in placement).
+fn escape_guide<const D: usize, O, F: FreeSpace<D>>(
+    solution: &Solution<D, O, F>,
+    x: &crate::cage::Placement<D>,
+) -> Option<crate::sim::Motion<D>> {
+    solution
+        .map
+        .escape_path(x)
+        .ok()
+        .and_then(|p| escape_motion(&p))
+}
+
 /// Runs the trials of `settings` for a solution and its engine (the
 /// solution must be for the engine's finger radius), replays the predicted
 /// escapes, and summarises. `progress` hears the trial count once, then each
@@ -236,13 +249,7 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
     progress(Progress::Planned {
         trials: chosen.len(),
     });
-    let guide = |x: &crate::cage::Placement<D>| {
-        solution
-            .map
-            .escape_path(x)
-            .ok()
-            .and_then(|p| escape_motion(&p))
-    };
+    let guide = |x: &crate::cage::Placement<D>| escape_guide(solution, x);
     let clock = Instant::now();
     let records: Vec<TrialRecord> = chosen
         .par_iter()
@@ -350,13 +357,7 @@ pub fn record_traces<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
     selection: Selection,
     progress: &(dyn Fn(Progress) + Sync),
 ) -> Vec<TrialTrace> {
-    let guide = |x: &crate::cage::Placement<D>| {
-        solution
-            .map
-            .escape_path(x)
-            .ok()
-            .and_then(|p| escape_motion(&p))
-    };
+    let guide = |x: &crate::cage::Placement<D>| escape_guide(solution, x);
     let chosen = crate::record::select(&v.records, &v.summary.violations, selection);
     progress(Progress::Recording {
         trials: chosen.len(),
