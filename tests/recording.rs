@@ -494,3 +494,88 @@ fn rrd_decodes_with_its_blueprint_and_trials_one_after_another() {
         assert!(paths.contains(&want), "missing {want} in {paths:?}");
     }
 }
+
+/// The text of each blueprint chunk of an `.rrd`, and of each data chunk by
+/// entity path.
+fn rrd_chunks(bytes: &[u8]) -> (Vec<String>, BTreeMap<String, String>) {
+    let mut blueprint = Vec::new();
+    let mut data: BTreeMap<String, String> = BTreeMap::new();
+    for msg in re_log_encoding::DecoderApp::decode_eager(std::io::Cursor::new(bytes)).unwrap() {
+        if let rerun::log::LogMsg::ArrowMsg(store, arrow) = &msg.unwrap() {
+            let chunk = rerun::log::Chunk::from_arrow_msg(arrow).unwrap();
+            if store.is_blueprint() {
+                blueprint.push(chunk.to_string());
+            } else {
+                *data.entry(chunk.entity_path().to_string()).or_default() += &chunk.to_string();
+            }
+        }
+    }
+    (blueprint, data)
+}
+
+/// The view class the blueprint gives the view named `name`.
+fn view_class(blueprint: &[String], name: &str) -> String {
+    let chunks: Vec<&String> = blueprint
+        .iter()
+        .filter(|c| {
+            c.contains("ViewBlueprint:class_identifier") && c.contains(&format!("[{name}]"))
+        })
+        .collect();
+    assert_eq!(chunks.len(), 1, "view {name:?}");
+    ["2D", "3D", "TimeSeries", "TextLog"]
+        .into_iter()
+        .find(|k| chunks[0].contains(&format!("[{k}]")))
+        .unwrap_or_else(|| panic!("view {name:?} has no known class"))
+        .to_string()
+}
+
+#[test]
+fn rrd_views_and_archetypes_follow_the_scene_dimension() {
+    // A planar scene: 2-D views, 2-D archetypes.
+    let (scene, traces, _) = recorded();
+    let (blueprint, data) = rrd_chunks(&record::rerun::rrd("i-beam", &scene, &traces).unwrap());
+    let views = record::rerun::VIEW_NAMES;
+    assert_eq!(view_class(&blueprint, views[0]), "2D");
+    assert_eq!(view_class(&blueprint, views[1]), "2D");
+    assert_eq!(view_class(&blueprint, views[2]), "TimeSeries");
+    assert_eq!(view_class(&blueprint, views[3]), "TextLog");
+    let t = traces[0].trial;
+    for (path, archetype) in [
+        ("/object_frame/object/outline".to_string(), "LineStrips2D"),
+        ("/object_frame/cells".into(), "LineStrips2D"),
+        ("/object_frame/cage_sets/0/grasp".into(), "LineStrips2D"),
+        (format!("/world/trials/{t}/object/outline"), "LineStrips2D"),
+        (format!("/world/trials/{t}/fingers"), "Points2D"),
+        (format!("/object_frame/trials/{t}/fingers"), "Points2D"),
+    ] {
+        let text = &data[&path];
+        assert!(
+            text.contains(&format!("archetype: {archetype}")),
+            "{path} not {archetype}"
+        );
+        // Components are named `Archetype:field` (ids are bare hex).
+        assert!(!text.contains("3D:"), "{path} has a 3-D archetype");
+    }
+    assert!(
+        !data.contains_key("/"),
+        "no 3-D view coordinates for a planar scene"
+    );
+    // A polyhedral scene (a cube): 3-D views with view coordinates, 3-D
+    // archetypes.
+    let cube = common::solid::grid_solid(&[0.0, 1.0], &[0.0, 1.0], &[0.0, 1.0], |_, _, _| true);
+    let scene3 = Scene::spatial(&common::solve3(&cube), 0.0);
+    let (blueprint, data) = rrd_chunks(&record::rerun::rrd("cube", &scene3, &[]).unwrap());
+    assert_eq!(view_class(&blueprint, views[0]), "3D");
+    assert_eq!(view_class(&blueprint, views[1]), "3D");
+    assert!(data["/"].contains("ViewCoordinates"));
+    for (path, archetype) in [
+        ("/object_frame/object/outline", "LineStrips3D"),
+        ("/object_frame/object/surface", "Mesh3D"),
+        ("/object_frame/cells", "LineStrips3D"),
+    ] {
+        assert!(
+            data[path].contains(&format!("archetype: {archetype}")),
+            "{path} not {archetype}"
+        );
+    }
+}

@@ -21,8 +21,11 @@
 //! each trial's entities are cleared when it ends, so no two trials are on
 //! screen at once. Fingers are coloured by the trial's outcome: red
 //! escaped, green held, grey invalid. The blueprint: the world and the
-//! object frame side by side (3-D views, z up), the plots and the outcome
-//! log below.
+//! object frame side by side, the plots and the outcome log below. A planar
+//! scene is drawn with 2-D archetypes (`LineStrips2D`, `Points2D`) in
+//! `Spatial2DView`s (rerun's 2-D views put y down, so the scene shows
+//! mirrored top to bottom); a polyhedral one with 3-D archetypes in
+//! `Spatial3DView`s, z up (`ViewCoordinates` at the root).
 
 use ::rerun as rr;
 
@@ -45,6 +48,66 @@ fn f32s(p: P3) -> [f32; 3] {
     [p[0] as f32, p[1] as f32, p[2] as f32]
 }
 
+fn f32s2(p: P3) -> [f32; 2] {
+    [p[0] as f32, p[1] as f32]
+}
+
+/// Coloured (and optionally labelled) line strips in the scene's
+/// dimension: `LineStrips2D` for a planar scene (its points lie in z = 0),
+/// `LineStrips3D` for a polyhedral one.
+fn coloured_strips(
+    dimension: usize,
+    lines: &[Vec<P3>],
+    colour: rr::Color,
+    label: Option<String>,
+) -> Box<dyn rr::AsComponents> {
+    if dimension == 2 {
+        let s = rr::LineStrips2D::new(
+            lines
+                .iter()
+                .map(|l| l.iter().map(|&p| f32s2(p)).collect::<Vec<_>>()),
+        )
+        .with_colors([colour]);
+        Box::new(match label {
+            Some(l) => s.with_labels([l]),
+            None => s,
+        })
+    } else {
+        let s = rr::LineStrips3D::new(
+            lines
+                .iter()
+                .map(|l| l.iter().map(|&p| f32s(p)).collect::<Vec<_>>()),
+        )
+        .with_colors([colour]);
+        Box::new(match label {
+            Some(l) => s.with_labels([l]),
+            None => s,
+        })
+    }
+}
+
+/// Points of one radius and colour in the scene's dimension.
+fn points(
+    dimension: usize,
+    at: &[P3],
+    radius: f32,
+    colour: rr::Color,
+) -> Box<dyn rr::AsComponents> {
+    if dimension == 2 {
+        Box::new(
+            rr::Points2D::new(at.iter().map(|&p| f32s2(p)))
+                .with_radii([radius])
+                .with_colors([colour]),
+        )
+    } else {
+        Box::new(
+            rr::Points3D::new(at.iter().map(|&p| f32s(p)))
+                .with_radii([radius])
+                .with_colors([colour]),
+        )
+    }
+}
+
 fn err(e: impl std::fmt::Display) -> RecordError {
     RecordError::Rerun(e.to_string())
 }
@@ -65,14 +128,14 @@ fn object(
             rec.log(p, a)
         }
     };
-    let strips: Vec<Vec<[f32; 3]>> = scene
-        .object_lines
-        .iter()
-        .map(|l| l.iter().map(|&p| f32s(p)).collect())
-        .collect();
     put(
         format!("{path}/outline"),
-        &rr::LineStrips3D::new(strips).with_colors([rr::Color::from_rgb(60, 60, 60)]),
+        &*coloured_strips(
+            scene.dimension,
+            &scene.object_lines,
+            rr::Color::from_rgb(60, 60, 60),
+            None,
+        ),
     )
     .map_err(err)?;
     if let Some((v, t)) = &scene.object_mesh {
@@ -121,57 +184,60 @@ pub fn outcome_text(t: &TrialTrace) -> (String, &'static str) {
     }
 }
 
-/// Logs a whole recording into `rec` (a file, memory or a live viewer).
+/// Logs a whole recording into `rec` (a file, memory or a live viewer),
+/// with its scene's blueprint ([`blueprint_for`]), made active and default.
 pub fn log(
     rec: &rr::RecordingStream,
     scene: &Scene,
     traces: &[TrialTrace],
 ) -> Result<(), RecordError> {
-    rec.log_static("/", &rr::ViewCoordinates::RIGHT_HAND_Z_UP())
+    let d = scene.dimension;
+    blueprint_for(scene)
+        .send(
+            rec,
+            bp::BlueprintActivation {
+                make_active: true,
+                make_default: true,
+            },
+        )
         .map_err(err)?;
+    if d != 2 {
+        rec.log_static("/", &rr::ViewCoordinates::RIGHT_HAND_Z_UP())
+            .map_err(err)?;
+    }
     object(rec, "object_frame/object", scene, true)?;
-    let cells: Vec<Vec<[f32; 3]>> = scene
-        .cells
-        .iter()
-        .flatten()
-        .map(|l| l.iter().map(|&p| f32s(p)).collect())
-        .collect();
+    let cells: Vec<Vec<P3>> = scene.cells.iter().flatten().cloned().collect();
     rec.log_static(
         "object_frame/cells",
-        &rr::LineStrips3D::new(cells).with_colors([rr::Color::from_rgb(180, 180, 180)]),
+        &*coloured_strips(d, &cells, rr::Color::from_rgb(180, 180, 180), None),
     )
     .map_err(err)?;
-    let portals: Vec<Vec<[f32; 3]>> = scene
-        .portals
-        .iter()
-        .map(|l| l.iter().map(|&p| f32s(p)).collect())
-        .collect();
     rec.log_static(
         "object_frame/portals",
-        &rr::LineStrips3D::new(portals).with_colors([rr::Color::from_rgb(106, 159, 212)]),
+        &*coloured_strips(d, &scene.portals, rr::Color::from_rgb(106, 159, 212), None),
     )
     .map_err(err)?;
     for s in &scene.cage_sets {
         let [r, g, b] = PALETTE[s.id % PALETTE.len()];
+        let colour = rr::Color::from_rgb(r, g, b);
         let label = if s.critical_distance.is_finite() {
             format!("set {} δ*={:.4}", s.id, s.critical_distance)
         } else {
             format!("set {} δ*=inf", s.id)
         };
-        let grasp = rr::LineStrips3D::new([vec![f32s(s.tightest.0), f32s(s.tightest.1)]])
-            .with_colors([rr::Color::from_rgb(r, g, b)])
-            .with_labels([label]);
-        rec.log_static(format!("object_frame/cage_sets/{}/grasp", s.id), &grasp)
-            .map_err(err)?;
-        let strips: Vec<Vec<[f32; 3]>> = s
+        rec.log_static(
+            format!("object_frame/cage_sets/{}/grasp", s.id),
+            &*coloured_strips(d, &[vec![s.tightest.0, s.tightest.1]], colour, Some(label)),
+        )
+        .map_err(err)?;
+        let strips: Vec<Vec<P3>> = s
             .cells
             .iter()
-            .flat_map(|&c| scene.cells[c].iter())
-            .map(|l| l.iter().map(|&p| f32s(p)).collect())
+            .flat_map(|&c| scene.cells[c].iter().cloned())
             .collect();
         rec.log_static(
             format!("object_frame/cage_sets/{}/cells", s.id),
-            &rr::LineStrips3D::new(strips).with_colors([rr::Color::from_rgb(r, g, b)]),
+            &*coloured_strips(d, &strips, colour, None),
         )
         .map_err(err)?;
     }
@@ -193,12 +259,12 @@ pub fn log(
         object(rec, &format!("{world}/object"), scene, false)?;
         if let Some(path) = &t.escape_path {
             let strips = vec![
-                path.iter().map(|w| f32s(w.0)).collect::<Vec<_>>(),
-                path.iter().map(|w| f32s(w.1)).collect::<Vec<_>>(),
+                path.iter().map(|w| w.0).collect::<Vec<_>>(),
+                path.iter().map(|w| w.1).collect::<Vec<_>>(),
             ];
             rec.log(
                 format!("{local}/escape_path"),
-                &rr::LineStrips3D::new(strips).with_colors([rr::Color::from_rgb(230, 120, 20)]),
+                &*coloured_strips(d, &strips, rr::Color::from_rgb(230, 120, 20), None),
             )
             .map_err(err)?;
         }
@@ -212,24 +278,18 @@ pub fn log(
             rec.log(format!("{world}/object"), &pose).map_err(err)?;
             rec.log(
                 format!("{world}/fingers"),
-                &rr::Points3D::new(f.fingers.map(f32s))
-                    .with_radii([radius])
-                    .with_colors([finger_colour]),
+                &*points(d, &f.fingers, radius, finger_colour),
             )
             .map_err(err)?;
             rec.log(
                 format!("{local}/fingers"),
-                &rr::Points3D::new(f.fingers_local.map(f32s))
-                    .with_radii([radius])
-                    .with_colors([finger_colour]),
+                &*points(d, &f.fingers_local, radius, finger_colour),
             )
             .map_err(err)?;
-            let contacts: Vec<[f32; 3]> = f.contacts.iter().map(|c| f32s(c.0)).collect();
+            let contacts: Vec<P3> = f.contacts.iter().map(|c| c.0).collect();
             rec.log(
                 format!("{world}/contacts"),
-                &rr::Points3D::new(contacts)
-                    .with_radii([0.3 * radius])
-                    .with_colors([rr::Color::from_rgb(255, 150, 0)]),
+                &*points(d, &contacts, 0.3 * radius, rr::Color::from_rgb(255, 150, 0)),
             )
             .map_err(err)?;
             let [a, b] = f.fingers;
@@ -281,18 +341,32 @@ pub const VIEW_NAMES: [&str; 4] = [
     "Outcomes",
 ];
 
-/// The layout the recording opens with: the world and the object frame side
-/// by side, the plots and the outcome log below; the time panel on
-/// `recording_time`, playing the trials in a loop.
+/// The layout a polyhedral recording opens with (3-D views, z up); see
+/// [`blueprint_for`]. [`log`] sends the layout of its scene itself.
 pub fn blueprint() -> bp::Blueprint {
+    layout(3)
+}
+
+/// The layout the recording of `scene` opens with: the world and the object
+/// frame side by side (`Spatial2DView`s for a planar scene,
+/// `Spatial3DView`s for a polyhedral one), the plots and the outcome log
+/// below; the time panel on `recording_time`, playing the trials in a loop.
+pub fn blueprint_for(scene: &Scene) -> bp::Blueprint {
+    layout(scene.dimension)
+}
+
+fn layout(dimension: usize) -> bp::Blueprint {
+    let spatial = |name: &str, origin: &str| -> bp::ContainerLike {
+        if dimension == 2 {
+            bp::Spatial2DView::new(name).with_origin(origin).into()
+        } else {
+            bp::Spatial3DView::new(name).with_origin(origin).into()
+        }
+    };
     bp::Blueprint::new(bp::Vertical::new([
         bp::Horizontal::new([
-            bp::Spatial3DView::new(VIEW_NAMES[0])
-                .with_origin("/world")
-                .into(),
-            bp::Spatial3DView::new(VIEW_NAMES[1])
-                .with_origin("/object_frame")
-                .into(),
+            spatial(VIEW_NAMES[0], "/world"),
+            spatial(VIEW_NAMES[1], "/object_frame"),
         ])
         .into(),
         bp::Horizontal::new([
@@ -349,15 +423,6 @@ pub fn rrd_with(
     let (rec, storage) = rr::RecordingStreamBuilder::new("cagecheck")
         .recording_name(name)
         .memory()
-        .map_err(err)?;
-    blueprint()
-        .send(
-            &rec,
-            bp::BlueprintActivation {
-                make_active: true,
-                make_default: true,
-            },
-        )
         .map_err(err)?;
     send_provenance(&rec, properties)?;
     log(&rec, scene, traces)?;
