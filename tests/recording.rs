@@ -91,6 +91,14 @@ fn the_default_selection_is_small_and_replays_exactly() {
                 }
             }
         }
+        // The plotted penetration is the deepest contact's depth, never
+        // negative.
+        for f in &t.frames {
+            let p = f.penetration();
+            assert!(p >= 0.0);
+            assert!(f.contacts.iter().all(|c| c.1 <= p));
+            assert!(p == 0.0 || f.contacts.iter().any(|c| c.1 == p));
+        }
         let times: Vec<f64> = t.frames.iter().map(|f| f.time).collect();
         assert!(times.windows(2).all(|w| w[0] < w[1]));
     }
@@ -490,6 +498,8 @@ fn rrd_decodes_with_its_blueprint_and_trials_one_after_another() {
         format!("/object_frame/trials/{t}/fingers"),
         format!("/outcomes/{t}"),
         format!("/plots/{t}/separation"),
+        format!("/plots/{t}/contacts"),
+        format!("/plots/{t}/penetration"),
     ] {
         assert!(paths.contains(&want), "missing {want} in {paths:?}");
     }

@@ -159,6 +159,14 @@ pub struct Frame {
     pub contacts: Vec<(P3, f64)>,
 }
 
+impl Frame {
+    /// The deepest finger–object penetration at this instant: the largest
+    /// contact depth, 0 when no contact penetrates.
+    pub fn penetration(&self) -> f64 {
+        self.contacts.iter().map(|c| c.1).fold(0.0, f64::max)
+    }
+}
+
 /// A recorded trial.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrialTrace {

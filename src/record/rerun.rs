@@ -14,7 +14,9 @@
 //! - `outcomes/<id>` (a text log entry: info for a hold, warning for an
 //!   escape or an invalid trial, error for a violation);
 //! - `plots/<id>/separation`, `plots/<id>/critical_distance` (δ* of the
-//!   placement, a line over the trial) and `plots/<id>/contacts` (count).
+//!   placement, a line over the trial), `plots/<id>/contacts` (count) and
+//!   `plots/<id>/penetration` (the deepest contact's depth, 0 without
+//!   contact).
 //!
 //! Trials follow one another on the `recording_time` timeline (each starts
 //! half a second after the previous one ended; `trial` counts them), and
@@ -305,6 +307,11 @@ pub fn log(
                 &rr::Scalars::single(f.contacts.len() as f64),
             )
             .map_err(err)?;
+            rec.log(
+                format!("{plots}/penetration"),
+                &rr::Scalars::single(f.penetration()),
+            )
+            .map_err(err)?;
             if let Some(d) = t.critical_distance {
                 rec.log(
                     format!("{plots}/critical_distance"),
@@ -337,7 +344,7 @@ pub fn log(
 pub const VIEW_NAMES: [&str; 4] = [
     "World: the trials",
     "Object frame: the solver's answer and the fingers",
-    "Separation, δ* and contacts over recording_time",
+    "Separation, δ*, contacts and penetration over recording_time",
     "Outcomes",
 ];
 
