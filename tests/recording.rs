@@ -589,3 +589,42 @@ fn rrd_views_and_archetypes_follow_the_scene_dimension() {
         );
     }
 }
+
+#[test]
+fn the_foxglove_layout_names_the_recordings_topics_and_root() {
+    let layout: Value = serde_json::from_str(include_str!("../docs/foxglove-layout.json")).unwrap();
+    let (scene, traces, _) = recorded();
+    let bytes = record::mcap::mcap(&scene, &traces).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let topics: std::collections::BTreeSet<String> =
+        summary.channels.values().map(|c| c.topic.clone()).collect();
+    let panels = layout["configById"].as_object().unwrap();
+    // The layout tree places exactly the configured panels.
+    let tree = &layout["layout"];
+    let mut placed = vec![
+        tree["first"].as_str().unwrap(),
+        tree["second"].as_str().unwrap(),
+    ];
+    placed.sort_unstable();
+    let mut configured: Vec<&str> = panels.keys().map(String::as_str).collect();
+    configured.sort_unstable();
+    assert_eq!(placed, configured);
+    let three_d = panels
+        .iter()
+        .find(|(id, _)| id.starts_with("3D!"))
+        .unwrap()
+        .1;
+    // The 3-D panel follows the root of /tf and shows the two scene topics.
+    assert_eq!(three_d["followTf"], "world");
+    for topic in ["/scene", "/trials"] {
+        assert_eq!(three_d["topics"][topic]["visible"], true, "{topic}");
+        assert!(topics.contains(topic), "{topic} not in the .mcap");
+    }
+    let raw = panels
+        .iter()
+        .find(|(id, _)| id.starts_with("RawMessages!"))
+        .unwrap()
+        .1;
+    assert_eq!(raw["topicPath"], "/outcomes");
+    assert!(topics.contains("/outcomes"));
+}
