@@ -281,15 +281,6 @@ fn write_recordings(
                 builder.connect_grpc_opts(url.to_string())
             }
             .map_err(|e| Failure::output(format!("--connect: {e}")))?;
-            record::rerun::blueprint()
-                .send(
-                    &stream,
-                    rerun::blueprint::BlueprintActivation {
-                        make_active: true,
-                        make_default: true,
-                    },
-                )
-                .map_err(|e| Failure::output(format!("--connect: {e}")))?;
             record::rerun::send_provenance(&stream, &provenance.entries).map_err(failed)?;
             record::rerun::log(&stream, scene, traces).map_err(failed)?;
             stream

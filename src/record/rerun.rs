@@ -348,12 +348,6 @@ pub const VIEW_NAMES: [&str; 4] = [
     "Outcomes",
 ];
 
-/// The layout a polyhedral recording opens with (3-D views, z up); see
-/// [`blueprint_for`]. [`log`] sends the layout of its scene itself.
-pub fn blueprint() -> bp::Blueprint {
-    layout(3)
-}
-
 /// The layout the recording of `scene` opens with: the world and the object
 /// frame side by side (`Spatial2DView`s for a planar scene,
 /// `Spatial3DView`s for a polyhedral one), the plots and the outcome log
