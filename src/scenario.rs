@@ -216,6 +216,19 @@ impl Scenario {
         }
     }
 
+    /// The validation settings this scenario asks for (all shards).
+    #[cfg(feature = "harness")]
+    pub fn validation_settings(&self) -> crate::validation::Settings {
+        crate::validation::Settings {
+            radius: self.fingers.radius,
+            solver: self.solver,
+            physics: self.physics,
+            trials: self.trials.clone(),
+            expect: self.expect,
+            shard: None,
+        }
+    }
+
     /// True when the object is a polyhedron.
     pub fn is_spatial(&self) -> bool {
         self.object.mesh.is_some() || self.object.vertices.is_some()

@@ -11,7 +11,7 @@ use std::path::Path;
 use cagecheck::compare::Summary;
 use cagecheck::scenario::Scenario;
 use cagecheck::sim::plan::Selection;
-use cagecheck::validation::{self, Settings, Validation};
+use cagecheck::validation::{self, Validation};
 use serde_json::{json, Value};
 
 /// The scenario at `path` validated with the quick plan, as `validate --quick` runs it.
@@ -22,14 +22,7 @@ fn quick(path: &Path) -> Validation {
     let object = s
         .object(|p| std::fs::read(dir.join(p)).map_err(|e| e.to_string()))
         .unwrap();
-    let mut settings = Settings {
-        radius: s.fingers.radius,
-        solver: s.solver,
-        physics: s.physics,
-        trials: s.trials.clone(),
-        expect: s.expect,
-        shard: None,
-    };
+    let mut settings = s.validation_settings();
     settings.quick();
     settings.trials.record = Selection::Off;
     validation::run(&name, &object, &settings, &|_| {})

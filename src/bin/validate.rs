@@ -100,12 +100,8 @@ fn scenario_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, Failure> {
 /// The scenario's validation settings as the command line adjusts them.
 fn settings(scenario: &Scenario, shard: Option<Shard>, quick: bool, rec: &RecordTo) -> Settings {
     let mut settings = Settings {
-        radius: scenario.fingers.radius,
-        solver: scenario.solver,
-        physics: scenario.physics,
-        trials: scenario.trials.clone(),
-        expect: scenario.expect,
         shard,
+        ..scenario.validation_settings()
     };
     if quick {
         settings.quick();

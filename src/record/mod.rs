@@ -14,7 +14,7 @@ pub mod mcap;
 pub mod rerun;
 
 use crate::compare::TrialRecord;
-pub use crate::sim::plan::Selection;
+use crate::sim::plan::Selection;
 use crate::sim::{
     lift3, run_observed, Engine, Guide, Mode, Outcome, PhysicsParams, TrialSpec, World,
 };
