@@ -20,7 +20,7 @@ chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
     --window-size=1600,1000 --remote-debugging-port=9222 about:blank >"$out/chromium.log" 2>&1 &
 browser=$!
 # The rerun command is a wrapper: stop the viewer it started too.
-trap 'pkill -P $viewer 2>/dev/null; kill $browser $viewer 2>/dev/null; rm -rf "$out"' EXIT
+trap 'pkill -P $viewer 2>/dev/null; kill $browser $viewer 2>/dev/null; wait 2>/dev/null; rm -rf "$out" 2>/dev/null || true' EXIT
 sleep 5
 python3 scripts/cdp_screenshot.py \
     "http://127.0.0.1:9090?url=rerun%2Bhttp%3A%2F%2Flocalhost%3A9876%2Fproxy" \

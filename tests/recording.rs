@@ -48,7 +48,9 @@ fn recorded() -> (
     };
     let v = validate("i-beam", &s, &engine, &settings, &|_| {}).unwrap();
     let traces = record_traces(&s, &engine, &v, Selection::Default, &|_| {});
-    (Scene::planar(&s, r), traces, v)
+    let mut scene = Scene::planar(&s, r);
+    scene.band = v.tau;
+    (scene, traces, v)
 }
 
 #[test]
@@ -105,9 +107,10 @@ fn the_default_selection_is_small_and_replays_exactly() {
 }
 
 /// Checks `v` against a JSON schema, for the keywords the vendored schemas
-/// use (`type`, `properties`, `items`, `enum`, `const`, `oneOf`, `minimum`,
-/// `maximum`; `title`, `description` and `$comment` are annotations);
-/// any other keyword fails the check rather than pass unchecked.
+/// use (`type`, `properties`, `required`, `items`, `enum`, `const`,
+/// `oneOf`, `minimum`, `maximum`, and `contentEncoding: base64`; `title`,
+/// `description` and `$comment` are annotations); any other keyword fails
+/// the check rather than pass unchecked.
 fn check_schema(schema: &Value, v: &Value, at: &str) -> Result<(), String> {
     let s = schema
         .as_object()
@@ -122,6 +125,8 @@ fn check_schema(schema: &Value, v: &Value, at: &str) -> Result<(), String> {
             "oneOf",
             "minimum",
             "maximum",
+            "required",
+            "contentEncoding",
             "title",
             "description",
             "$comment",
@@ -149,6 +154,28 @@ fn check_schema(schema: &Value, v: &Value, at: &str) -> Result<(), String> {
         });
         if !ok {
             return Err(format!("{at}: {v} is not of type {types:?}"));
+        }
+    }
+    if let (Some(Value::Array(required)), Some(obj)) = (s.get("required"), v.as_object()) {
+        for k in required {
+            let k = k.as_str().ok_or(format!("{at}: bad required keyword"))?;
+            if !obj.contains_key(k) {
+                return Err(format!("{at}: required field {k} missing"));
+            }
+        }
+    }
+    if let Some(e) = s.get("contentEncoding") {
+        if e != "base64" {
+            return Err(format!("{at}: unchecked content encoding {e}"));
+        }
+        let text = v.as_str().unwrap_or("");
+        let ok = text.len() % 4 == 0
+            && text
+                .trim_end_matches('=')
+                .bytes()
+                .all(|c| c.is_ascii_alphanumeric() || c == b'+' || c == b'/');
+        if !ok {
+            return Err(format!("{at}: not base64"));
         }
     }
     if let Some(c) = s.get("const") {
@@ -210,6 +237,25 @@ fn the_schema_checker_rejects_what_it_should() {
     ] {
         assert!(check_schema(&schema, &bad, "").is_err(), "{bad}");
     }
+    // Foxglove's own schema: a transform needs every field it lists as
+    // required.
+    let tf: Value = serde_json::from_str(include_str!(
+        "../src/record/schemas/foxglove/FrameTransform.json"
+    ))
+    .unwrap();
+    let v = |x: f64| serde_json::json!({"x": x, "y": 0.0, "z": 0.0});
+    let q = serde_json::json!({"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0});
+    let t = serde_json::json!({"sec": 0, "nsec": 0});
+    let good = serde_json::json!({"timestamp": t, "parent_frame_id": "world", "child_frame_id": "object", "translation": v(1.0), "rotation": q});
+    assert!(check_schema(&tf, &good, "").is_ok());
+    for missing in ["timestamp", "child_frame_id", "translation", "rotation"] {
+        let mut bad = good.clone();
+        bad.as_object_mut().unwrap().remove(missing);
+        assert!(check_schema(&tf, &bad, "").is_err(), "{missing}");
+    }
+    let mut bad = good.clone();
+    bad["translation"].as_object_mut().unwrap().remove("z");
+    assert!(check_schema(&tf, &bad, "").is_err());
 }
 
 #[test]
@@ -232,14 +278,15 @@ fn mcap_is_one_transform_tree_with_trials_deleted_and_provenance() {
     let mut shown: BTreeMap<String, u64> = BTreeMap::new();
     let mut deleted: BTreeMap<String, u64> = BTreeMap::new();
     let mut objects_sent: BTreeMap<String, usize> = BTreeMap::new();
+    let mut arrows = 0usize;
     let schemas: BTreeMap<&str, Value> = [
         (
             "foxglove.SceneUpdate",
-            include_str!("../src/record/schemas/SceneUpdate.json"),
+            include_str!("../src/record/schemas/foxglove/SceneUpdate.json"),
         ),
         (
             "foxglove.FrameTransform",
-            include_str!("../src/record/schemas/FrameTransform.json"),
+            include_str!("../src/record/schemas/foxglove/FrameTransform.json"),
         ),
         (
             "cagecheck.TrialOutcome",
@@ -276,9 +323,10 @@ fn mcap_is_one_transform_tree_with_trials_deleted_and_provenance() {
                     frames_used.insert(e["frame_id"].as_str().unwrap().to_string());
                     let id = e["id"].as_str().unwrap().to_string();
                     shown.entry(id.clone()).or_insert(m.log_time);
-                    if id.ends_with("/object") {
+                    if id.ends_with("object") {
                         *objects_sent.entry(id).or_default() += 1;
                     }
+                    arrows += e["arrows"].as_array().unwrap().len();
                 }
                 for d in v["deletions"].as_array().unwrap() {
                     assert_eq!(d["type"], 0);
@@ -303,22 +351,30 @@ fn mcap_is_one_transform_tree_with_trials_deleted_and_provenance() {
         }
     }
     assert!(frames_used.contains("object") && parents["object"] == "world");
-    // Each trial's object is sent once; its entities are deleted at its end,
-    // before the next trial appears.
+    // The object's geometry is sent once for the whole file (the solver's
+    // answer and the simulated object); each trial's entity is deleted at
+    // its end, before the next trial appears.
+    assert_eq!(objects_sent.len(), 2, "{objects_sent:?}");
+    assert!(objects_sent.values().all(|&n| n == 1), "{objects_sent:?}");
     for (k, t) in traces.iter().enumerate() {
-        let object = format!("trial_{}/object", t.trial);
-        assert_eq!(objects_sent.get(&object), Some(&1), "{object}");
-        for id in [object, format!("trial_{}/fingers", t.trial)] {
-            let gone = deleted
-                .get(&id)
-                .unwrap_or_else(|| panic!("{id} never deleted"));
-            assert!(*gone >= shown[&id]);
-            assert_eq!(*gone, outcome_times[k], "{id} deleted when its trial ends");
-            if let Some(next) = traces.get(k + 1) {
-                assert!(*gone < shown[&format!("trial_{}/fingers", next.trial)]);
-            }
+        let id = record::mcap::trial_entity_id(t);
+        let gone = deleted
+            .get(&id)
+            .unwrap_or_else(|| panic!("{id} never deleted"));
+        assert!(*gone >= shown[&id]);
+        assert_eq!(*gone, outcome_times[k], "{id} deleted when its trial ends");
+        if let Some(next) = traces.get(k + 1) {
+            assert!(*gone < shown[&record::mcap::trial_entity_id(next)]);
         }
     }
+    // Every frame with a push draws it as an arrow.
+    let pushed = traces
+        .iter()
+        .flat_map(|t| &t.frames)
+        .filter(|f| f.push != [0.0; 3])
+        .count();
+    assert!(pushed > 0);
+    assert_eq!(arrows, pushed);
     // Provenance: metadata and attachment read back.
     let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
     let meta: Vec<_> = summary
@@ -363,7 +419,8 @@ fn mcap_reads_back_with_foxglove_schemas_in_time_order() {
         assert_eq!(m.channel.message_encoding, "json");
         let v: Value = serde_json::from_slice(&m.data).unwrap();
         if topic == "/tf"
-            && v["child_frame_id"] != "object"
+            && v["child_frame_id"] == "trial/object"
+            && m.log_time > 0
             && first_tf.len() < traces[0].frames.len()
         {
             first_tf.push(v.clone());
@@ -382,10 +439,11 @@ fn mcap_reads_back_with_foxglove_schemas_in_time_order() {
     }
     let frames: usize = traces.iter().map(|t| t.frames.len()).sum();
     assert_eq!(counts["/scene"], 1);
-    // One root transform, then one per frame.
-    assert_eq!(counts["/tf"], frames + 1);
-    // Per trial: its object, one message per frame, its deletion.
-    assert_eq!(counts["/trials"], frames + 2 * traces.len());
+    // Two transforms at rest, then one per frame.
+    assert_eq!(counts["/tf"], frames + 2);
+    // The simulated object once; per trial one message per frame and its
+    // deletion.
+    assert_eq!(counts["/trials"], 1 + frames + traces.len());
     assert_eq!(counts["/outcomes"], traces.len());
     assert_eq!(
         schemas["/scene"],
@@ -401,10 +459,6 @@ fn mcap_reads_back_with_foxglove_schemas_in_time_order() {
     assert_eq!(schemas["/outcomes"].0, "cagecheck.TrialOutcome");
     // The first trial's transforms are its recorded poses.
     for (v, f) in first_tf.iter().zip(&traces[0].frames) {
-        assert_eq!(
-            v["child_frame_id"],
-            format!("trial_{}/object", traces[0].trial)
-        );
         assert!((v["translation"]["x"].as_f64().unwrap() - f.object.0[0]).abs() < 1e-12);
         assert!((v["rotation"]["w"].as_f64().unwrap() - f.object.1[3]).abs() < 1e-12);
     }
@@ -500,8 +554,17 @@ fn rrd_decodes_with_its_blueprint_and_trials_one_after_another() {
         format!("/plots/{t}/separation"),
         format!("/plots/{t}/contacts"),
         format!("/plots/{t}/penetration"),
+        format!("/world/trials/{t}/push"),
     ] {
         assert!(paths.contains(&want), "missing {want} in {paths:?}");
+    }
+    // δ* and the band's edges are drawn for every trial with a finite δ*.
+    assert!(scene.band > 0.0);
+    for t in traces.iter().filter(|t| t.critical_distance.is_some()) {
+        for series in ["critical_distance", "band_low", "band_high"] {
+            let want = format!("/plots/{}/{series}", t.trial);
+            assert!(paths.contains(&want), "missing {want}");
+        }
     }
 }
 
@@ -570,6 +633,19 @@ fn rrd_views_and_archetypes_follow_the_scene_dimension() {
         !data.contains_key("/"),
         "no 3-D view coordinates for a planar scene"
     );
+    // y up: the 2-D views look from the root at `world` and `object_frame`,
+    // each flipped in y.
+    for root in ["/world", "/object_frame"] {
+        let text = &data[root];
+        assert!(text.contains("Transform3D"), "{root}: {text}");
+        assert!(text.contains("-1"), "{root} is not flipped: {text}");
+        assert!(
+            blueprint
+                .iter()
+                .any(|b| b.contains(&format!("+ {root}/**"))),
+            "no 2-D view shows {root}"
+        );
+    }
     // A polyhedral scene (a cube): 3-D views with view coordinates, 3-D
     // archetypes.
     let cube = common::solid::grid_solid(&[0.0, 1.0], &[0.0, 1.0], &[0.0, 1.0], |_, _, _| true);

@@ -6,14 +6,18 @@
 //!   and each cage set's tightest grasp (labelled with δ*), in frame
 //!   `object`, once at the start;
 //! - `/tf` (`foxglove.FrameTransform`): `world` → `object` (the object at
-//!   rest, where the solver's answer is drawn) once at the start, then per
-//!   recorded trial `world` → `trial_<id>/object` over time: one transform
-//!   tree rooted at `world`;
-//! - `/trials` (`foxglove.SceneUpdate`): per trial, its object once at the
-//!   trial's start (frame-locked to `trial_<id>/object`, so it moves with
-//!   the transform), then per frame its fingers (coloured by the trial's
-//!   outcome: red escaped, green held, grey invalid) and contacts in
-//!   `world`; at the trial's end a deletion of both entities;
+//!   rest, where the solver's answer is drawn) and `world` → `trial/object`
+//!   (the simulated object) once at the start, then `world` →
+//!   `trial/object` per frame of each trial: one transform tree rooted at
+//!   `world`;
+//! - `/trials` (`foxglove.SceneUpdate`): the simulated object's geometry,
+//!   once for the whole file (entity `trial/object`, frame-locked to
+//!   `trial/object`, so it moves with whichever trial is playing), then per
+//!   frame the trial's entity `trial_<id>` in `world`: the fingers
+//!   (coloured by the trial's outcome: red escaped, green held, grey
+//!   invalid), the contacts and the push on the object (an arrow from its
+//!   origin, a third of the object's size for the strongest push the trial
+//!   can draw); at the trial's end a deletion of that entity;
 //! - `/outcomes` (`cagecheck.TrialOutcome`): one message per trial, its seed
 //!   as a decimal string.
 //!
@@ -29,8 +33,12 @@ use serde_json::{json, Value};
 
 use super::{Frame, RecordError, Scene, TrialTrace, P3};
 
-const SCENE_UPDATE: &str = include_str!("schemas/SceneUpdate.json");
-const FRAME_TRANSFORM: &str = include_str!("schemas/FrameTransform.json");
+/// Foxglove's published schemas, vendored unchanged (`schemas/foxglove`).
+const SCENE_UPDATE: &str = include_str!("schemas/foxglove/SceneUpdate.json");
+const FRAME_TRANSFORM: &str = include_str!("schemas/foxglove/FrameTransform.json");
+/// The moving frame of the simulated object, shared by the trials (they
+/// never overlap in time).
+const TRIAL_OBJECT: &str = "trial/object";
 const OUTCOME: &str = include_str!("schemas/TrialOutcome.json");
 
 fn time(t: f64) -> Value {
@@ -67,6 +75,30 @@ fn entity(
         "timestamp": time(t), "frame_id": frame, "id": id, "lifetime": time(0.0), "frame_locked": true, "metadata": [],
         "arrows": [], "cubes": [], "spheres": spheres, "cylinders": [], "lines": lines, "triangles": triangles, "texts": texts, "models": [],
     })
+}
+
+/// An arrow from `origin` along `v` (Foxglove's arrows point along their
+/// pose's +x axis); `None` for a zero vector.
+fn arrow(origin: P3, v: P3, thickness: f64, c: Value) -> Option<Value> {
+    let length = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if length == 0.0 || !length.is_finite() {
+        return None;
+    }
+    let u = v.map(|x| x / length);
+    // The rotation taking +x to u: the half-way quaternion (1 + x·u, x × u),
+    // or a half turn about z when u is -x.
+    let (w, x, y, z) = if 1.0 + u[0] > 1e-9 {
+        (1.0 + u[0], 0.0, -u[2], u[1])
+    } else {
+        (0.0, 0.0, 0.0, 1.0)
+    };
+    let n = (w * w + x * x + y * y + z * z).sqrt();
+    Some(json!({
+        "pose": { "position": point(origin), "orientation": { "x": x / n, "y": y / n, "z": z / n, "w": w / n } },
+        "shaft_length": 0.75 * length, "shaft_diameter": thickness,
+        "head_length": 0.25 * length, "head_diameter": 2.5 * thickness,
+        "color": c,
+    }))
 }
 
 const PALETTE: [(f64, f64, f64); 6] = [
@@ -171,28 +203,33 @@ fn outcome_colour(o: &crate::sim::Outcome) -> Value {
     }
 }
 
-/// The trial's object, once, frame-locked to its moving frame.
-fn trial_object(scene: &Scene, t: &TrialTrace, at: f64) -> Value {
-    let child = format!("trial_{}/object", t.trial);
+/// The simulated object, once for the file, frame-locked to its moving
+/// frame.
+fn trial_object(scene: &Scene) -> Value {
     let (lines, triangles) = object_geometry(scene);
     json!({ "deletions": [], "entities": [
-        entity(at, &child, &child, lines, triangles, vec![], vec![]),
+        entity(0.0, TRIAL_OBJECT, TRIAL_OBJECT, lines, triangles, vec![], vec![]),
     ]})
 }
 
-/// The deletion of a trial's entities at its end.
+/// A trial's entity: its fingers, contacts and push.
+pub fn trial_entity_id(t: &TrialTrace) -> String {
+    format!("trial_{}", t.trial)
+}
+
+/// The deletion of a trial's entity at its end.
 fn trial_deletion(t: &TrialTrace, at: f64) -> Value {
-    let del = |id: String| json!({ "timestamp": time(at), "type": 0, "id": id });
     json!({ "deletions": [
-        del(format!("trial_{}/object", t.trial)),
-        del(format!("trial_{}/fingers", t.trial)),
+        { "timestamp": time(at), "type": 0, "id": trial_entity_id(t) },
     ], "entities": [] })
 }
 
+fn transform(at: f64, child: &str, (tr, q): (P3, [f64; 4])) -> Value {
+    json!({ "timestamp": time(at), "parent_frame_id": "world", "child_frame_id": child, "translation": point(tr), "rotation": { "x": q[0], "y": q[1], "z": q[2], "w": q[3] } })
+}
+
 fn frame_messages(scene: &Scene, t: &TrialTrace, f: &Frame, at: f64) -> (Value, Value) {
-    let child = format!("trial_{}/object", t.trial);
-    let (tr, q) = f.object;
-    let tf = json!({ "timestamp": time(at), "parent_frame_id": "world", "child_frame_id": child, "translation": point(tr), "rotation": { "x": q[0], "y": q[1], "z": q[2], "w": q[3] } });
+    let tf = transform(at, TRIAL_OBJECT, f.object);
     let fingers: Vec<Value> = f
         .fingers
         .iter()
@@ -203,9 +240,23 @@ fn frame_messages(scene: &Scene, t: &TrialTrace, f: &Frame, at: f64) -> (Value, 
         .iter()
         .map(|&(p, _)| sphere(p, 0.3 * scene.finger_radius, colour(1.0, 0.6, 0.0, 1.0)))
         .collect();
-    let update = json!({ "deletions": [], "entities": [
-        entity(at, "world", &format!("trial_{}/fingers", t.trial), vec![], vec![], fingers.into_iter().chain(contacts).collect(), vec![]),
-    ]});
+    let mut e = entity(
+        at,
+        "world",
+        &trial_entity_id(t),
+        vec![],
+        vec![],
+        fingers.into_iter().chain(contacts).collect(),
+        vec![],
+    );
+    let push = arrow(
+        f.object.0,
+        f.push.map(|c| c * scene.size() / 3.0),
+        0.15 * scene.finger_radius.max(0.01 * scene.size()),
+        colour(0.58, 0.40, 0.74, 1.0),
+    );
+    e["arrows"] = Value::Array(push.into_iter().collect());
+    let update = json!({ "deletions": [], "entities": [e] });
     (tf, update)
 }
 
@@ -272,12 +323,13 @@ pub fn mcap_with(
         w.write_to_known_channel(&header, v.to_string().as_bytes())
             .map_err(err)
     };
-    let root = json!({ "timestamp": time(0.0), "parent_frame_id": "world", "child_frame_id": "object", "translation": point([0.0; 3]), "rotation": { "x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0 } });
-    put(&mut w, tf_ch, 0.0, &root)?;
+    let rest = ([0.0; 3], [0.0, 0.0, 0.0, 1.0]);
+    put(&mut w, tf_ch, 0.0, &transform(0.0, "object", rest))?;
+    put(&mut w, tf_ch, 0.0, &transform(0.0, TRIAL_OBJECT, rest))?;
     put(&mut w, scene_ch, 0.0, &scene_update(scene))?;
+    put(&mut w, trials_ch, 0.0, &trial_object(scene))?;
     let mut start = 0.5;
     for t in traces {
-        put(&mut w, trials_ch, start, &trial_object(scene, t, start))?;
         for f in &t.frames {
             let at = start + f.time;
             let (tf, update) = frame_messages(scene, t, f, at);

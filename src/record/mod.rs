@@ -48,6 +48,9 @@ pub struct Scene {
     /// Each portal's boundary loop.
     pub portals: Vec<Vec<P3>>,
     pub cage_sets: Vec<SetView>,
+    /// The classification band τ of the run (0 when unknown): a placement
+    /// is borderline within τ of its δ*.
+    pub band: f64,
 }
 
 fn closed(mut v: Vec<P3>) -> Vec<P3> {
@@ -78,6 +81,18 @@ fn set_views<const D: usize, O, F: crate::free_space::FreeSpace<D>>(
 }
 
 impl Scene {
+    /// The longest side of the object's bounding box (of its outline).
+    pub fn size(&self) -> f64 {
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for p in self.object_lines.iter().flatten() {
+            for i in 0..3 {
+                lo[i] = lo[i].min(p[i]);
+                hi[i] = hi[i].max(p[i]);
+            }
+        }
+        (0..3).map(|i| hi[i] - lo[i]).fold(0.0, f64::max)
+    }
+
     /// The scene of a solved polygon.
     pub fn planar(s: &PlanarSolution, finger_radius: f64) -> Self {
         let space = s.map.space();
@@ -102,6 +117,7 @@ impl Scene {
                 .map(|[p, q]| vec![lift3(*p), lift3(*q)])
                 .collect(),
             cage_sets: set_views(s),
+            band: 0.0,
         }
     }
 
@@ -141,6 +157,7 @@ impl Scene {
                 .map(|p| closed(p.clone()))
                 .collect(),
             cage_sets: set_views(s),
+            band: 0.0,
         }
     }
 }
@@ -157,6 +174,9 @@ pub struct Frame {
     pub fingers_local: [P3; 2],
     /// Active finger–object contacts (world frame) and their depth.
     pub contacts: Vec<(P3, f64)>,
+    /// The push on the object during the step (world frame), as a share of
+    /// the strongest push the trial can draw (its length is at most 1).
+    pub push: P3,
 }
 
 impl Frame {
@@ -248,7 +268,10 @@ pub fn trace<const D: usize, E: Engine<D>>(
     let mut frames = Vec::new();
     let mut k = 0usize;
     let up = |q: [f64; D]| -> P3 { std::array::from_fn(|i| if i < D { q[i] } else { 0.0 }) };
-    let mut observe = |time: f64, w: &E::World| {
+    // The strongest push: the full scale along a unit direction (see
+    // `run_observed`).
+    let strongest = engine.mass() * p.strength * engine.size();
+    let mut observe = |time: f64, w: &E::World, force: [f64; D]| {
         if k % every.max(1) == 0 {
             frames.push(Frame {
                 time,
@@ -256,6 +279,7 @@ pub fn trace<const D: usize, E: Engine<D>>(
                 fingers: w.fingers_world(),
                 fingers_local: w.fingers_local().map(up),
                 contacts: w.contacts(),
+                push: up(force).map(|c| if strongest > 0.0 { c / strongest } else { 0.0 }),
             });
         }
         k += 1;

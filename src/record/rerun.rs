@@ -7,16 +7,19 @@
 //!   the solver's answer; each cage set's cells and tightest grasp coloured,
 //!   labelled with δ*);
 //! - `world/trials/<id>/object` (the object's pose, with its geometry under
-//!   it), `world/trials/<id>/fingers` and `…/contacts`;
+//!   it), `world/trials/<id>/fingers`, `…/contacts` and `…/push` (the push
+//!   on the object, an arrow from its origin: a third of the object's size
+//!   for the strongest push the trial can draw);
 //! - `object_frame/trials/<id>/fingers` (the fingers seen from the object,
 //!   beside the solver's answer) and `…/escape_path` (the solver's path,
 //!   when replayed);
 //! - `outcomes/<id>` (a text log entry: info for a hold, warning for an
 //!   escape or an invalid trial, error for a violation);
 //! - `plots/<id>/separation`, `plots/<id>/critical_distance` (δ* of the
-//!   placement, a line over the trial), `plots/<id>/contacts` (count) and
-//!   `plots/<id>/penetration` (the deepest contact's depth, 0 without
-//!   contact).
+//!   placement, a line over the trial), `plots/<id>/band_low` and
+//!   `…/band_high` (δ* ∓ τ, the classification band's edges),
+//!   `plots/<id>/contacts` (count) and `plots/<id>/penetration` (the
+//!   deepest contact's depth, 0 without contact).
 //!
 //! Trials follow one another on the `recording_time` timeline (each starts
 //! half a second after the previous one ended; `trial` counts them), and
@@ -25,8 +28,10 @@
 //! escaped, green held, grey invalid. The blueprint: the world and the
 //! object frame side by side, the plots and the outcome log below. A planar
 //! scene is drawn with 2-D archetypes (`LineStrips2D`, `Points2D`) in
-//! `Spatial2DView`s (rerun's 2-D views put y down, so the scene shows
-//! mirrored top to bottom); a polyhedral one with 3-D archetypes in
+//! `Spatial2DView`s; rerun's 2-D views put y down, so `world` and
+//! `object_frame` each carry a static `Transform3D` that scales y by −1 and
+//! the 2-D views look from the root at one of them: the scene shows y up,
+//! as in the SVGs. A polyhedral scene is drawn with 3-D archetypes in
 //! `Spatial3DView`s, z up (`ViewCoordinates` at the root).
 
 use ::rerun as rr;
@@ -186,6 +191,23 @@ pub fn outcome_text(t: &TrialTrace) -> (String, &'static str) {
     }
 }
 
+/// An arrow from `origin` along `vector` in the scene's dimension.
+fn arrow(dimension: usize, origin: P3, vector: P3, colour: rr::Color) -> Box<dyn rr::AsComponents> {
+    if dimension == 2 {
+        Box::new(
+            rr::Arrows2D::from_vectors([f32s2(vector)])
+                .with_origins([f32s2(origin)])
+                .with_colors([colour]),
+        )
+    } else {
+        Box::new(
+            rr::Arrows3D::from_vectors([f32s(vector)])
+                .with_origins([f32s(origin)])
+                .with_colors([colour]),
+        )
+    }
+}
+
 /// Logs a whole recording into `rec` (a file, memory or a live viewer),
 /// with its scene's blueprint ([`blueprint_for`]), made active and default.
 pub fn log(
@@ -203,7 +225,12 @@ pub fn log(
             },
         )
         .map_err(err)?;
-    if d != 2 {
+    if d == 2 {
+        for root in ["world", "object_frame"] {
+            rec.log_static(root, &rr::Transform3D::from_scale([1.0, -1.0, 1.0]))
+                .map_err(err)?;
+        }
+    } else {
         rec.log_static("/", &rr::ViewCoordinates::RIGHT_HAND_Z_UP())
             .map_err(err)?;
     }
@@ -244,6 +271,7 @@ pub fn log(
         .map_err(err)?;
     }
     let radius = scene.finger_radius as f32;
+    let arrow_length = scene.size() / 3.0;
     let mut start = 0.0;
     for (k, t) in traces.iter().enumerate() {
         let (world, local) = (
@@ -258,6 +286,22 @@ pub fn log(
         };
         rec.set_duration_secs("recording_time", start);
         rec.set_time_sequence("trial", k as i64);
+        for (series, name, [r, g, b]) in [
+            ("separation", "separation", [31, 119, 180]),
+            ("critical_distance", "δ*", [20, 20, 20]),
+            ("band_low", "δ* − τ", [150, 150, 150]),
+            ("band_high", "δ* + τ", [150, 150, 150]),
+            ("contacts", "contacts", [255, 127, 14]),
+            ("penetration", "penetration", [214, 39, 40]),
+        ] {
+            rec.log(
+                format!("{plots}/{series}"),
+                &rr::SeriesLines::new()
+                    .with_names([name])
+                    .with_colors([rr::Color::from_rgb(r, g, b)]),
+            )
+            .map_err(err)?;
+        }
         object(rec, &format!("{world}/object"), scene, false)?;
         if let Some(path) = &t.escape_path {
             let strips = vec![
@@ -294,6 +338,16 @@ pub fn log(
                 &*points(d, &contacts, 0.3 * radius, rr::Color::from_rgb(255, 150, 0)),
             )
             .map_err(err)?;
+            rec.log(
+                format!("{world}/push"),
+                &*arrow(
+                    d,
+                    tr,
+                    f.push.map(|c| c * arrow_length),
+                    rr::Color::from_rgb(148, 103, 189),
+                ),
+            )
+            .map_err(err)?;
             let [a, b] = f.fingers;
             let separation =
                 ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
@@ -318,6 +372,14 @@ pub fn log(
                     &rr::Scalars::single(d),
                 )
                 .map_err(err)?;
+                if scene.band > 0.0 {
+                    for (name, value) in
+                        [("band_low", d - scene.band), ("band_high", d + scene.band)]
+                    {
+                        rec.log(format!("{plots}/{name}"), &rr::Scalars::single(value))
+                            .map_err(err)?;
+                    }
+                }
             }
         }
         let end = start + t.frames.last().map_or(0.0, |f| f.time);
@@ -344,7 +406,7 @@ pub fn log(
 pub const VIEW_NAMES: [&str; 4] = [
     "World: the trials",
     "Object frame: the solver's answer and the fingers",
-    "Separation, δ*, contacts and penetration over recording_time",
+    "Separation, δ* ± τ, contacts and penetration over recording_time",
     "Outcomes",
 ];
 
@@ -359,7 +421,11 @@ pub fn blueprint_for(scene: &Scene) -> bp::Blueprint {
 fn layout(dimension: usize) -> bp::Blueprint {
     let spatial = |name: &str, origin: &str| -> bp::ContainerLike {
         if dimension == 2 {
-            bp::Spatial2DView::new(name).with_origin(origin).into()
+            // From the root, so that the y flip at `origin` applies.
+            bp::Spatial2DView::new(name)
+                .with_origin("/")
+                .with_contents([format!("+ {origin}/**")])
+                .into()
         } else {
             bp::Spatial3DView::new(name).with_origin(origin).into()
         }

@@ -270,17 +270,18 @@ pub fn run_trial<const D: usize, E: Engine<D>>(
     p: &PhysicsParams,
     guide: Guide<'_, D>,
 ) -> TrialResult {
-    run_observed(engine, spec, p, guide, &mut |_, _| {})
+    run_observed(engine, spec, p, guide, &mut |_, _, _| {})
 }
 
-/// [`run_trial`], calling `observe(time, world)` after every step: the same
-/// trial, step for step, for recording.
+/// [`run_trial`], calling `observe(time, world, push)` after every step
+/// with the push (world frame) that acted during it: the same trial, step
+/// for step, for recording.
 pub fn run_observed<const D: usize, E: Engine<D>>(
     engine: &E,
     spec: &TrialSpec<D>,
     p: &PhysicsParams,
     guide: Guide<'_, D>,
-    observe: &mut dyn FnMut(f64, &E::World),
+    observe: &mut dyn FnMut(f64, &E::World, Point<D>),
 ) -> TrialResult {
     let mut world = engine.world(&spec.placement, spec.mode, false);
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
@@ -315,7 +316,7 @@ pub fn run_observed<const D: usize, E: Engine<D>>(
             world.close(p.closing * m * size);
         }
         world.step();
-        observe((k + 1) as f64 * p.timestep, &world);
+        observe((k + 1) as f64 * p.timestep, &world, force);
         if k % p.check_every == 0 || k + 1 == steps {
             let time = (k + 1) as f64 * p.timestep;
             let fingers = world.fingers_local();

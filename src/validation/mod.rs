@@ -143,7 +143,9 @@ fn finish<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
     let selection = settings.trials.record;
     let recorded = (selection != Selection::Off).then(|| {
         let traces = record_traces(s, engine, &validation, selection, progress);
-        (scene(), traces)
+        let mut scene = scene();
+        scene.band = validation.tau;
+        (scene, traces)
     });
     Ok(Run {
         validation,
