@@ -112,6 +112,11 @@ pub struct CageSetSummary {
     pub max_held_separation: Option<f64>,
     pub min_escaped_ratio: Option<f64>,
     pub max_held_ratio: Option<f64>,
+    /// The smallest escaping separation per mode, in critical distances
+    /// (modes where nothing escaped are absent): the random pushes of
+    /// `fixed` and `squeeze` beside the escape search of `guided`.
+    #[serde(default)]
+    pub min_escaped_ratio_by_mode: std::collections::BTreeMap<Mode, f64>,
     /// Escape rate per swept separation: (d / δ*, escaped, trials), by mode.
     pub escape_rate: Vec<RatePoint>,
 }
@@ -207,6 +212,16 @@ pub fn summarize(
                 }
             }
             rate.sort_by(|x, y| x.mode.cmp(&y.mode).then(x.ratio.total_cmp(&y.ratio)));
+            let mut by_mode = std::collections::BTreeMap::new();
+            if let Some(d) = finite {
+                for r in swept.iter().filter(|r| escaped_of(r)) {
+                    let ratio = r.separation / d;
+                    by_mode
+                        .entry(r.mode)
+                        .and_modify(|m: &mut f64| *m = m.min(ratio))
+                        .or_insert(ratio);
+                }
+            }
             CageSetSummary {
                 id,
                 critical_distance: finite,
@@ -215,6 +230,7 @@ pub fn summarize(
                 max_held_separation: max_held,
                 min_escaped_ratio: finite.and_then(|d| min_escaped.map(|s| s / d)),
                 max_held_ratio: finite.and_then(|d| max_held.map(|s| s / d)),
+                min_escaped_ratio_by_mode: by_mode,
                 escape_rate: if finite.is_some() { rate } else { Vec::new() },
             }
         })

@@ -18,7 +18,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use cagecheck::record::{self, Scene, TrialTrace};
 use cagecheck::scenario::Scenario;
 use cagecheck::sim::plan::{Selection, Shard};
-use cagecheck::sim::Outcome;
+use cagecheck::sim::{Mode, Outcome};
 use cagecheck::validation::report::{
     escape_rate_svg, markdown, placements_svg, trace_svg, views, View,
 };
@@ -342,15 +342,21 @@ fn screen(v: &Validation, dir: &Path) -> String {
         .iter()
         .filter(|c| c.critical_distance.is_some())
         .collect();
+    let r = |x: Option<f64>| x.map_or("–".into(), |r| format!("{r:.3}"));
     for c in sets.iter().take(4) {
+        let pushes = [Mode::Fixed, Mode::Squeeze]
+            .iter()
+            .filter_map(|m| c.min_escaped_ratio_by_mode.get(m).copied())
+            .reduce(f64::min);
         out += &format!(
-            "\n  set {:<3} δ* {:>8}  smallest escape {:>6} δ*  largest hold {:>6} δ*",
+            "\n  set {:<3} δ* {:>8}  escapes from {:>5} δ* (pushes {}, guided {}), holds to {} δ*",
             c.id,
             c.critical_distance
                 .map_or("∞".into(), |d| format!("{d:.4}")),
-            c.min_escaped_ratio
-                .map_or("–".into(), |r| format!("{r:.3}")),
-            c.max_held_ratio.map_or("–".into(), |r| format!("{r:.3}"))
+            r(c.min_escaped_ratio),
+            r(pushes),
+            r(c.min_escaped_ratio_by_mode.get(&Mode::Guided).copied()),
+            r(c.max_held_ratio)
         );
     }
     if sets.len() > 4 {

@@ -7,7 +7,10 @@
 //! separation at or below its start, and pulled together. Random pushes
 //! (forces and torques scaled to the object's mass and size, re-drawn at an
 //! interval, partly biased along the solver's escape direction) act on the
-//! object. A trial is deterministic in its seed.
+//! object. In `Guided` mode the fingers squeeze as in `Squeeze`, and a
+//! feedback controller drives the object along the solver's escape path
+//! instead, the way a person would push it out. A trial is deterministic in
+//! its seed.
 //!
 //! The trial loop is written once over [`Engine`] and [`World`];
 //! [`plane`] and [`space`] implement them with rapier2d and rapier3d.
@@ -33,6 +36,17 @@ pub enum Mode {
     /// Fingers free but for a rope joint (separation at most its start) and
     /// a closing force: the paper's squeezing condition.
     Squeeze,
+    /// Fingers as in `Squeeze`; the object driven along the solver's escape
+    /// path by a feedback controller with bounded force and torque (the
+    /// escape search), rather than by random pushes.
+    Guided,
+}
+
+impl Mode {
+    /// True when the fingers squeeze (`Squeeze` and `Guided`).
+    pub fn squeezes(self) -> bool {
+        matches!(self, Mode::Squeeze | Mode::Guided)
+    }
 }
 
 impl std::fmt::Display for Mode {
@@ -40,6 +54,7 @@ impl std::fmt::Display for Mode {
         f.write_str(match self {
             Mode::Fixed => "fixed",
             Mode::Squeeze => "squeeze",
+            Mode::Guided => "guided",
         })
     }
 }
@@ -197,6 +212,9 @@ pub trait World<const D: usize> {
     fn to_world(&self, v: Point<D>) -> Point<D>;
     /// A rotation vector in the object's frame, turned into the world frame.
     fn to_world_angular(&self, w: [f64; 3]) -> [f64; 3];
+    /// The object's centre of mass, its velocity and the object's angular
+    /// velocity (world frame; 2-D: the angular velocity about z).
+    fn object_velocity(&self) -> (Point<D>, Point<D>, [f64; 3]);
     /// Replay: moves the (kinematic) fingers to these object-frame points.
     fn place_fingers(&mut self, a: Point<D>, b: Point<D>);
     /// The object's pose in the world: translation and rotation quaternion
@@ -236,17 +254,51 @@ pub struct TrialSpec<const D: usize> {
 }
 
 /// How the object should move (in its own frame) for the fingers to follow
-/// an escape path: a unit translation direction and a rotation vector (the
-/// z component in 2-D), either possibly zero.
+/// an escape path: a unit translation direction, the translation's length
+/// and a rotation vector (the z component in 2-D), either possibly zero.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Motion<const D: usize> {
     pub translation: Point<D>,
+    pub length: f64,
     pub rotation: [f64; 3],
 }
 
-/// Tells, for the fingers' current placement in the object's frame, how the
-/// object should move to escape; `None` when there is no escape.
-pub type Guide<'a, const D: usize> = &'a (dyn Fn(&Placement<D>) -> Option<Motion<D>> + Sync);
+/// The solver's escape path from a placement of the fingers (object
+/// frame); `None` when there is none.
+pub type Guide<'a, const D: usize> = &'a (dyn Fn(&Placement<D>) -> Option<EscapePath<D>> + Sync);
+
+/// The escape search's controller: the object's speed (in object sizes per
+/// s) and its turning rate (rad/s) towards the next waypoint, the velocity
+/// gain (1/s), the distance (in object sizes) and turn (rad) within which a
+/// waypoint counts as reached, the steps between updates, and the share of
+/// a random push added to keep the trials of one placement apart.
+const GUIDE_SPEED: f64 = 2.0;
+const GUIDE_TURN: f64 = std::f64::consts::PI;
+const GUIDE_GAIN: f64 = 20.0;
+const GUIDE_REACHED: f64 = 0.01;
+const GUIDE_REACHED_TURN: f64 = 0.01;
+const GUIDE_EVERY: usize = 2;
+const GUIDE_RANDOM: f64 = 0.1;
+const GUIDE_CLOSING: f64 = 1.0;
+
+/// The cross product of 3-vectors.
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// `v` shortened to length at most `max`.
+fn clamp_norm<const N: usize>(v: [f64; N], max: f64) -> [f64; N] {
+    let l = dot(v, v).sqrt();
+    if l > max && l > 0.0 {
+        v.map(|c| c * max / l)
+    } else {
+        v
+    }
+}
 
 fn random_unit<const D: usize>(rng: &mut ChaCha8Rng) -> Point<D> {
     loop {
@@ -287,18 +339,107 @@ pub fn run_observed<const D: usize, E: Engine<D>>(
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
     let steps = p.steps();
     let redraw = ((p.interval / p.timestep).round() as usize).max(1);
-    let (centre, sphere) = engine.bounding_sphere();
+    let (centre_local, sphere) = engine.bounding_sphere();
     let r = engine.radius();
     let out = sphere + r + 0.02 * engine.size();
     let (m, size) = (engine.mass(), engine.size());
     let mut force = [0.0; D];
     let mut torque = [0.0; 3];
     let mut deepest: f64 = 0.0;
+    let force_max = m * p.strength * size;
+    let torque_max = force_max * size * 0.25;
+    let mut jitter = [0.0; D];
+    // The fingers' midpoint at the last update: the object is driven
+    // relative to the fingers, which the object's pushes carry along.
+    let midpoint = |w: &E::World| -> Point<D> {
+        let [fa, fb] = w.fingers_world();
+        std::array::from_fn(|i| 0.5 * (fa[i] + fb[i]))
+    };
+    let mut last_midpoint = midpoint(&world);
+    // The escape search plans once, from the start, and follows the plan:
+    // the waypoint it drives to next.
+    let plan = if spec.mode == Mode::Guided {
+        guide(&spec.placement)
+    } else {
+        None
+    };
+    let mut next = 1;
     for k in 0..steps {
-        if k % redraw == 0 {
+        if spec.mode == Mode::Guided {
+            if k % redraw == 0 {
+                jitter = random_unit::<D>(&mut rng).map(|c| c * GUIDE_RANDOM * force_max);
+            }
+            if k % GUIDE_EVERY == 0 {
+                let [a, b] = world.fingers_local();
+                let here = Placement { a, b };
+                let mid = midpoint(&world);
+                let mid_velocity: Point<D> = std::array::from_fn(|i| {
+                    (mid[i] - last_midpoint[i]) / (GUIDE_EVERY as f64 * p.timestep)
+                });
+                last_midpoint = mid;
+                let (centre, v, w) = world.object_velocity();
+                // Relative to the fingers, which the object carries along.
+                let (mut v_want, mut w_want) = (mid_velocity, [0.0; 3]);
+                let reached = |m: &Option<Motion<D>>| {
+                    m.as_ref().is_none_or(|m| {
+                        m.length <= GUIDE_REACHED * size
+                            && dot(m.rotation, m.rotation).sqrt() <= GUIDE_REACHED_TURN
+                    })
+                };
+                let waypoints = plan.as_ref().map_or(&[][..], |p| &p.waypoints[..]);
+                while next < waypoints.len() && reached(&motion_between(&here, &waypoints[next])) {
+                    next += 1;
+                }
+                // Once both fingers are out of the object's bounding sphere,
+                // the plan is done: the object leaves them behind.
+                let outside = [a, b].iter().all(|&f| distance(f, centre_local) > sphere);
+                let target = if outside { None } else { waypoints.get(next) };
+                match target.and_then(|q| motion_between(&here, q)) {
+                    Some(g) => {
+                        let angle = dot(g.rotation, g.rotation).sqrt();
+                        let duration = (g.length / (GUIDE_SPEED * size))
+                            .max(angle / GUIDE_TURN)
+                            .max(p.timestep);
+                        // The object turns about the fingers' midpoint while
+                        // it shifts: the centre of mass moves by both.
+                        let t = world.to_world(g.translation);
+                        w_want = world.to_world_angular(g.rotation).map(|c| c / duration);
+                        let arm: Point<D> = std::array::from_fn(|i| centre[i] - mid[i]);
+                        let swing = cross(w_want, lift3(arm));
+                        for i in 0..D {
+                            v_want[i] += t[i] * g.length / duration + swing[i];
+                        }
+                    }
+                    None => {
+                        // Past the plan (or without one): away from the
+                        // fingers.
+                        let away: Point<D> =
+                            std::array::from_fn(|i| centre_local[i] - 0.5 * (a[i] + b[i]));
+                        let l = dot(away, away).sqrt();
+                        if l > 0.0 {
+                            let t = world.to_world(away.map(|c| c / l));
+                            for i in 0..D {
+                                v_want[i] += t[i] * GUIDE_SPEED * size;
+                            }
+                        }
+                    }
+                }
+                let inertia = m * size * size / 12.0;
+                force = clamp_norm(
+                    std::array::from_fn(|i| m * GUIDE_GAIN * (v_want[i] - v[i]) + jitter[i]),
+                    force_max,
+                );
+                torque = clamp_norm(
+                    std::array::from_fn(|i| inertia * GUIDE_GAIN * (w_want[i] - w[i])),
+                    torque_max,
+                );
+            }
+        } else if k % redraw == 0 {
             let random: Point<D> = random_unit(&mut rng);
             let [a, b] = world.fingers_local();
-            let guided = (p.bias > 0.0).then(|| guide(&Placement { a, b })).flatten();
+            let guided = (p.bias > 0.0)
+                .then(|| guide(&Placement { a, b }).and_then(|path| escape_motion(&path)))
+                .flatten();
             let scale = m * p.strength * size * (0.5 + 0.5 * rng.random::<f64>());
             let spin: [f64; 3] = std::array::from_fn(|_| rng.random::<f64>() * 2.0 - 1.0);
             let (mut dir, mut turn) = (random, spin);
@@ -312,8 +453,9 @@ pub fn run_observed<const D: usize, E: Engine<D>>(
             torque = turn.map(|c| c * scale * size * 0.25);
         }
         world.push(force, torque);
-        if spec.mode == Mode::Squeeze {
-            world.close(p.closing * m * size);
+        if spec.mode.squeezes() {
+            let closing = if spec.mode == Mode::Guided { GUIDE_CLOSING } else { p.closing };
+            world.close(closing * m * size);
         }
         world.step();
         observe((k + 1) as f64 * p.timestep, &world, force);
@@ -345,7 +487,7 @@ pub fn run_observed<const D: usize, E: Engine<D>>(
                         steps: k + 1,
                     };
                 }
-                if distance(f, centre) > out {
+                if distance(f, centre_local) > out {
                     outside += 1;
                 }
             }
@@ -365,43 +507,42 @@ pub fn run_observed<const D: usize, E: Engine<D>>(
     }
 }
 
-/// How the object must move (object frame) for the fingers to follow the
-/// first move of an escape path: the fingers' midpoint moving by Δ and their
-/// axis turning by φ means the object moving by −Δ and turning by −φ.
-pub fn escape_motion<const D: usize>(path: &EscapePath<D>) -> Option<Motion<D>> {
-    for w in path.waypoints.windows(2) {
-        let (p, q) = (w[0], w[1]);
-        let shift: Point<D> =
-            std::array::from_fn(|i| -0.5 * ((q.a[i] - p.a[i]) + (q.b[i] - p.b[i])));
-        let (u, v): (Point<D>, Point<D>) = (
-            std::array::from_fn(|i| p.b[i] - p.a[i]),
-            std::array::from_fn(|i| q.b[i] - q.a[i]),
-        );
-        let (lu, lv) = (dot(u, u).sqrt(), dot(v, v).sqrt());
-        let mut rotation = [0.0; 3];
-        if lu > 0.0 && lv > 0.0 {
-            let (u3, v3) = (lift3(u.map(|c| c / lu)), lift3(v.map(|c| c / lv)));
-            let c = [
-                u3[1] * v3[2] - u3[2] * v3[1],
-                u3[2] * v3[0] - u3[0] * v3[2],
-                u3[0] * v3[1] - u3[1] * v3[0],
-            ];
-            let sin = dot(c, c).sqrt();
-            let angle = sin.atan2(dot(u3, v3));
-            if sin > 1e-12 {
-                rotation = c.map(|x| -x / sin * angle);
-            }
-        }
-        let l = dot(shift, shift).sqrt();
-        let translation = if l > 0.0 { shift.map(|c| c / l) } else { shift };
-        if l > 1e-12 || rotation.iter().any(|c| c.abs() > 1e-12) {
-            return Some(Motion {
-                translation,
-                rotation,
-            });
+/// How the object must move (object frame) for the fingers to go from
+/// placement `p` to `q`: the fingers' midpoint moving by Δ and their axis
+/// turning by φ means the object moving by −Δ and turning by −φ. `None`
+/// when `q` is `p`.
+fn motion_between<const D: usize>(p: &Placement<D>, q: &Placement<D>) -> Option<Motion<D>> {
+    let shift: Point<D> = std::array::from_fn(|i| -0.5 * ((q.a[i] - p.a[i]) + (q.b[i] - p.b[i])));
+    let (u, v): (Point<D>, Point<D>) = (
+        std::array::from_fn(|i| p.b[i] - p.a[i]),
+        std::array::from_fn(|i| q.b[i] - q.a[i]),
+    );
+    let (lu, lv) = (dot(u, u).sqrt(), dot(v, v).sqrt());
+    let mut rotation = [0.0; 3];
+    if lu > 0.0 && lv > 0.0 {
+        let (u3, v3) = (lift3(u.map(|c| c / lu)), lift3(v.map(|c| c / lv)));
+        let c = cross(u3, v3);
+        let sin = dot(c, c).sqrt();
+        let angle = sin.atan2(dot(u3, v3));
+        if sin > 1e-12 {
+            rotation = c.map(|x| -x / sin * angle);
         }
     }
-    None
+    let l = dot(shift, shift).sqrt();
+    let translation = if l > 0.0 { shift.map(|c| c / l) } else { shift };
+    (l > 1e-12 || rotation.iter().any(|c| c.abs() > 1e-12)).then_some(Motion {
+        translation,
+        length: l,
+        rotation,
+    })
+}
+
+/// How the object must move (object frame) for the fingers to follow the
+/// first move of an escape path; `None` when the path does not move.
+pub fn escape_motion<const D: usize>(path: &EscapePath<D>) -> Option<Motion<D>> {
+    path.waypoints
+        .windows(2)
+        .find_map(|w| motion_between(&w[0], &w[1]))
 }
 
 /// A point of `D <= 3` dimensions in 3-D: planar points lie in z = 0.

@@ -63,7 +63,7 @@ pub struct TrialOptions {
 impl Default for TrialOptions {
     fn default() -> Self {
         TrialOptions {
-            modes: vec![Mode::Fixed, Mode::Squeeze],
+            modes: vec![Mode::Fixed, Mode::Squeeze, Mode::Guided],
             seed: 1,
             per_placement: 4,
             uniform: 16,
@@ -247,20 +247,25 @@ pub fn plan<const D: usize, F: FreeSpace<D>>(
             }
         }
     }
+    // Random-push trials first, then the escape search: adding or removing
+    // `guided` leaves the other trials' indices, and so their seeds, as
+    // they were.
     let mut trials = Vec::new();
-    for (pi, planned) in placements.iter().enumerate() {
-        for &mode in &options.modes {
-            for _ in 0..options.per_placement {
-                let index = trials.len();
-                trials.push(PlannedTrial {
-                    index,
-                    placement: pi,
-                    spec: TrialSpec {
-                        placement: planned.placement,
-                        mode,
-                        seed: mix(options.seed, index as u64),
-                    },
-                });
+    for guided in [false, true] {
+        for (pi, planned) in placements.iter().enumerate() {
+            for &mode in options.modes.iter().filter(|&&m| (m == Mode::Guided) == guided) {
+                for _ in 0..options.per_placement {
+                    let index = trials.len();
+                    trials.push(PlannedTrial {
+                        index,
+                        placement: pi,
+                        spec: TrialSpec {
+                            placement: planned.placement,
+                            mode,
+                            seed: mix(options.seed, index as u64),
+                        },
+                    });
+                }
             }
         }
     }

@@ -15,6 +15,11 @@ fn angular(t: [f64; 3]) -> f64 {
     t[2]
 }
 
+/// An angular velocity about the plane's normal as a rotation vector.
+fn angular_velocity(w: f64) -> [f64; 3] {
+    [0.0, 0.0, w]
+}
+
 /// Rotation vectors about the plane's normal are the same in every frame.
 fn angular_to_world(_: &rapier2d_f64::math::Pose, w: [f64; 3]) -> [f64; 3] {
     w

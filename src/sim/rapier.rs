@@ -2,8 +2,8 @@
 //!
 //! `rapier_engine!` expands inside [`super::plane`] (rapier2d) and
 //! [`super::space`] (rapier3d). Each module supplies the few functions that
-//! differ by dimension: `vector`, `array`, `angular`, `down` and
-//! `piece_shape`.
+//! differ by dimension: `vector`, `array`, `angular`,
+//! `angular_velocity`, `down` and `piece_shape`.
 
 macro_rules! rapier_engine {
     ($rapier:ident, $dim:literal) => {
@@ -92,6 +92,15 @@ macro_rules! rapier_engine {
 
             fn to_world_angular(&self, w: [f64; 3]) -> [f64; 3] {
                 angular_to_world(self.bodies[self.object].position(), w)
+            }
+
+            fn object_velocity(&self) -> (Point<$dim>, Point<$dim>, [f64; 3]) {
+                let b = &self.bodies[self.object];
+                (
+                    array(b.center_of_mass()),
+                    array(b.linvel()),
+                    angular_velocity(b.angvel()),
+                )
             }
 
             fn object_pose(&self) -> ([f64; 3], [f64; 4]) {
@@ -232,7 +241,7 @@ macro_rules! rapier_engine {
                 }
                 let mut fingers = [RigidBodyHandle::invalid(); 2];
                 for (k, c) in [x.a, x.b].into_iter().enumerate() {
-                    let builder = if mode == Mode::Squeeze && !fixed_object {
+                    let builder = if mode.squeezes() && !fixed_object {
                         RigidBodyBuilder::dynamic()
                             .can_sleep(false)
                             .gravity_scale(0.0)
@@ -251,7 +260,7 @@ macro_rules! rapier_engine {
                     };
                     colliders.insert_with_parent(ball, fingers[k], &mut bodies);
                 }
-                if mode == Mode::Squeeze && !fixed_object {
+                if mode.squeezes() && !fixed_object {
                     let rope = RopeJointBuilder::new(distance(x.a, x.b))
                         .contacts_enabled(false)
                         .build();

@@ -15,6 +15,11 @@ fn angular(t: [f64; 3]) -> rapier3d_f64::math::Vector {
     vector(t)
 }
 
+/// An angular velocity as a rotation vector.
+fn angular_velocity(w: rapier3d_f64::math::Vector) -> [f64; 3] {
+    array(w)
+}
+
 /// A rotation vector in the object's frame, in the world frame.
 fn angular_to_world(pose: &rapier3d_f64::math::Pose, w: [f64; 3]) -> [f64; 3] {
     array(pose.rotation * vector(w))

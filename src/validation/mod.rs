@@ -19,7 +19,7 @@ use crate::free_space::FreeSpace;
 use crate::object::Object;
 use crate::record::{Scene, TrialTrace};
 use crate::sim::plan::{plan, PlanError, Selection, Shard, Source, TrialOptions};
-use crate::sim::{escape_motion, lift3, replay, run_trial, Engine, PhysicsParams};
+use crate::sim::{lift3, replay, run_trial, Engine, PhysicsParams};
 use crate::sim::{plane as sim2, space as sim3};
 use crate::solve::{solve_planar, solve_spatial, Solution, SolveError, SolverOptions};
 
@@ -212,17 +212,13 @@ pub fn band<const D: usize, O, F: FreeSpace<D>>(
     bracket + (2.0 * physics.allowed_error + physics.prediction) * size
 }
 
-/// The pushes' guide: the rigid motion that makes the fingers at `x`
-/// follow the solver's escape path (none for a shut-in placement).
+/// The pushes' guide: the solver's escape path from `x` (none for a
+/// shut-in placement).
 fn escape_guide<const D: usize, O, F: FreeSpace<D>>(
     solution: &Solution<D, O, F>,
     x: &crate::cage::Placement<D>,
-) -> Option<crate::sim::Motion<D>> {
-    solution
-        .map
-        .escape_path(x)
-        .ok()
-        .and_then(|p| escape_motion(&p))
+) -> Option<crate::cage::EscapePath<D>> {
+    solution.map.escape_path(x).ok()
 }
 
 /// Runs the trials of `settings` for a solution and its engine (the

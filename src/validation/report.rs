@@ -70,17 +70,20 @@ pub fn markdown(v: &Validation, links: &[(&str, &str)]) -> String {
     for (name, file) in links {
         let _ = writeln!(out, "- {name}: [{file}]({file})");
     }
-    let _ = writeln!(out, "\n## Cage sets\n\n| set | δ* | swept trials | smallest escaped d | ratio | largest held d | ratio |\n|---:|---:|---:|---:|---:|---:|---:|");
+    let _ = writeln!(out, "\n## Cage sets\n\nThe smallest escaping separation per mode, in δ*: random pushes (`fixed`, `squeeze`) and the escape search (`guided`).\n\n| set | δ* | swept trials | smallest escaped d | ratio | fixed | squeeze | guided | largest held d | ratio |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for c in &s.cage_sets {
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             c.id,
             c.critical_distance
                 .map_or("∞".into(), |d| format!("{d:.4}")),
             c.trials,
             opt(c.min_escaped_separation),
             ratio(c.min_escaped_ratio),
+            ratio(c.min_escaped_ratio_by_mode.get(&Mode::Fixed).copied()),
+            ratio(c.min_escaped_ratio_by_mode.get(&Mode::Squeeze).copied()),
+            ratio(c.min_escaped_ratio_by_mode.get(&Mode::Guided).copied()),
             opt(c.max_held_separation),
             ratio(c.max_held_ratio)
         );
@@ -104,10 +107,11 @@ pub fn markdown(v: &Validation, links: &[(&str, &str)]) -> String {
     out
 }
 
-/// Colours of the two finger modes in the plots.
-const MODE_COLOURS: [(Mode, &str, &str); 2] = [
+/// Colours of the finger modes in the plots.
+const MODE_COLOURS: [(Mode, &str, &str); 3] = [
     (Mode::Fixed, "#1f77b4", "fixed"),
     (Mode::Squeeze, "#ff7f0e", "squeeze"),
+    (Mode::Guided, "#9467bd", "guided"),
 ];
 
 /// An SVG marker of shape `k` (circle, square, triangle, diamond, …)
