@@ -64,6 +64,54 @@ pub struct CageSet<const D: usize> {
     pub tightest: Placement<D>,
 }
 
+impl<const D: usize> CageSet<D> {
+    /// The set's depth: δ* minus the separation of its tightest placement,
+    /// how far the fingers may open from the grasp the set closes on before
+    /// the cage breaks. ∞ when δ* is. Every reported set has
+    /// tolerance < depth ≤ δ* (a set shallower than the tie tolerance is
+    /// empty but for rounding and is not reported), and no placement of the
+    /// set is farther below δ* than this.
+    pub fn depth(&self) -> f64 {
+        if self.critical_distance.is_finite() {
+            self.critical_distance - self.tightest.separation()
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// An order of cage sets.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CageOrder {
+    /// Strongest first: larger δ* (∞ first), the order of the ids.
+    #[default]
+    CriticalDistance,
+    /// Deepest first (∞ first), ties by id.
+    Depth,
+}
+
+impl CageOrder {
+    /// The order's name in reports: `critical_distance` or `depth`.
+    pub fn name(self) -> &'static str {
+        match self {
+            CageOrder::CriticalDistance => "critical_distance",
+            CageOrder::Depth => "depth",
+        }
+    }
+
+    /// `sets` in this order.
+    pub fn sorted<const D: usize>(self, sets: &[CageSet<D>]) -> Vec<&CageSet<D>> {
+        let mut out: Vec<&CageSet<D>> = sets.iter().collect();
+        match self {
+            CageOrder::CriticalDistance => out.sort_by_key(|c| c.id),
+            CageOrder::Depth => {
+                out.sort_by(|x, y| y.depth().total_cmp(&x.depth()).then(x.id.cmp(&y.id)))
+            }
+        }
+        out
+    }
+}
+
 /// Why a placement cannot be answered.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum PlacementError {
@@ -105,10 +153,17 @@ pub struct EscapePath<const D: usize> {
 pub enum PathError {
     #[error(transparent)]
     Placement(#[from] PlacementError),
-    #[error(
-        "no escape: a finger is shut in a bounded free region, the critical distance is infinite"
-    )]
-    ShutIn,
+    /// The placement is caged at any separation: the named fingers are in
+    /// bounded free regions (holes, sealed cavities) they can never leave.
+    #[error("no escape path: {} in a bounded free region (a hole or sealed cavity), so the critical distance is infinite", shut_in(.fingers))]
+    ShutIn { fingers: Vec<Finger> },
+}
+
+fn shut_in(fingers: &[Finger]) -> String {
+    match fingers {
+        [f] => format!("finger {f} is shut"),
+        _ => "both fingers are shut".into(),
+    }
 }
 
 /// The solved problem: every node's δ*, the cage sets, and the point
@@ -339,11 +394,21 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
 
     /// The escape path of a placement: straight moves through the nodes of
     /// its critical path, crossing each edge at its least separation.
+    /// [`PathError::ShutIn`] when none exists (δ* is infinite), naming the
+    /// fingers shut in.
     pub fn escape_path(&self, x: &Placement<D>) -> Result<EscapePath<D>, PathError> {
         let (inside, mut ca, mut cb) = self.locate(x)?;
         let mut node = node_index(ca, cb);
         if self.critical.delta(node).is_infinite() {
-            return Err(PathError::ShutIn);
+            // A node's δ* is infinite exactly when a finger's cell lies off
+            // the escapable component: moves never change a finger's
+            // component.
+            let fingers = [(Finger::A, ca), (Finger::B, cb)]
+                .into_iter()
+                .filter(|&(_, c)| !self.space.is_escapable(c))
+                .map(|(f, _)| f)
+                .collect();
+            return Err(PathError::ShutIn { fingers });
         }
         let mut waypoints = vec![*x];
         if inside != *x {

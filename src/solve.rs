@@ -1,7 +1,8 @@
 //! The whole pipeline, in either dimension: grow → decompose → graph →
 //! critical distances → cage sets, with stage timings and, for round
 //! fingers, the bracket from inner and outer approximations of the grown
-//! object (docs/NOTES.md, note 8).
+//! object (docs/NOTES.md, note 8). A progress hook hears each stage start
+//! and finish (the library draws nothing).
 
 use std::time::{Duration, Instant};
 
@@ -138,6 +139,99 @@ impl Timings {
     }
 }
 
+/// A stage of the pipeline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// Growing the object by the finger radius.
+    Grow,
+    /// The convex decomposition of the free space; counts cells.
+    Decompose,
+    /// Every edge weight δ_E; counts edges.
+    Graph,
+    /// The bottleneck search over the sorted edges; counts edges.
+    Search,
+    /// Grouping nodes into cage sets; counts nodes.
+    CageSets,
+}
+
+impl Stage {
+    /// The stage's name in words.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Grow => "grow",
+            Stage::Decompose => "decompose",
+            Stage::Graph => "edge weights",
+            Stage::Search => "search",
+            Stage::CageSets => "cage sets",
+        }
+    }
+
+    /// What the stage's counts count (`None` for growth).
+    pub fn unit(self) -> Option<&'static str> {
+        match self {
+            Stage::Grow => None,
+            Stage::Decompose => Some("cells"),
+            Stage::Graph | Stage::Search => Some("edges"),
+            Stage::CageSets => Some("nodes"),
+        }
+    }
+}
+
+/// Which grown object a stage works on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pass {
+    /// The inner approximation: the answer (the only pass for point
+    /// fingers).
+    Answer,
+    /// The outer approximation, for the round-finger bracket.
+    Bracket,
+}
+
+/// A stage starting or finishing, as a progress hook hears it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Progress {
+    /// `work`: how many of the stage's unit it will handle, when known
+    /// before it starts (edges for the graph and the search, nodes for the
+    /// cage sets).
+    Started {
+        pass: Pass,
+        stage: Stage,
+        work: Option<usize>,
+    },
+    /// `count`: how many of its unit the stage handled (none for growth).
+    Finished {
+        pass: Pass,
+        stage: Stage,
+        elapsed: Duration,
+        count: Option<usize>,
+    },
+}
+
+/// A progress hook: called from the solving thread, in order.
+pub type Hook<'a> = &'a dyn Fn(Progress);
+
+/// Runs one stage between its two events.
+fn stage<T>(
+    hook: Hook,
+    pass: Pass,
+    stage: Stage,
+    work: Option<usize>,
+    run: impl FnOnce() -> T,
+    count: impl FnOnce(&T) -> Option<usize>,
+) -> (T, Duration) {
+    hook(Progress::Started { pass, stage, work });
+    let clock = Instant::now();
+    let out = run();
+    let elapsed = clock.elapsed();
+    hook(Progress::Finished {
+        pass,
+        stage,
+        elapsed,
+        count: count(&out),
+    });
+    (out, elapsed)
+}
+
 /// Bounds on the exact critical distance of a cage set for round fingers.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bracket {
@@ -172,52 +266,95 @@ pub type PlanarSolution = Solution<2, PolygonalObject, PlanarFreeSpace>;
 /// A solved polyhedron.
 pub type SpatialSolution = Solution<3, PolyhedralObject, SpatialFreeSpace>;
 
-/// Runs the stages after decomposition on a free space built by `decompose`.
+/// Runs the stages from decomposition on, on a free space built by
+/// `decompose`, telling `hook`.
 fn solve_space<const D: usize, F: FreeSpace<D>, E>(
     decompose: impl FnOnce() -> Result<F, E>,
+    pass: Pass,
+    hook: Hook,
 ) -> Result<(CageMap<D, F>, Timings), E> {
     let mut t = Timings::default();
-    let clock = Instant::now();
-    let space = decompose()?;
-    t.decompose = clock.elapsed();
-    let clock = Instant::now();
-    let graph = Graph::build(&space);
-    t.preprocess = clock.elapsed();
-    let clock = Instant::now();
-    let critical = CriticalDistances::search(&space, &graph);
-    t.search = clock.elapsed();
-    let clock = Instant::now();
-    let map = CageMap::new(space, graph, critical);
-    t.report = clock.elapsed();
+    let (space, elapsed) = stage(hook, pass, Stage::Decompose, None, decompose, |r| {
+        r.as_ref().ok().map(F::cell_count)
+    });
+    let space = space?;
+    t.decompose = elapsed;
+    let edges = space.portals().len() * space.cell_count();
+    let (graph, elapsed) = stage(
+        hook,
+        pass,
+        Stage::Graph,
+        Some(edges),
+        || Graph::build(&space),
+        |g| Some(g.edge_count()),
+    );
+    t.preprocess = elapsed;
+    let (critical, elapsed) = stage(
+        hook,
+        pass,
+        Stage::Search,
+        Some(graph.edge_count()),
+        || CriticalDistances::search(&space, &graph),
+        |_| Some(graph.edge_count()),
+    );
+    t.search = elapsed;
+    let nodes = graph.node_count();
+    let (map, elapsed) = stage(
+        hook,
+        pass,
+        Stage::CageSets,
+        Some(nodes),
+        || CageMap::new(space, graph, critical),
+        |_| Some(nodes),
+    );
+    t.report = elapsed;
     Ok((map, t))
 }
 
 /// The pipeline from growth on, the same in both dimensions: grows the
 /// object with the stand-in fitting the finger from inside (and, for round
 /// fingers, from outside), boxes the larger with `options.box_margin`, and
-/// solves both, matching cage sets into brackets.
+/// solves both, matching cage sets into brackets, telling `hook`.
 fn solve_grown<const D: usize, O: Clone, F: FreeSpace<D>>(
     object: &O,
     radius: f64,
     options: &SolverOptions,
+    hook: Hook,
     grow: impl Fn(Fit) -> Result<F::Obstacle, SolveError>,
     bounds_of: impl Fn(&F::Obstacle) -> Aabb<D>,
     decompose: impl Fn(&F::Obstacle, Aabb<D>) -> Result<F, SolveError>,
 ) -> Result<Solution<D, O, F>, SolveError> {
-    let clock = Instant::now();
-    let grown = grow(Fit::Inscribed)?;
-    let outer = (radius > 0.0)
-        .then(|| grow(Fit::Circumscribed))
-        .transpose()?;
-    let grow_time = clock.elapsed();
+    let (grown, mut grow_time) = stage(
+        hook,
+        Pass::Answer,
+        Stage::Grow,
+        None,
+        || grow(Fit::Inscribed),
+        |_| None,
+    );
+    let grown = grown?;
+    let outer = if radius > 0.0 {
+        let (outer, elapsed) = stage(
+            hook,
+            Pass::Bracket,
+            Stage::Grow,
+            None,
+            || grow(Fit::Circumscribed),
+            |_| None,
+        );
+        grow_time += elapsed;
+        Some(outer?)
+    } else {
+        None
+    };
     let reach = bounds_of(outer.as_ref().unwrap_or(&grown));
     let bounds = reach.expanded(options.box_margin * reach.longest_side());
-    let (map, mut timings) = solve_space(|| decompose(&grown, bounds))?;
+    let (map, mut timings) = solve_space(|| decompose(&grown, bounds), Pass::Answer, hook)?;
     timings.grow = grow_time;
     let brackets = match outer {
         None => None,
         Some(outer) => {
-            let (outer_map, t) = solve_space(|| decompose(&outer, bounds))?;
+            let (outer_map, t) = solve_space(|| decompose(&outer, bounds), Pass::Bracket, hook)?;
             timings.add(&t);
             Some(brackets(&map, &outer_map))
         }
@@ -243,12 +380,23 @@ pub fn solve_planar(
     radius: f64,
     options: &SolverOptions,
 ) -> Result<PlanarSolution, SolveError> {
+    solve_planar_with_progress(object, radius, options, &|_| {})
+}
+
+/// [`solve_planar`], telling `hook` as each stage starts and finishes.
+pub fn solve_planar_with_progress(
+    object: &PolygonalObject,
+    radius: f64,
+    options: &SolverOptions,
+    hook: Hook,
+) -> Result<PlanarSolution, SolveError> {
     let size = object.bounds().longest_side();
     let sides = sides_for_tolerance(radius, options.chord_tolerance * size);
     solve_grown(
         object,
         radius,
         options,
+        hook,
         |fit| Ok(object.grown(radius, sides, fit)?),
         PolygonalObject::bounds,
         |grown, bounds| Ok(PlanarFreeSpace::new(grown, bounds)?),
@@ -268,6 +416,16 @@ pub fn solve_spatial(
     radius: f64,
     options: &SolverOptions,
 ) -> Result<SpatialSolution, SolveError> {
+    solve_spatial_with_progress(object, radius, options, &|_| {})
+}
+
+/// [`solve_spatial`], telling `hook` as each stage starts and finishes.
+pub fn solve_spatial_with_progress(
+    object: &PolyhedralObject,
+    radius: f64,
+    options: &SolverOptions,
+    hook: Hook,
+) -> Result<SpatialSolution, SolveError> {
     let size = object.bounds().longest_side();
     let level = options
         .sphere_subdivisions
@@ -276,6 +434,7 @@ pub fn solve_spatial(
         object,
         radius,
         options,
+        hook,
         |fit| Ok(object.grown(radius, level, fit)?),
         GrownPolyhedron::bounds,
         |grown, bounds| Ok(SpatialFreeSpace::new(grown, bounds)?),

@@ -163,6 +163,149 @@ fn svg_file() {
         .starts_with("<svg"));
 }
 
+/// Two U's far apart as one object (the two of tests/depth.rs): A (outer
+/// half-width 2, cavity half-width 1, bottom 1) has δ* = √2 and depth
+/// √2 − 1 ≈ 0.414; B (1.8, 1, 0.1) has δ* = √0.65 ≈ 0.806 and depth
+/// √0.65 − 0.1 ≈ 0.706. A is stronger (#0), B deeper (#1). Size 13.8.
+const TWO_US: &str = "[object]\npolygons = [[[-2, 0], [2, 0], [2, 3], [1, 3], [1, 1], [-1, 1], [-1, 3], [-2, 3]], [[8.2, 0], [11.8, 0], [11.8, 3], [11, 3], [11, 0.1], [9, 0.1], [9, 3], [8.2, 3]]]\n";
+
+/// The ids of the cage-set lines of a summary, in order.
+fn summary_ids(text: &str) -> Vec<u64> {
+    text.lines()
+        .filter_map(|l| l.trim_start().strip_prefix('#'))
+        .map(|l| {
+            l.split_whitespace()
+                .next()
+                .and_then(|n| n.parse().ok())
+                .unwrap_or_else(|| panic!("a set id: {l}"))
+        })
+        .collect()
+}
+
+#[test]
+fn solve_sort_by_depth() {
+    let dir = TempDir::new("sort");
+    let two = dir.write("two.toml", TWO_US);
+    let text = run_ok(&["solve".as_ref(), two.as_os_str()]);
+    assert_eq!(summary_ids(&text), [0, 1], "{text}");
+    for (k, depth) in [(0, 2f64.sqrt() - 1.0), (1, 0.65f64.sqrt() - 0.1)] {
+        let line = text
+            .lines()
+            .find(|l| l.trim_start().starts_with(&format!("#{k} ")))
+            .expect("set line");
+        assert!(line.contains(&format!("depth {depth:.6}")), "{line}");
+    }
+    let text = run_ok(&[
+        "solve".as_ref(),
+        two.as_os_str(),
+        "--sort".as_ref(),
+        "depth".as_ref(),
+    ]);
+    assert_eq!(summary_ids(&text), [1, 0], "{text}");
+    let v: Value = serde_json::from_str(
+        run_ok(&[
+            "solve".as_ref(),
+            two.as_os_str(),
+            "--sort".as_ref(),
+            "depth".as_ref(),
+            "--json".as_ref(),
+        ])
+        .trim(),
+    )
+    .expect("JSON");
+    assert_eq!(v["order"], "depth");
+    let ids: Vec<u64> = v["cage_sets"]
+        .as_array()
+        .expect("cage sets")
+        .iter()
+        .map(|c| c["id"].as_u64().expect("id"))
+        .collect();
+    assert_eq!(ids, [1, 0]);
+}
+
+fn os(v: &[std::ffi::OsString]) -> Vec<&std::ffi::OsStr> {
+    v.iter().map(|a| a.as_os_str()).collect()
+}
+
+/// `--min-depth` between the two depths (relative to the size 13.8) hides
+/// A in the summary and the SVG; the JSON keeps both and marks A.
+#[test]
+fn solve_min_depth_hides_shallow_sets() {
+    let dir = TempDir::new("min-depth");
+    let two = dir.write("two.toml", TWO_US);
+    let (deep_a, deep_b) = (2f64.sqrt() - 1.0, 0.65f64.sqrt() - 0.1);
+    let f = format!("{}", (deep_a + deep_b) / 2.0 / 13.8);
+    let svg = dir.path("two.svg");
+    let args = |extra: &[&str]| {
+        let mut v: Vec<std::ffi::OsString> = vec!["solve".into(), two.clone().into()];
+        v.extend(["--min-depth", f.as_str()].iter().map(Into::into));
+        v.extend(extra.iter().map(Into::into));
+        v
+    };
+    let mut summary_args = args(&["--svg"]);
+    summary_args.push(svg.clone().into());
+    let text = run_ok(&os(&summary_args));
+    assert_eq!(summary_ids(&text), [1], "{text}");
+    assert!(text.contains("cage sets: 2 (1 shallower than"), "{text}");
+    let picture = std::fs::read_to_string(&svg).expect("SVG written");
+    assert!(picture.contains("#1 δ*=0.8062 depth=0.7062"), "{picture}");
+    assert!(!picture.contains("#0 δ*"), "{picture}");
+    let v: Value = serde_json::from_str(run_ok(&os(&args(&["--json"]))).trim()).expect("JSON");
+    let flags: Vec<(u64, bool)> = v["cage_sets"]
+        .as_array()
+        .expect("cage sets")
+        .iter()
+        .map(|c| (c["id"].as_u64().expect("id"), c["below_min_depth"] == true))
+        .collect();
+    assert_eq!(flags, [(0, true), (1, false)]);
+    let relative = v["min_depth"]["relative"].as_f64().expect("relative");
+    assert!((relative - f.parse::<f64>().expect("f")).abs() < 1e-15);
+    // Without the option every set shows.
+    let text = run_ok(&["solve".as_ref(), two.as_os_str()]);
+    assert_eq!(summary_ids(&text), [0, 1]);
+}
+
+#[test]
+fn bad_min_depth_is_rejected() {
+    for bad in ["-0.1", "nan", "NaN", "inf", "-inf", "abc", "", "1e400"] {
+        let out = run(&[
+            "solve".as_ref(),
+            i_beam().as_os_str(),
+            "--min-depth".as_ref(),
+            bad.as_ref(),
+        ]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{bad}: {err}");
+        assert!(err.contains("--min-depth"), "{bad}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(out.stdout.is_empty(), "{bad}");
+    }
+    let out = run(&[
+        "solve".as_ref(),
+        i_beam().as_os_str(),
+        "--sort".as_ref(),
+        "size".as_ref(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("--sort"), "{}", stderr(&out));
+}
+
+/// Progress is drawn only on a terminal: with stderr piped, a solve writes
+/// nothing there.
+#[test]
+fn no_progress_when_piped() {
+    let beam = i_beam();
+    for extra in [None, Some("--json")] {
+        let mut args = vec![std::ffi::OsStr::new("solve"), beam.as_os_str()];
+        if let Some(e) = extra {
+            args.push(e.as_ref());
+        }
+        let out = run(&args);
+        assert_ok(&out);
+        assert!(out.stderr.is_empty(), "stderr: {}", stderr(&out));
+    }
+}
+
 // --- query ----------------------------------------------------------------
 
 #[track_caller]
@@ -377,27 +520,62 @@ fn path_text_i_beam() {
     );
 }
 
+/// A finger in the hole can never leave: an answer (exit 0), not bad input,
+/// with no path; JSON says so with `escape_path` null and the fingers shut in.
 #[test]
 fn path_shut_in_has_no_escape() {
     let dir = TempDir::new("path-hole");
     let hole = dir.write("hole.toml", HOLE);
-    let out = run(&[
-        "path".as_ref(),
-        hole.as_os_str(),
-        "--a".as_ref(),
-        "2,2".as_ref(),
-        "--b".as_ref(),
-        "5,5".as_ref(),
-        "--json".as_ref(),
-    ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("no escape") && err.contains("infinite"),
-        "{err}"
+    // Two holes, for fingers shut in different ones.
+    let two = dir.write(
+        "two-holes.toml",
+        "[object]\npolygons = [[[0, 0], [7, 0], [7, 4], [0, 4]], [[1, 1], [3, 1], [3, 3], [1, 3]], [[4, 1], [6, 1], [6, 3], [4, 3]]]\n",
     );
-    assert!(!err.contains("panicked"), "{err}");
-    assert!(out.stdout.is_empty());
+    for (scenario, a, b, shut) in [
+        (&hole, "2,2", "5,5", vec!["a"]),
+        (&hole, "5,5", "2,2", vec!["b"]),
+        (&hole, "1.5,2", "2.5,2", vec!["a", "b"]),
+        (&two, "2,2", "5,2", vec!["a", "b"]),
+    ] {
+        let args = |json: bool| {
+            let mut v: Vec<&std::ffi::OsStr> = vec![
+                "path".as_ref(),
+                scenario.as_os_str(),
+                "--a".as_ref(),
+                a.as_ref(),
+                "--b".as_ref(),
+                b.as_ref(),
+            ];
+            if json {
+                v.push("--json".as_ref());
+            }
+            v
+        };
+        let out = run(&args(true));
+        let text = assert_ok(&out);
+        assert!(out.stderr.is_empty(), "{}", stderr(&out));
+        let v: Value = serde_json::from_str(text.trim()).expect("one JSON object");
+        assert!(v["escape_path"].is_null(), "{v}");
+        assert_eq!(v["critical_distance"], "inf", "{v}");
+        assert_eq!(v["shut_in"], serde_json::json!(shut), "{v}");
+        let reason = v["reason"].as_str().expect("reason");
+        assert!(
+            reason.contains("no escape") && reason.contains("infinite"),
+            "{reason}"
+        );
+        let text = assert_ok(&run(&args(false)));
+        assert!(text.starts_with("no escape path: "), "{text}");
+        let who = if shut.len() == 2 {
+            "both fingers are shut".to_string()
+        } else {
+            format!("finger {} is shut", shut[0])
+        };
+        assert!(
+            text.contains(&who) && text.contains("critical distance is infinite"),
+            "{text}"
+        );
+        assert!(!text.contains("waypoints"), "{text}");
+    }
 }
 
 /// `cage query … | head -1`: the reader closes the pipe after one line; the

@@ -921,6 +921,107 @@ fn obj_picture() {
     assert_close(dist(mesh.vertices[ends[1]], point(&t["b"])), 0.0);
 }
 
+/// A finger in the hollow cube's sealed cavity ([-0.5, 0.5]³) can never
+/// leave: `cage path` answers so with exit code 0 and no path.
+#[test]
+fn path_shut_in_a_cavity_has_no_escape() {
+    let cube = repo_scenario("hollow-cube.toml");
+    for (a, b, shut) in [
+        ("0,0,0", "3,3,3", vec!["a"]),
+        ("3,-3,3", "0.2,0.1,0", vec!["b"]),
+        ("0,0,0", "0.3,0.3,-0.3", vec!["a", "b"]),
+    ] {
+        let out = run(&[
+            "path".as_ref(),
+            cube.as_os_str(),
+            "--a".as_ref(),
+            a.as_ref(),
+            "--b".as_ref(),
+            b.as_ref(),
+            "--json".as_ref(),
+        ]);
+        let text = assert_ok(&out);
+        assert!(out.stderr.is_empty(), "{}", stderr(&out));
+        let v: Value = serde_json::from_str(text.trim()).expect("one JSON object");
+        assert!(
+            v["escape_path"].is_null() && v.get("waypoints").is_none(),
+            "{v}"
+        );
+        assert_eq!(v["critical_distance"], "inf", "{v}");
+        assert_eq!(v["shut_in"], serde_json::json!(shut), "{v}");
+        let text = run_ok(&[
+            "path".as_ref(),
+            cube.as_os_str(),
+            "--a".as_ref(),
+            a.as_ref(),
+            "--b".as_ref(),
+            b.as_ref(),
+        ]);
+        assert!(
+            text.starts_with("no escape path: ") && text.contains("infinite"),
+            "{text}"
+        );
+    }
+}
+
+/// `--min-depth` and `--sort depth` on the egg carton (one deep cell, the
+/// rest shallow): the OBJ has a grasp group for exactly the sets the JSON
+/// does not mark below the threshold, deepest first, each named with its
+/// depth.
+#[test]
+fn obj_picture_follows_the_listing() {
+    let dir = TempDir::new("sp-obj-listing");
+    let carton = repo_scenario("egg-carton.toml");
+    let file = dir.path("carton.obj");
+    let solve_listed = |extra: &[&str]| -> Value {
+        let mut args = vec![
+            std::ffi::OsStr::new("solve"),
+            carton.as_os_str(),
+            "--json".as_ref(),
+        ];
+        args.extend(extra.iter().map(std::ffi::OsStr::new));
+        serde_json::from_str(run_ok(&args).trim()).expect("JSON")
+    };
+    // With --min-depth 1 the absolute threshold is the object's size.
+    let v = solve_listed(&["--min-depth", "1"]);
+    let side = num(&v["min_depth"]["absolute"]);
+    let depths: Vec<f64> = v["cage_sets"]
+        .as_array()
+        .expect("cage sets")
+        .iter()
+        .map(|c| num(&c["depth"]))
+        .collect();
+    let (lo, hi) = depths
+        .iter()
+        .fold((f64::MAX, 0.0f64), |(lo, hi), &d| (lo.min(d), hi.max(d)));
+    assert!(
+        lo < hi,
+        "the carton has sets of different depths: {depths:?}"
+    );
+    let cut = (lo + hi) / 2.0;
+    let f = format!("{}", cut / side);
+    let obj = file.to_string_lossy().into_owned();
+    let v = solve_listed(&["--sort", "depth", "--min-depth", &f, "--obj", &obj]);
+    let sets = v["cage_sets"].as_array().expect("cage sets");
+    let kept: Vec<(u64, f64)> = sets
+        .iter()
+        .filter(|c| c["below_min_depth"] == false)
+        .map(|c| (c["id"].as_u64().expect("id"), num(&c["depth"])))
+        .collect();
+    assert!(!kept.is_empty() && kept.len() < sets.len(), "{v}");
+    assert!(kept.iter().all(|&(_, d)| d >= cut - 1e-9), "{kept:?}");
+    let picture = std::fs::read_to_string(&file).expect("OBJ written");
+    let groups: Vec<&str> = picture
+        .lines()
+        .filter_map(|l| l.strip_prefix("o cage_set_"))
+        .collect();
+    assert_eq!(groups.len(), kept.len(), "{groups:?}");
+    for (g, (id, depth)) in groups.iter().zip(&kept) {
+        assert!(g.starts_with(&format!("{id}_critical_")), "{g}");
+        assert!(g.ends_with(&format!("_depth_{depth:.6}")), "{g} vs {depth}");
+    }
+}
+
 #[test]
 fn picture_flags_match_the_dimension() {
     let dir = TempDir::new("sp-flags");

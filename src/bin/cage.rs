@@ -2,17 +2,22 @@
 
 mod cli;
 
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Mutex;
 
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
 
-use cagecheck::cage::Placement;
+use cagecheck::cage::{CageOrder, PathError, Placement};
 use cagecheck::free_space::FreeSpace;
 use cagecheck::object::Object;
-use cagecheck::report::{json, obj, svg};
-use cagecheck::solve::{solve_planar, solve_spatial, PlanarSolution, Solution, SpatialSolution};
+use cagecheck::report::{json, obj, svg, Listing};
+use cagecheck::solve::{
+    solve_planar_with_progress, solve_spatial_with_progress, Pass, PlanarSolution, Progress,
+    Solution, SpatialSolution,
+};
 use cli::{load_object, Failure};
 
 #[derive(Parser)]
@@ -43,6 +48,14 @@ enum Command {
         /// Also print notes on repairs made to the input (such as a flipped mesh).
         #[arg(long, short)]
         verbose: bool,
+        /// Order of the cage sets: `critical` (strongest first, the ids'
+        /// order) or `depth` (deepest first: δ* minus the tightest separation).
+        #[arg(long, value_enum, default_value_t = Sort::Critical)]
+        sort: Sort,
+        /// Hide cage sets shallower than F × the object's size in the summary
+        /// and the picture; the JSON keeps every set and marks them.
+        #[arg(long, value_name = "F", allow_hyphen_values = true)]
+        min_depth: Option<String>,
     },
     /// Answer placements read from a file (`ax ay bx by`, or `ax ay az bx by bz`
     /// for polyhedra, per line) as JSON Lines.
@@ -65,32 +78,141 @@ enum Command {
     },
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum Sort {
+    Critical,
+    Depth,
+}
+
+/// `--sort` and `--min-depth` as a [`Listing`]; a bad value is bad input.
+fn listing(sort: Sort, min_depth: Option<&str>) -> Result<Listing, Failure> {
+    let min_depth = min_depth
+        .map(|text| {
+            text.trim()
+                .parse::<f64>()
+                .map_err(|_| Failure::input(format!("--min-depth {text}: not a number")))
+        })
+        .transpose()?;
+    let listing = Listing {
+        order: match sort {
+            Sort::Critical => CageOrder::CriticalDistance,
+            Sort::Depth => CageOrder::Depth,
+        },
+        min_depth,
+    };
+    listing
+        .check()
+        .map_err(|e| Failure::input(format!("--min-depth {}: {e}", min_depth.unwrap_or(e.0))))?;
+    Ok(listing)
+}
+
+/// The solver's progress on a terminal (stderr only, and only when it is a
+/// terminal): the running stage with its work and time, and the rate of the
+/// last stage finished.
+struct SolveProgress {
+    bar: Option<ProgressBar>,
+    last: Mutex<String>,
+}
+
+/// A count in words: 950, 12.3k, 4.56M.
+fn count(n: f64) -> String {
+    if n >= 1e9 {
+        format!("{:.2}G", n / 1e9)
+    } else if n >= 1e6 {
+        format!("{:.2}M", n / 1e6)
+    } else if n >= 1e4 {
+        format!("{:.1}k", n / 1e3)
+    } else {
+        format!("{n:.0}")
+    }
+}
+
+impl SolveProgress {
+    fn new() -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let bar = ProgressBar::new_spinner();
+            if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} {elapsed}") {
+                bar.set_style(style);
+            }
+            bar.enable_steady_tick(std::time::Duration::from_millis(120));
+            bar
+        });
+        SolveProgress {
+            bar,
+            last: Mutex::new(String::new()),
+        }
+    }
+
+    fn show(&self, p: Progress) {
+        let Some(bar) = &self.bar else {
+            return;
+        };
+        let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+        let prefix = |pass| match pass {
+            Pass::Answer => "",
+            Pass::Bracket => "bracket: ",
+        };
+        match p {
+            Progress::Started { pass, stage, work } => {
+                let work = match (work, stage.unit()) {
+                    (Some(n), Some(unit)) => format!(" ({} {unit})", count(n as f64)),
+                    _ => String::new(),
+                };
+                let done = if last.is_empty() {
+                    String::new()
+                } else {
+                    format!("  [{last}]")
+                };
+                bar.set_message(format!("{}{}{work}{done}", prefix(pass), stage.name()));
+            }
+            Progress::Finished {
+                pass,
+                stage,
+                elapsed,
+                count: n,
+            } => {
+                let secs = elapsed.as_secs_f64();
+                *last = match (n, stage.unit()) {
+                    (Some(n), Some(unit)) if secs > 0.0 => format!(
+                        "{}{} {} {unit} in {secs:.2} s, {} {unit}/s",
+                        prefix(pass),
+                        stage.name(),
+                        count(n as f64),
+                        count(n as f64 / secs)
+                    ),
+                    _ => format!("{}{} in {secs:.2} s", prefix(pass), stage.name()),
+                };
+            }
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
 enum Solved {
     Planar(Box<PlanarSolution>),
     Spatial(Box<SpatialSolution>),
 }
 
+/// Solves a scenario, showing progress on a terminal.
 fn solve(path: &Path) -> Result<(Solved, Vec<String>), Failure> {
     let (scenario, object) = load_object(path)?;
     let bad = |e: cagecheck::solve::SolveError| Failure::input(format!("{}: {e}", path.display()));
-    match object {
-        Object::Planar(o) => Ok((
-            Solved::Planar(
-                solve_planar(&o, scenario.fingers.radius, &scenario.solver)
-                    .map_err(bad)?
-                    .into(),
-            ),
-            Vec::new(),
-        )),
-        Object::Spatial(o, notes) => Ok((
-            Solved::Spatial(
-                solve_spatial(&o, scenario.fingers.radius, &scenario.solver)
-                    .map_err(bad)?
-                    .into(),
-            ),
-            notes,
-        )),
-    }
+    let progress = SolveProgress::new();
+    let hook = |p| progress.show(p);
+    let (r, options) = (scenario.fingers.radius, &scenario.solver);
+    let solved = match object {
+        Object::Planar(o) => solve_planar_with_progress(&o, r, options, &hook)
+            .map(|s| (Solved::Planar(s.into()), Vec::new())),
+        Object::Spatial(o, notes) => solve_spatial_with_progress(&o, r, options, &hook)
+            .map(|s| (Solved::Spatial(s.into()), notes)),
+    };
+    progress.finish();
+    solved.map_err(bad)
 }
 
 fn fmt_distance(d: f64) -> String {
@@ -106,24 +228,38 @@ fn fmt_point<const D: usize>(p: [f64; D]) -> String {
     format!("({})", parts.join(", "))
 }
 
+/// The human summary: sizes, the cage sets the listing shows (in its
+/// order; `size` is the object's, for `min_depth`), timings.
 fn summary<const D: usize, O, F: FreeSpace<D>>(
     path: &Path,
     object: &str,
     space: &str,
     s: &Solution<D, O, F>,
+    listing: &Listing,
+    size: f64,
 ) -> String {
     let graph = s.map.graph();
+    let sets = s.map.cage_sets();
+    let shown = listing.shown(sets, size);
+    let hidden = match listing.min_depth {
+        Some(f) => format!(
+            " ({} shallower than {f} × size = {:.6} hidden)",
+            sets.len() - shown.len(),
+            listing.threshold(size)
+        ),
+        None => String::new(),
+    };
     let mut out = format!(
-        "{}\nobject: {object}, finger radius {}\nfree space: {} cells, {} portals ({space})\ngraph: {} nodes, {} edges\ncage sets: {}\n",
+        "{}\nobject: {object}, finger radius {}\nfree space: {} cells, {} portals ({space})\ngraph: {} nodes, {} edges\ncage sets: {}{hidden}\n",
         path.display(),
         s.radius,
         s.map.space().cell_count(),
         s.map.space().portals().len(),
         graph.node_count(),
         graph.edge_count(),
-        s.map.cage_sets().len()
+        sets.len()
     );
-    for set in s.map.cage_sets() {
+    for set in shown {
         let t = &set.tightest;
         let bracket = s.brackets.as_ref().map_or(String::new(), |b| {
             let b = b[set.id];
@@ -134,9 +270,10 @@ fn summary<const D: usize, O, F: FreeSpace<D>>(
             )
         });
         out += &format!(
-            "  #{:<3} critical distance {}{bracket}  tightest a={} b={} separation {:.6}  {} nodes\n",
+            "  #{:<3} critical distance {}{bracket}  depth {}  tightest a={} b={} separation {:.6}  {} nodes\n",
             set.id,
             fmt_distance(set.critical_distance),
+            fmt_distance(set.depth()),
             fmt_point(t.a),
             fmt_point(t.b),
             t.separation(),
@@ -233,10 +370,25 @@ fn path<const D: usize, O, F: FreeSpace<D>>(
         a: point::<D>(a, "a")?,
         b: point::<D>(b, "b")?,
     };
-    let p = s
-        .map
-        .escape_path(&x)
-        .map_err(|e| Failure::input(format!("placement a=({a}) b=({b}): {e}")))?;
+    let p = match s.map.escape_path(&x) {
+        Ok(p) => p,
+        Err(PathError::ShutIn { fingers }) => {
+            // An answer, not bad input: caged at every separation.
+            let text = if as_json {
+                json::shut_in(&fingers).to_string()
+            } else {
+                format!(
+                    "{}: caged at every separation",
+                    PathError::ShutIn { fingers }
+                )
+            };
+            writeln!(out, "{text}").map_err(Failure::stdout)?;
+            return Ok(());
+        }
+        Err(e) => {
+            return Err(Failure::input(format!("placement a=({a}) b=({b}): {e}")));
+        }
+    };
     if as_json {
         writeln!(out, "{}", json::escape_path(&p)).map_err(Failure::stdout)?;
         return Ok(());
@@ -275,7 +427,10 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
             svg: picture,
             obj: mesh,
             verbose,
+            sort,
+            min_depth,
         } => {
+            let listing = listing(sort, min_depth.as_deref())?;
             let (s, notes) = solve(&scenario)?;
             if verbose {
                 for n in &notes {
@@ -290,7 +445,7 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
                         ));
                     }
                     if as_json {
-                        writeln!(out, "{}", json::planar_solution_text(s))
+                        writeln!(out, "{}", json::planar_listed_text(s, &listing))
                             .map_err(Failure::stdout)?;
                     } else {
                         let st = s.map.space().stats();
@@ -301,11 +456,16 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
                         );
                         let space =
                             format!("{} triangles, {} components", st.triangles, st.components);
-                        write!(out, "{}", summary(&scenario, &object, &space, s))
-                            .map_err(Failure::stdout)?;
+                        let size = s.object.bounds().longest_side();
+                        write!(
+                            out,
+                            "{}",
+                            summary(&scenario, &object, &space, s, &listing, size)
+                        )
+                        .map_err(Failure::stdout)?;
                     }
                     if let Some(file) = picture {
-                        cli::write_atomic(&file, svg::planar(s).as_bytes())?;
+                        cli::write_atomic(&file, svg::planar(s, &listing).as_bytes())?;
                     }
                 }
                 Solved::Spatial(s) => {
@@ -313,7 +473,7 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
                         return Err(Failure::input("--svg is for planar scenarios; use --obj"));
                     }
                     if as_json {
-                        writeln!(out, "{}", json::spatial_solution_text(s))
+                        writeln!(out, "{}", json::spatial_listed_text(s, &listing))
                             .map_err(Failure::stdout)?;
                     } else {
                         let st = s.map.space().stats();
@@ -327,11 +487,16 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
                             "{} facet planes, {} partition leaves, {} components",
                             st.planes, st.leaves, st.components
                         );
-                        write!(out, "{}", summary(&scenario, &object, &space, s))
-                            .map_err(Failure::stdout)?;
+                        let size = s.object.bounds().longest_side();
+                        write!(
+                            out,
+                            "{}",
+                            summary(&scenario, &object, &space, s, &listing, size)
+                        )
+                        .map_err(Failure::stdout)?;
                     }
                     if let Some(file) = mesh {
-                        cli::write_atomic(&file, obj::spatial(s).as_bytes())?;
+                        cli::write_atomic(&file, obj::spatial(s, &listing).as_bytes())?;
                     }
                 }
             }

@@ -2,7 +2,8 @@
 
 use serde_json::{json, Map, Value};
 
-use crate::cage::{Answer, CageSet, EscapePath, Placement};
+use super::Listing;
+use crate::cage::{Answer, CageSet, EscapePath, Finger, PathError, Placement};
 use crate::free_space::FreeSpace;
 use crate::graph::Graph;
 use crate::solve::{Bracket, PlanarSolution, Solution, SpatialSolution, Timings};
@@ -51,11 +52,15 @@ fn sizes<const D: usize, F: FreeSpace<D>>(space: &F, graph: &Graph) -> Value {
     })
 }
 
-/// One cage set as a value.
-fn cage_set<const D: usize>(c: &CageSet<D>, brackets: Option<&[Bracket]>) -> Value {
+/// One cage set as a value: with its `depth` and, for round fingers, the
+/// `depth_bracket` (the tightest grasp's depth with δ* at either end of its
+/// bracket); `below_min_depth` when the listing hides it.
+fn cage_set<const D: usize>(c: &CageSet<D>, brackets: Option<&[Bracket]>, shallow: bool) -> Value {
     let mut o = Map::new();
     o.insert("id".into(), c.id.into());
     o.insert("critical_distance".into(), distance(c.critical_distance));
+    o.insert("depth".into(), distance(c.depth()));
+    o.insert("below_min_depth".into(), shallow.into());
     o.insert("tightest".into(), placement(&c.tightest));
     o.insert(
         "nodes".into(),
@@ -74,15 +79,36 @@ fn cage_set<const D: usize>(c: &CageSet<D>, brackets: Option<&[Bracket]>) -> Val
                 b.upper.map_or(Value::Null, distance),
             ]),
         );
+        let (lower, upper) = depth_bracket(c, b);
+        o.insert(
+            "depth_bracket".into(),
+            Value::Array(vec![distance(lower), upper.map_or(Value::Null, distance)]),
+        );
     }
     Value::Object(o)
 }
 
-/// What both dimensions report (sizes, timings), with `cage_sets` null.
-fn frame<const D: usize, O, F: FreeSpace<D>>(s: &Solution<D, O, F>) -> Value {
+/// The depth of a set's tightest grasp with δ* at the lower and the upper
+/// end of its bracket (the lower end is the set's depth).
+fn depth_bracket<const D: usize>(c: &CageSet<D>, b: Bracket) -> (f64, Option<f64>) {
+    let s = c.tightest.separation();
+    (c.depth(), b.upper.map(|u| u - s))
+}
+
+/// What both dimensions report (sizes, timings, the listing's `order` and
+/// `min_depth`), with `cage_sets` null.
+fn frame<const D: usize, O, F: FreeSpace<D>>(
+    s: &Solution<D, O, F>,
+    listing: &Listing,
+    size: f64,
+) -> Value {
     let map = &s.map;
     let mut v = sizes(map.space(), map.graph());
     let bounds = map.space().bounds();
+    let min_depth = listing.min_depth.map_or(
+        Value::Null,
+        |f| json!({ "relative": f, "absolute": listing.threshold(size) }),
+    );
     merge(
         &mut v,
         json!({
@@ -90,6 +116,8 @@ fn frame<const D: usize, O, F: FreeSpace<D>>(s: &Solution<D, O, F>) -> Value {
             "finger_radius": s.radius,
             "box": { "min": bounds.min.to_vec(), "max": bounds.max.to_vec() },
             "cage_sets": Value::Null,
+            "order": listing.order.name(),
+            "min_depth": min_depth,
             "timings": timings(&s.timings),
         }),
     );
@@ -100,13 +128,18 @@ fn frame<const D: usize, O, F: FreeSpace<D>>(s: &Solution<D, O, F>) -> Value {
 /// directly (not through `json!`, which serialises every field into a
 /// value first): with hundreds of thousands of sets, their node lists
 /// dominate the output.
-fn with_sets<const D: usize, O, F: FreeSpace<D>>(mut v: Value, s: &Solution<D, O, F>) -> Value {
+fn with_sets<const D: usize, O, F: FreeSpace<D>>(
+    mut v: Value,
+    s: &Solution<D, O, F>,
+    listing: &Listing,
+    size: f64,
+) -> Value {
     let brackets = s.brackets.as_deref();
     v["cage_sets"] = Value::Array(
-        s.map
-            .cage_sets()
-            .iter()
-            .map(|c| cage_set(c, brackets))
+        listing
+            .all(s.map.cage_sets())
+            .into_iter()
+            .map(|c| cage_set(c, brackets, listing.is_shallow(c, size)))
             .collect(),
     );
     v
@@ -138,12 +171,17 @@ fn write_point(out: &mut Vec<u8>, p: &[f64]) {
 }
 
 /// The text of a [`frame`] with its cage sets written straight from the
-/// solution: byte for byte what `with_sets(frame, s).to_string()` gives
-/// (keys in the order the value's maps keep), without building the sets'
-/// values.
-fn text<const D: usize, O, F: FreeSpace<D>>(v: &Value, s: &Solution<D, O, F>) -> String {
+/// solution: byte for byte what `with_sets(frame, s, listing, size)
+/// .to_string()` gives (keys in the order the value's maps keep), without
+/// building the sets' values.
+fn text<const D: usize, O, F: FreeSpace<D>>(
+    v: &Value,
+    s: &Solution<D, O, F>,
+    listing: &Listing,
+    size: f64,
+) -> String {
     use std::io::Write;
-    let sets = s.map.cage_sets();
+    let sets = listing.all(s.map.cage_sets());
     let brackets = s.brackets.as_deref();
     let nodes: usize = sets.iter().map(|c| c.nodes.len()).sum();
     let mut out = Vec::with_capacity(1024 + 200 * sets.len() + 12 * nodes);
@@ -157,7 +195,7 @@ fn text<const D: usize, O, F: FreeSpace<D>>(v: &Value, s: &Solution<D, O, F>) ->
                 nodes: Vec::new(),
                 tightest: c.tightest,
             };
-            match cage_set(&bare, brackets) {
+            match cage_set(&bare, brackets, false) {
                 Value::Object(o) => o.keys().cloned().collect(),
                 _ => Vec::new(),
             }
@@ -199,6 +237,22 @@ fn text<const D: usize, O, F: FreeSpace<D>>(v: &Value, s: &Solution<D, O, F>) ->
                 match key.as_str() {
                     "id" => write!(out, "{}", c.id).expect("writing to memory"),
                     "critical_distance" => write_distance(&mut out, c.critical_distance),
+                    "depth" => write_distance(&mut out, c.depth()),
+                    "below_min_depth" => {
+                        let shallow = listing.is_shallow(c, size);
+                        out.extend_from_slice(if shallow { b"true" } else { b"false" });
+                    }
+                    "depth_bracket" => {
+                        let (lower, upper) = depth_bracket(c, brackets.expect("brackets")[c.id]);
+                        out.push(b'[');
+                        write_distance(&mut out, lower);
+                        out.push(b',');
+                        match upper {
+                            Some(u) => write_distance(&mut out, u),
+                            None => out.extend_from_slice(b"null"),
+                        }
+                        out.push(b']');
+                    }
                     "critical_distance_bracket" => {
                         let b = brackets.expect("brackets")[c.id];
                         out.push(b'[');
@@ -227,7 +281,7 @@ fn text<const D: usize, O, F: FreeSpace<D>>(v: &Value, s: &Solution<D, O, F>) ->
                         }
                         out.push(b'}');
                     }
-                    _ => {
+                    "nodes" => {
                         out.push(b'[');
                         for (k, &(i, j)) in c.nodes.iter().enumerate() {
                             if k > 0 {
@@ -237,6 +291,7 @@ fn text<const D: usize, O, F: FreeSpace<D>>(v: &Value, s: &Solution<D, O, F>) ->
                         }
                         out.push(b']');
                     }
+                    other => unreachable!("a cage set has no key {other}"),
                 }
             }
             out.push(b'}');
@@ -253,20 +308,34 @@ fn merge(into: &mut Value, extra: Value) {
     }
 }
 
-/// The whole planar solution: sizes, every cage set, timings.
+/// The whole planar solution: sizes, every cage set (strongest first),
+/// timings.
 pub fn planar_solution(s: &PlanarSolution) -> Value {
-    with_sets(planar_frame(s), s)
+    planar_listed(s, &Listing::default())
 }
 
 /// [`planar_solution`] as text, byte for byte its `to_string()`, written
 /// straight from the solution: several times faster and without the
 /// value's memory (about 100 bytes a node) when there are many cage sets.
 pub fn planar_solution_text(s: &PlanarSolution) -> String {
-    text(&planar_frame(s), s)
+    planar_listed_text(s, &Listing::default())
 }
 
-fn planar_frame(s: &PlanarSolution) -> Value {
-    let mut v = frame(s);
+/// The whole planar solution with every cage set in the listing's order,
+/// each marked `below_min_depth` when the listing hides it.
+pub fn planar_listed(s: &PlanarSolution, listing: &Listing) -> Value {
+    let size = s.object.bounds().longest_side();
+    with_sets(planar_frame(s, listing, size), s, listing, size)
+}
+
+/// [`planar_listed`] as text, byte for byte its `to_string()`.
+pub fn planar_listed_text(s: &PlanarSolution, listing: &Listing) -> String {
+    let size = s.object.bounds().longest_side();
+    text(&planar_frame(s, listing, size), s, listing, size)
+}
+
+fn planar_frame(s: &PlanarSolution, listing: &Listing, size: f64) -> Value {
+    let mut v = frame(s, listing, size);
     let stats = s.map.space().stats();
     merge(
         &mut v,
@@ -281,19 +350,32 @@ fn planar_frame(s: &PlanarSolution) -> Value {
 }
 
 /// The whole spatial solution: sizes (with m and the reflex edge count N),
-/// every cage set, timings.
+/// every cage set (strongest first), timings.
 pub fn spatial_solution(s: &SpatialSolution) -> Value {
-    with_sets(spatial_frame(s), s)
+    spatial_listed(s, &Listing::default())
 }
 
 /// [`spatial_solution`] as text, byte for byte its `to_string()`, written
 /// straight from the solution.
 pub fn spatial_solution_text(s: &SpatialSolution) -> String {
-    text(&spatial_frame(s), s)
+    spatial_listed_text(s, &Listing::default())
 }
 
-fn spatial_frame(s: &SpatialSolution) -> Value {
-    let mut v = frame(s);
+/// The whole spatial solution with every cage set in the listing's order,
+/// each marked `below_min_depth` when the listing hides it.
+pub fn spatial_listed(s: &SpatialSolution, listing: &Listing) -> Value {
+    let size = s.object.bounds().longest_side();
+    with_sets(spatial_frame(s, listing, size), s, listing, size)
+}
+
+/// [`spatial_listed`] as text, byte for byte its `to_string()`.
+pub fn spatial_listed_text(s: &SpatialSolution, listing: &Listing) -> String {
+    let size = s.object.bounds().longest_side();
+    text(&spatial_frame(s, listing, size), s, listing, size)
+}
+
+fn spatial_frame(s: &SpatialSolution, listing: &Listing, size: f64) -> Value {
+    let mut v = frame(s, listing, size);
     let stats = s.map.space().stats();
     merge(
         &mut v,
@@ -325,5 +407,20 @@ pub fn escape_path<const D: usize>(p: &EscapePath<D>) -> Value {
         "critical_distance": distance(p.max_separation),
         "max_separation": distance(p.max_separation),
         "waypoints": p.waypoints.iter().map(placement).collect::<Vec<_>>(),
+    })
+}
+
+/// A placement with no escape path, its `fingers` shut in bounded free
+/// regions ([`PathError::ShutIn`]): an infinite critical distance,
+/// `escape_path` null, the fingers shut in and the reason in words.
+pub fn shut_in(fingers: &[Finger]) -> Value {
+    let reason = PathError::ShutIn {
+        fingers: fingers.to_vec(),
+    };
+    json!({
+        "critical_distance": distance(f64::INFINITY),
+        "escape_path": Value::Null,
+        "shut_in": fingers.iter().map(|f| f.to_string()).collect::<Vec<_>>(),
+        "reason": reason.to_string(),
     })
 }

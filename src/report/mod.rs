@@ -4,3 +4,59 @@
 pub mod json;
 pub mod obj;
 pub mod svg;
+
+use crate::cage::{CageOrder, CageSet};
+
+/// How the renderings list cage sets: in which order, and which shallow
+/// sets the pictures and summaries leave out (the JSON keeps every set and
+/// marks those).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Listing {
+    pub order: CageOrder,
+    /// Sets shallower than this fraction of the object's size are hidden.
+    pub min_depth: Option<f64>,
+}
+
+/// A listing option outside its range.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error("must be a finite number at least 0 (a fraction of the object's size)")]
+pub struct InvalidMinDepth(pub f64);
+
+impl Listing {
+    /// Checks `min_depth`: finite and at least 0.
+    pub fn check(&self) -> Result<(), InvalidMinDepth> {
+        match self.min_depth {
+            Some(f) if !(f.is_finite() && f >= 0.0) => Err(InvalidMinDepth(f)),
+            _ => Ok(()),
+        }
+    }
+
+    /// The least depth shown, in the object's units, for an object of
+    /// `size` (its longest side): 0 without `min_depth`.
+    pub fn threshold(&self, size: f64) -> f64 {
+        self.min_depth.map_or(0.0, |f| f * size)
+    }
+
+    /// Whether `set` is shallower than the threshold (never for infinite
+    /// depth).
+    pub fn is_shallow<const D: usize>(&self, set: &CageSet<D>, size: f64) -> bool {
+        self.min_depth.is_some() && set.depth() < self.threshold(size)
+    }
+
+    /// Every set, in the listing's order.
+    pub fn all<'a, const D: usize>(&self, sets: &'a [CageSet<D>]) -> Vec<&'a CageSet<D>> {
+        self.order.sorted(sets)
+    }
+
+    /// The sets shown, in the listing's order: every set at least as deep
+    /// as the threshold.
+    pub fn shown<'a, const D: usize>(
+        &self,
+        sets: &'a [CageSet<D>],
+        size: f64,
+    ) -> Vec<&'a CageSet<D>> {
+        let mut out = self.all(sets);
+        out.retain(|c| !self.is_shallow(c, size));
+        out
+    }
+}

@@ -1,16 +1,18 @@
 //! A Wavefront OBJ picture of a spatial solution, for any mesh viewer: the
 //! object, the convex pieces of the grown object (round fingers), every
-//! cell's faces, and each cage set's tightest grasp as a line between the
-//! two finger points.
+//! cell's faces, and each shown cage set's tightest grasp as a line between
+//! the two finger points.
 
 use std::fmt::Write;
 
+use super::Listing;
 use crate::solve::SpatialSolution;
 
 /// The picture as OBJ text: groups `object`, `grown/<k>` (one per convex
 /// piece of the grown object, for round fingers), `cells/<k>` and
-/// `cage_set_<id>` (named with the critical distance).
-pub fn spatial(s: &SpatialSolution) -> String {
+/// `cage_set_<id>_critical_<δ*>_depth_<depth>` (the sets the listing shows,
+/// in its order).
+pub fn spatial(s: &SpatialSolution, listing: &Listing) -> String {
     let mut out = String::from("# cagecheck: object, free-space cells, cage-set grasps\n");
     let mut next = 1usize;
     let _ = writeln!(out, "o object");
@@ -36,13 +38,21 @@ pub fn spatial(s: &SpatialSolution) -> String {
             next += face.points.len();
         }
     }
-    for set in s.map.cage_sets() {
-        let d = if set.critical_distance.is_finite() {
-            format!("{:.6}", set.critical_distance)
+    let label = |d: f64| {
+        if d.is_finite() {
+            format!("{d:.6}")
         } else {
             "inf".into()
-        };
-        let _ = writeln!(out, "o cage_set_{}_critical_{d}", set.id);
+        }
+    };
+    for set in listing.shown(s.map.cage_sets(), s.object.bounds().longest_side()) {
+        let _ = writeln!(
+            out,
+            "o cage_set_{}_critical_{}_depth_{}",
+            set.id,
+            label(set.critical_distance),
+            label(set.depth())
+        );
         for p in [set.tightest.a, set.tightest.b] {
             let _ = writeln!(out, "v {} {} {}", p[0], p[1], p[2]);
         }

@@ -1,8 +1,10 @@
 //! An SVG picture of a planar solution: the object, the cells and portals,
-//! and each cage set's tightest grasp labelled with its critical distance.
+//! and each shown cage set's tightest grasp labelled with its critical
+//! distance and depth.
 
 use std::fmt::Write;
 
+use super::Listing;
 use crate::free_space::FreeSpace;
 use crate::geometry::Point;
 use crate::solve::PlanarSolution;
@@ -12,7 +14,8 @@ pub const PALETTE: [&str; 8] = [
     "#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#e377c2", "#8c564b",
 ];
 
-/// At most this many cage sets are drawn and labelled.
+/// At most this many cage sets are drawn and labelled (the first in the
+/// listing's order).
 const MAX_SETS: usize = 60;
 
 fn path_of(rings: &[Vec<Point<2>>]) -> String {
@@ -32,8 +35,9 @@ fn path_of(rings: &[Vec<Point<2>>]) -> String {
     d
 }
 
-/// The picture as an SVG document (y up, as in the input).
-pub fn planar(s: &PlanarSolution) -> String {
+/// The picture as an SVG document (y up, as in the input), with the cage
+/// sets the listing shows, in its order.
+pub fn planar(s: &PlanarSolution, listing: &Listing) -> String {
     let space = s.map.space();
     let b = space.bounds();
     let size = b.longest_side();
@@ -97,7 +101,8 @@ pub fn planar(s: &PlanarSolution) -> String {
     );
     let dot = (size / 150.0).max(s.radius);
     let font = size / 70.0;
-    for set in s.map.cage_sets().iter().take(MAX_SETS) {
+    let shown = listing.shown(s.map.cage_sets(), s.object.bounds().longest_side());
+    for set in shown.into_iter().take(MAX_SETS) {
         let colour = PALETTE[set.id % PALETTE.len()];
         let (a, bb) = (set.tightest.a, set.tightest.b);
         let _ = writeln!(out, r#"<g stroke="{colour}" fill="{colour}">"#);
@@ -117,17 +122,21 @@ pub fn planar(s: &PlanarSolution) -> String {
                 p[0], -p[1], dot
             );
         }
-        let label = if set.critical_distance.is_finite() {
-            format!("{:.4}", set.critical_distance)
-        } else {
-            "inf".into()
+        let label = |d: f64| {
+            if d.is_finite() {
+                format!("{d:.4}")
+            } else {
+                "inf".into()
+            }
         };
         let _ = writeln!(
             out,
-            r#"<text x="{:.6}" y="{:.6}" font-size="{font:.6}" stroke="none" font-family="sans-serif">#{} δ*={label}</text>"#,
+            r#"<text x="{:.6}" y="{:.6}" font-size="{font:.6}" stroke="none" font-family="sans-serif">#{} δ*={} depth={}</text>"#,
             (a[0] + bb[0]) / 2.0 + dot * 1.5,
             -(a[1] + bb[1]) / 2.0 - dot * 1.5,
-            set.id
+            set.id,
+            label(set.critical_distance),
+            label(set.depth())
         );
         let _ = writeln!(out, "</g>");
     }
