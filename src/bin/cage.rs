@@ -131,7 +131,7 @@ impl SolveProgress {
     fn new() -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
             let bar = ProgressBar::new_spinner();
-            if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} {elapsed}") {
+            if let Ok(style) = ProgressStyle::with_template("{spinner} {elapsed:>4} {msg}") {
                 bar.set_style(style);
             }
             bar.enable_steady_tick(std::time::Duration::from_millis(120));
@@ -161,7 +161,7 @@ impl SolveProgress {
                 let done = if last.is_empty() {
                     String::new()
                 } else {
-                    format!("  [{last}]")
+                    format!(" · {last}")
                 };
                 bar.set_message(format!("{}{}{work}{done}", prefix(pass), stage.name()));
             }
@@ -174,13 +174,13 @@ impl SolveProgress {
                 let secs = elapsed.as_secs_f64();
                 *last = match (n, stage.unit()) {
                     (Some(n), Some(unit)) if secs > 0.0 => format!(
-                        "{}{} {} {unit} in {secs:.2} s, {} {unit}/s",
+                        "{}{}: {} {unit} in {secs:.2} s, {} {unit}/s",
                         prefix(pass),
                         stage.name(),
                         count(n as f64),
                         count(n as f64 / secs)
                     ),
-                    _ => format!("{}{} in {secs:.2} s", prefix(pass), stage.name()),
+                    _ => format!("{}{}: {secs:.2} s", prefix(pass), stage.name()),
                 };
             }
         }
@@ -378,7 +378,7 @@ fn path<const D: usize, O, F: FreeSpace<D>>(
                 json::shut_in(&fingers).to_string()
             } else {
                 format!(
-                    "{}: caged at every separation",
+                    "{}; the placement is caged at every separation",
                     PathError::ShutIn { fingers }
                 )
             };
