@@ -52,9 +52,10 @@ fn sizes<const D: usize, F: FreeSpace<D>>(space: &F, graph: &Graph) -> Value {
     })
 }
 
-/// One cage set as a value: with its `depth` and, for round fingers, the
+/// One cage set as a value: with its `depth`, `below_min_depth` (whether
+/// the listing hides it: `shallow`) and, for round fingers, the
 /// `depth_bracket` (the tightest grasp's depth with δ* at either end of its
-/// bracket); `below_min_depth` when the listing hides it.
+/// bracket).
 fn cage_set<const D: usize>(c: &CageSet<D>, brackets: Option<&[Bracket]>, shallow: bool) -> Value {
     let mut o = Map::new();
     o.insert("id".into(), c.id.into());
@@ -95,20 +96,11 @@ fn depth_bracket<const D: usize>(c: &CageSet<D>, b: Bracket) -> (f64, Option<f64
     (c.depth(), b.upper.map(|u| u - s))
 }
 
-/// What both dimensions report (sizes, timings, the listing's `order` and
-/// `min_depth`), with `cage_sets` null.
-fn frame<const D: usize, O, F: FreeSpace<D>>(
-    s: &Solution<D, O, F>,
-    listing: &Listing,
-    size: f64,
-) -> Value {
+/// What both dimensions report (sizes, timings), with `cage_sets` null.
+fn frame<const D: usize, O, F: FreeSpace<D>>(s: &Solution<D, O, F>) -> Value {
     let map = &s.map;
     let mut v = sizes(map.space(), map.graph());
     let bounds = map.space().bounds();
-    let min_depth = listing.min_depth.map_or(
-        Value::Null,
-        |f| json!({ "relative": f, "absolute": listing.threshold(size) }),
-    );
     merge(
         &mut v,
         json!({
@@ -116,10 +108,22 @@ fn frame<const D: usize, O, F: FreeSpace<D>>(
             "finger_radius": s.radius,
             "box": { "min": bounds.min.to_vec(), "max": bounds.max.to_vec() },
             "cage_sets": Value::Null,
-            "order": listing.order.name(),
-            "min_depth": min_depth,
             "timings": timings(&s.timings),
         }),
+    );
+    v
+}
+
+/// A frame with the listing's `order` and `min_depth` (null, or relative
+/// and absolute for an object of `size`).
+fn listed(mut v: Value, listing: &Listing, size: f64) -> Value {
+    let min_depth = listing.min_depth.map_or(
+        Value::Null,
+        |f| json!({ "relative": f, "absolute": listing.threshold(size) }),
+    );
+    merge(
+        &mut v,
+        json!({ "order": listing.order.name(), "min_depth": min_depth }),
     );
     v
 }
@@ -325,17 +329,17 @@ pub fn planar_solution_text(s: &PlanarSolution) -> String {
 /// each marked `below_min_depth` when the listing hides it.
 pub fn planar_listed(s: &PlanarSolution, listing: &Listing) -> Value {
     let size = s.object.bounds().longest_side();
-    with_sets(planar_frame(s, listing, size), s, listing, size)
+    with_sets(listed(planar_frame(s), listing, size), s, listing, size)
 }
 
 /// [`planar_listed`] as text, byte for byte its `to_string()`.
 pub fn planar_listed_text(s: &PlanarSolution, listing: &Listing) -> String {
     let size = s.object.bounds().longest_side();
-    text(&planar_frame(s, listing, size), s, listing, size)
+    text(&listed(planar_frame(s), listing, size), s, listing, size)
 }
 
-fn planar_frame(s: &PlanarSolution, listing: &Listing, size: f64) -> Value {
-    let mut v = frame(s, listing, size);
+fn planar_frame(s: &PlanarSolution) -> Value {
+    let mut v = frame(s);
     let stats = s.map.space().stats();
     merge(
         &mut v,
@@ -365,17 +369,17 @@ pub fn spatial_solution_text(s: &SpatialSolution) -> String {
 /// each marked `below_min_depth` when the listing hides it.
 pub fn spatial_listed(s: &SpatialSolution, listing: &Listing) -> Value {
     let size = s.object.bounds().longest_side();
-    with_sets(spatial_frame(s, listing, size), s, listing, size)
+    with_sets(listed(spatial_frame(s), listing, size), s, listing, size)
 }
 
 /// [`spatial_listed`] as text, byte for byte its `to_string()`.
 pub fn spatial_listed_text(s: &SpatialSolution, listing: &Listing) -> String {
     let size = s.object.bounds().longest_side();
-    text(&spatial_frame(s, listing, size), s, listing, size)
+    text(&listed(spatial_frame(s), listing, size), s, listing, size)
 }
 
-fn spatial_frame(s: &SpatialSolution, listing: &Listing, size: f64) -> Value {
-    let mut v = frame(s, listing, size);
+fn spatial_frame(s: &SpatialSolution) -> Value {
+    let mut v = frame(s);
     let stats = s.map.space().stats();
     merge(
         &mut v,
