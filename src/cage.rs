@@ -6,7 +6,9 @@
 //! each node with separation below δ* form a convex set, and an edge lighter
 //! than δ* holds a placement of both nodes below δ*. A node whose fingers
 //! can never come closer than δ*_ν holds no caged placement and belongs to no
-//! cage set. Placements are taken up to swapping the fingers.
+//! cage set. Placements are taken up to swapping the fingers. A set's
+//! *depth*, δ* minus the separation of its tightest placement, is how far
+//! the fingers may open from that grasp before the cage breaks.
 //!
 //! Separations within [`FreeSpace::tolerance`] of a critical distance are
 //! ties: such placements are reported free, and a set whose tightest
