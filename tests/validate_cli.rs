@@ -137,14 +137,15 @@ fn a_run_writes_a_full_report_and_passes() {
     assert_eq!(v["violations"].as_array().unwrap().len(), 0);
     let trials = v["trials"].as_u64().unwrap();
     // 2 explicit + 3 uniform + 4 swept placements (some sweeps may be
-    // skipped) × 2 modes × 1 trial.
-    assert!((2 * 5..=2 * 9).contains(&trials), "{trials}");
+    // skipped) × 3 modes (fixed, squeeze, guided) × 1 trial.
+    assert!((3 * 5..=3 * 9).contains(&trials), "{trials}");
     let set = &v["cage_sets"][0];
     for key in [
         "id",
         "critical_distance",
         "min_escaped_separation",
         "max_held_separation",
+        "min_escaped_ratio_by_mode",
         "escape_rate",
     ] {
         assert!(set.get(key).is_some(), "cage set lacks {key}");

@@ -18,6 +18,7 @@
 pub mod plan;
 pub mod plane;
 mod rapier;
+mod search;
 pub mod space;
 
 use rand::{Rng, SeedableRng};
@@ -267,22 +268,8 @@ pub struct Motion<const D: usize> {
 /// frame); `None` when there is none.
 pub type Guide<'a, const D: usize> = &'a (dyn Fn(&Placement<D>) -> Option<EscapePath<D>> + Sync);
 
-/// The escape search's controller: the object's speed (in object sizes per
-/// s) and its turning rate (rad/s) towards the next waypoint, the velocity
-/// gain (1/s), the distance (in object sizes) and turn (rad) within which a
-/// waypoint counts as reached, the steps between updates, and the share of
-/// a random push added to keep the trials of one placement apart.
-const GUIDE_SPEED: f64 = 2.0;
-const GUIDE_TURN: f64 = std::f64::consts::PI;
-const GUIDE_GAIN: f64 = 20.0;
-const GUIDE_REACHED: f64 = 0.01;
-const GUIDE_REACHED_TURN: f64 = 0.01;
-const GUIDE_EVERY: usize = 2;
-const GUIDE_RANDOM: f64 = 0.1;
-const GUIDE_CLOSING: f64 = 1.0;
-
 /// The cross product of 3-vectors.
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -291,7 +278,7 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 }
 
 /// `v` shortened to length at most `max`.
-fn clamp_norm<const N: usize>(v: [f64; N], max: f64) -> [f64; N] {
+pub(crate) fn clamp_norm<const N: usize>(v: [f64; N], max: f64) -> [f64; N] {
     let l = dot(v, v).sqrt();
     if l > max && l > 0.0 {
         v.map(|c| c * max / l)
@@ -300,7 +287,7 @@ fn clamp_norm<const N: usize>(v: [f64; N], max: f64) -> [f64; N] {
     }
 }
 
-fn random_unit<const D: usize>(rng: &mut ChaCha8Rng) -> Point<D> {
+pub(crate) fn random_unit<const D: usize>(rng: &mut ChaCha8Rng) -> Point<D> {
     loop {
         let v: Point<D> = std::array::from_fn(|_| rng.random::<f64>() * 2.0 - 1.0);
         let l = dot(v, v).sqrt();
@@ -337,7 +324,13 @@ pub fn run_observed<const D: usize, E: Engine<D>>(
 ) -> TrialResult {
     let mut world = engine.world(&spec.placement, spec.mode, false);
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
-    let steps = p.steps();
+    // The escape search may take longer than a random-push trial: it ends
+    // when the plan is done or the object is out.
+    let steps = if spec.mode == Mode::Guided {
+        search::DURATION * p.steps()
+    } else {
+        p.steps()
+    };
     let redraw = ((p.interval / p.timestep).round() as usize).max(1);
     let (centre_local, sphere) = engine.bounding_sphere();
     let r = engine.radius();
@@ -346,93 +339,15 @@ pub fn run_observed<const D: usize, E: Engine<D>>(
     let mut force = [0.0; D];
     let mut torque = [0.0; 3];
     let mut deepest: f64 = 0.0;
-    let force_max = m * p.strength * size;
-    let torque_max = force_max * size * 0.25;
-    let mut jitter = [0.0; D];
-    // The fingers' midpoint at the last update: the object is driven
-    // relative to the fingers, which the object's pushes carry along.
-    let midpoint = |w: &E::World| -> Point<D> {
-        let [fa, fb] = w.fingers_world();
-        std::array::from_fn(|i| 0.5 * (fa[i] + fb[i]))
-    };
-    let mut last_midpoint = midpoint(&world);
-    // The escape search plans once, from the start, and follows the plan:
-    // the waypoint it drives to next.
-    let plan = if spec.mode == Mode::Guided {
-        guide(&spec.placement)
-    } else {
-        None
-    };
-    let mut next = 1;
+    let mut search = (spec.mode == Mode::Guided)
+        .then(|| search::EscapeSearch::new(guide(&spec.placement), &world, engine, p));
     for k in 0..steps {
-        if spec.mode == Mode::Guided {
+        if let Some(search) = search.as_mut() {
             if k % redraw == 0 {
-                jitter = random_unit::<D>(&mut rng).map(|c| c * GUIDE_RANDOM * force_max);
+                search.redraw(&mut rng);
             }
-            if k % GUIDE_EVERY == 0 {
-                let [a, b] = world.fingers_local();
-                let here = Placement { a, b };
-                let mid = midpoint(&world);
-                let mid_velocity: Point<D> = std::array::from_fn(|i| {
-                    (mid[i] - last_midpoint[i]) / (GUIDE_EVERY as f64 * p.timestep)
-                });
-                last_midpoint = mid;
-                let (centre, v, w) = world.object_velocity();
-                // Relative to the fingers, which the object carries along.
-                let (mut v_want, mut w_want) = (mid_velocity, [0.0; 3]);
-                let reached = |m: &Option<Motion<D>>| {
-                    m.as_ref().is_none_or(|m| {
-                        m.length <= GUIDE_REACHED * size
-                            && dot(m.rotation, m.rotation).sqrt() <= GUIDE_REACHED_TURN
-                    })
-                };
-                let waypoints = plan.as_ref().map_or(&[][..], |p| &p.waypoints[..]);
-                while next < waypoints.len() && reached(&motion_between(&here, &waypoints[next])) {
-                    next += 1;
-                }
-                // Once both fingers are out of the object's bounding sphere,
-                // the plan is done: the object leaves them behind.
-                let outside = [a, b].iter().all(|&f| distance(f, centre_local) > sphere);
-                let target = if outside { None } else { waypoints.get(next) };
-                match target.and_then(|q| motion_between(&here, q)) {
-                    Some(g) => {
-                        let angle = dot(g.rotation, g.rotation).sqrt();
-                        let duration = (g.length / (GUIDE_SPEED * size))
-                            .max(angle / GUIDE_TURN)
-                            .max(p.timestep);
-                        // The object turns about the fingers' midpoint while
-                        // it shifts: the centre of mass moves by both.
-                        let t = world.to_world(g.translation);
-                        w_want = world.to_world_angular(g.rotation).map(|c| c / duration);
-                        let arm: Point<D> = std::array::from_fn(|i| centre[i] - mid[i]);
-                        let swing = cross(w_want, lift3(arm));
-                        for i in 0..D {
-                            v_want[i] += t[i] * g.length / duration + swing[i];
-                        }
-                    }
-                    None => {
-                        // Past the plan (or without one): away from the
-                        // fingers.
-                        let away: Point<D> =
-                            std::array::from_fn(|i| centre_local[i] - 0.5 * (a[i] + b[i]));
-                        let l = dot(away, away).sqrt();
-                        if l > 0.0 {
-                            let t = world.to_world(away.map(|c| c / l));
-                            for i in 0..D {
-                                v_want[i] += t[i] * GUIDE_SPEED * size;
-                            }
-                        }
-                    }
-                }
-                let inertia = m * size * size / 12.0;
-                force = clamp_norm(
-                    std::array::from_fn(|i| m * GUIDE_GAIN * (v_want[i] - v[i]) + jitter[i]),
-                    force_max,
-                );
-                torque = clamp_norm(
-                    std::array::from_fn(|i| inertia * GUIDE_GAIN * (w_want[i] - w[i])),
-                    torque_max,
-                );
+            if k % search::EVERY == 0 {
+                (force, torque) = search.push(&world);
             }
         } else if k % redraw == 0 {
             let random: Point<D> = random_unit(&mut rng);
@@ -454,7 +369,11 @@ pub fn run_observed<const D: usize, E: Engine<D>>(
         }
         world.push(force, torque);
         if spec.mode.squeezes() {
-            let closing = if spec.mode == Mode::Guided { GUIDE_CLOSING } else { p.closing };
+            let closing = if spec.mode == Mode::Guided {
+                search::CLOSING
+            } else {
+                p.closing
+            };
             world.close(closing * m * size);
         }
         world.step();
@@ -511,7 +430,10 @@ pub fn run_observed<const D: usize, E: Engine<D>>(
 /// placement `p` to `q`: the fingers' midpoint moving by Δ and their axis
 /// turning by φ means the object moving by −Δ and turning by −φ. `None`
 /// when `q` is `p`.
-fn motion_between<const D: usize>(p: &Placement<D>, q: &Placement<D>) -> Option<Motion<D>> {
+pub(crate) fn motion_between<const D: usize>(
+    p: &Placement<D>,
+    q: &Placement<D>,
+) -> Option<Motion<D>> {
     let shift: Point<D> = std::array::from_fn(|i| -0.5 * ((q.a[i] - p.a[i]) + (q.b[i] - p.b[i])));
     let (u, v): (Point<D>, Point<D>) = (
         std::array::from_fn(|i| p.b[i] - p.a[i]),

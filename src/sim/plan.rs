@@ -253,7 +253,11 @@ pub fn plan<const D: usize, F: FreeSpace<D>>(
     let mut trials = Vec::new();
     for guided in [false, true] {
         for (pi, planned) in placements.iter().enumerate() {
-            for &mode in options.modes.iter().filter(|&&m| (m == Mode::Guided) == guided) {
+            for &mode in options
+                .modes
+                .iter()
+                .filter(|&&m| (m == Mode::Guided) == guided)
+            {
                 for _ in 0..options.per_placement {
                     let index = trials.len();
                     trials.push(PlannedTrial {
