@@ -108,6 +108,25 @@ pub trait FreeSpace<const D: usize>: Sync {
     fn locate(&self, p: Point<D>) -> Option<usize> {
         self.cell_table().locate(p, |c| self.outside_by(c, p))
     }
+
+    /// The vertices of a cell; its convex hull is the cell.
+    fn cell_vertices(&self, cell: usize) -> &[Point<D>];
+
+    /// The edges of a cell as index pairs into [`Self::cell_vertices`]:
+    /// their union is the cell's 1-skeleton (an edge may be split at a
+    /// vertex lying on it).
+    fn cell_edges(&self, cell: usize) -> &[[u32; 2]];
+
+    /// The vertices of a portal in order round it (two in 2-D): each side
+    /// of the ring is an edge of the portal, and its convex hull is the
+    /// portal.
+    fn portal_vertices(&self, portal: usize) -> &[Point<D>];
+
+    /// True when `p` lies on the wall of the box (within the tolerance).
+    fn on_box_wall(&self, p: Point<D>) -> bool {
+        let (b, t) = (self.bounds(), self.tolerance());
+        (0..D).any(|i| (p[i] - b.min[i]).abs() <= t || (p[i] - b.max[i]).abs() <= t)
+    }
 }
 
 /// What the cells of either dimension share: their boxes and an R-tree over

@@ -41,6 +41,7 @@ pub mod object;
 pub mod report;
 pub mod scenario;
 pub mod solve;
+pub mod stretch;
 pub mod union_find;
 
 #[cfg(feature = "harness")]

@@ -17,6 +17,7 @@ use crate::object::space::{
     subdivisions_for_tolerance, GrownPolyhedron, MeshError, PolyhedralObject,
 };
 use crate::object::Fit;
+use crate::stretch::StretchMap;
 
 /// Solver options: the `[solver]` table of a scenario.
 #[derive(Clone, Copy, Debug, serde::Deserialize)]
@@ -121,12 +122,14 @@ pub struct Timings {
     pub search: Duration,
     /// Grouping nodes into cage sets.
     pub report: Duration,
+    /// The stretching search and its sets.
+    pub stretch: Duration,
 }
 
 impl Timings {
     /// Sum of the stages.
     pub fn total(&self) -> Duration {
-        self.grow + self.decompose + self.preprocess + self.search + self.report
+        self.grow + self.decompose + self.preprocess + self.search + self.report + self.stretch
     }
 
     fn add(&mut self, o: &Timings) {
@@ -135,6 +138,7 @@ impl Timings {
         self.preprocess += o.preprocess;
         self.search += o.search;
         self.report += o.report;
+        self.stretch += o.stretch;
     }
 }
 
@@ -161,6 +165,8 @@ pub struct Solution<const D: usize, O, F: FreeSpace<D>> {
     pub radius: f64,
     /// The answer on `grown`.
     pub map: CageMap<D, F>,
+    /// The stretching answer on `grown`.
+    pub stretch: StretchMap<D>,
     /// Per cage set of `map`, when the radius is positive.
     pub brackets: Option<Vec<Bracket>>,
     pub timings: Timings,
@@ -214,6 +220,9 @@ fn solve_grown<const D: usize, O: Clone, F: FreeSpace<D>>(
     let bounds = reach.expanded(options.box_margin * reach.longest_side());
     let (map, mut timings) = solve_space(|| decompose(&grown, bounds))?;
     timings.grow = grow_time;
+    let clock = Instant::now();
+    let stretch = StretchMap::new(map.space());
+    timings.stretch = clock.elapsed();
     let brackets = match outer {
         None => None,
         Some(outer) => {
@@ -227,6 +236,7 @@ fn solve_grown<const D: usize, O: Clone, F: FreeSpace<D>>(
         grown,
         radius,
         map,
+        stretch,
         brackets,
         timings,
     })

@@ -39,6 +39,8 @@ pub struct PlanarFreeSpace {
     /// The object or box edges on each cell's boundary.
     walls: Vec<Vec<[Point<2>; 2]>>,
     segments: Vec<[Point<2>; 2]>,
+    /// The sides of each cell as vertex index pairs.
+    cell_edges: Vec<Vec<[u32; 2]>>,
     table: CellTable<2>,
     stats: PlanarStats,
 }
@@ -89,10 +91,18 @@ impl PlanarFreeSpace {
             triangles: free.iter().filter(|&&f| f).count(),
             components: table.components(),
         };
+        let cell_edges = cells
+            .iter()
+            .map(|c| {
+                let n = c.len() as u32;
+                (0..n).map(|i| [i, (i + 1) % n]).collect()
+            })
+            .collect();
         Ok(PlanarFreeSpace {
             cells,
             walls,
             segments,
+            cell_edges,
             table,
             stats,
         })
@@ -353,6 +363,18 @@ impl FreeSpace<2> for PlanarFreeSpace {
             }
         }
         best
+    }
+
+    fn cell_vertices(&self, cell: usize) -> &[Point<2>] {
+        &self.cells[cell]
+    }
+
+    fn cell_edges(&self, cell: usize) -> &[[u32; 2]] {
+        &self.cell_edges[cell]
+    }
+
+    fn portal_vertices(&self, portal: usize) -> &[Point<2>] {
+        &self.segments[portal]
     }
 
     fn outside_by(&self, cell: usize, p: Point<2>) -> f64 {

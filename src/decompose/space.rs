@@ -48,6 +48,8 @@ pub struct SpatialFreeSpace {
     walls: Vec<Vec<Features>>,
     portal_polygons: Vec<Vec<P3>>,
     portal_features: Vec<Features>,
+    /// The edges of each cell as index pairs into its feature vertices.
+    cell_edges: Vec<Vec<[u32; 2]>>,
     table: CellTable<3>,
     stats: SpatialStats,
 }
@@ -82,10 +84,11 @@ impl SpatialFreeSpace {
             .map(|c| c.faces.iter().any(|f| f.plane >= partition.facet_planes))
             .collect();
         let walls = walls(&cells, &portals, &portal_polygons, &planes, eps);
-        let cell_features = cells
+        let cell_features: Vec<Features> = cells
             .iter()
             .map(|c| Features::of_polytope(c, &planes, eps))
             .collect();
+        let cell_edges = cell_features.iter().map(edge_indices).collect();
         let portal_features = portal_polygons
             .iter()
             .map(|p| Features::of_polygon(p, polygon_normal(p)))
@@ -110,6 +113,7 @@ impl SpatialFreeSpace {
             walls,
             portal_polygons,
             portal_features,
+            cell_edges,
             table,
             stats,
         })
@@ -224,6 +228,24 @@ fn walls(
         .collect()
 }
 
+/// A polytope's edges as index pairs into its vertices: each end is the
+/// nearest vertex (the features' edges join their vertices).
+fn edge_indices(f: &Features) -> Vec<[u32; 2]> {
+    let nearest = |p: P3| {
+        (0..f.vertices.len())
+            .min_by(|&i, &j| {
+                crate::geometry::distance(p, f.vertices[i])
+                    .total_cmp(&crate::geometry::distance(p, f.vertices[j]))
+            })
+            .map_or(0, |i| i as u32)
+    };
+    f.edges
+        .iter()
+        .map(|e| [nearest(e[0]), nearest(e[1])])
+        .filter(|[a, b]| a != b)
+        .collect()
+}
+
 /// The object's interior as convex polytopes, each given by its vertices.
 /// For the physics engine's colliders.
 pub fn convex_pieces(object: &PolyhedralObject) -> Vec<Vec<P3>> {
@@ -258,5 +280,17 @@ impl FreeSpace<3> for SpatialFreeSpace {
 
     fn outside_by(&self, cell: usize, p: Point<3>) -> f64 {
         self.cells[cell].outside_by(p, &self.planes)
+    }
+
+    fn cell_vertices(&self, cell: usize) -> &[Point<3>] {
+        &self.cell_features[cell].vertices
+    }
+
+    fn cell_edges(&self, cell: usize) -> &[[u32; 2]] {
+        &self.cell_edges[cell]
+    }
+
+    fn portal_vertices(&self, portal: usize) -> &[Point<3>] {
+        &self.portal_polygons[portal]
     }
 }

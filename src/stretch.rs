@@ -1,0 +1,1200 @@
+//! Stretching cages: the stretching critical distance σ*(x), stretching
+//! sets, queries and stretching escape paths (docs/NOTES.md, note 10).
+//!
+//! σ*(x) is the largest s such that some escape path from x keeps the
+//! separation f = ‖a − b‖ ≥ s throughout; x is stretch-caged when
+//! [x] > σ*(x). Escape is reaching a *target*: a finger on the wall of the
+//! clip box while the other is in the unbounded free component (from there
+//! the finger on the wall moves straight out, which only widens the grasp,
+//! the other walks out, and the two leave the box's convex hull for good).
+//! Every escape passes through a target before any finger leaves the box,
+//! so σ* is exact for any box strictly holding the object.
+//!
+//! Inside a node N = W_i × W_j the set {f ≥ s} need not be connected. Its
+//! pieces are read off the node's *skeleton*: the vertices (p, q) of N (a
+//! vertex of each cell) joined by moving one finger along a cell edge, each
+//! skeleton edge weighted by the least separation along it. Every piece of
+//! N ∩ {f ≥ s} holds a vertex, reached from any of its placements by the
+//! *ascent* (each finger in turn to the vertex of its cell farthest along
+//! a − b), and two vertices share a piece exactly when a skeleton path with
+//! f ≥ s joins them. The *refined nodes* are the births of a descending
+//! union–find over the skeleton (its local maxima); two refined nodes of a
+//! node are joined by *saddle* edges at their merge levels. Between nodes,
+//! a portal P between W_i and W_k and a cell W_j give the face P × W_j of
+//! nodes (i, j) and (k, j): each local maximum w of its skeleton, ascended
+//! in both nodes, gives an edge of weight f(w). One Kruskal sweep in
+//! descending weight, the mirror of [`crate::critical`], freezes each set
+//! at the weight where it first reaches a target: σ* of its refined nodes.
+//! Frozen sets are the groups; a group holding a placement wider than its
+//! σ* is a *stretching set*. Sets never reaching a target (a finger shut
+//! in a bounded component) have σ* = −∞.
+
+use std::collections::VecDeque;
+
+use rayon::prelude::*;
+
+use crate::cage::{Finger, Placement, PlacementError};
+use crate::free_space::FreeSpace;
+use crate::geometry::{closest_on_segment, distance, dot, is_finite, sub, Point};
+use crate::graph::{node_cells, node_index};
+use crate::union_find::DisjointSets;
+
+const NONE: u32 = u32::MAX;
+
+/// One stretching set: a group of refined nodes sharing σ*, joined by
+/// edges wider than it, holding placements wider than σ*.
+#[derive(Clone, Debug)]
+pub struct StretchingSet<const D: usize> {
+    pub id: usize,
+    /// σ* shared by the set's placements; −∞ when a finger is shut in a
+    /// bounded free component.
+    pub critical_distance: f64,
+    /// The widest placement of the set (a vertex of one of its nodes): the
+    /// stretching grasp it opens to.
+    pub widest: Placement<D>,
+    /// The cell pairs `(i, j)`, `i <= j`, of the set's refined nodes that
+    /// hold caged placements, ascending, each once.
+    pub nodes: Vec<(usize, usize)>,
+}
+
+/// The answer to a stretching query.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StretchAnswer {
+    pub separation: f64,
+    /// σ*(x) = min([x], σ* of the refined node holding x); −∞ when a finger
+    /// is shut in a bounded free component.
+    pub critical_distance: f64,
+    /// σ* of the refined node holding x.
+    pub node_critical_distance: f64,
+    /// [x] > σ*(x) by more than the tie tolerance: every motion keeping the
+    /// separation at least [x] keeps the object caged.
+    pub caged: bool,
+    /// The stretching set holding x, when caged.
+    pub stretching_set: Option<usize>,
+}
+
+/// A motion from a placement to a target with separation never below the
+/// start's σ*.
+#[derive(Clone, Debug)]
+pub struct StretchPath<const D: usize> {
+    /// Waypoints joined by straight moves of one finger at a time, each
+    /// inside one cell; the first is the queried placement, the last has a
+    /// finger on the box wall (or beyond) and the other in the unbounded
+    /// component, from where the first moves straight out of the box.
+    pub waypoints: Vec<Placement<D>>,
+    /// The least separation along the motion; equals σ*(x).
+    pub min_separation: f64,
+}
+
+/// Why no stretching escape path exists.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum StretchPathError {
+    #[error(transparent)]
+    Placement(#[from] PlacementError),
+    #[error(
+        "no escape: a finger is shut in a bounded free region, the stretching critical distance is -inf"
+    )]
+    ShutIn,
+}
+
+/// Sizes of the stretching search.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct StretchStats {
+    /// Refined nodes (at least one per node).
+    pub refined_nodes: usize,
+    /// Nodes split into more than one refined node.
+    pub split_nodes: usize,
+    /// Edges of the sweep: between refined nodes (saddles and portal
+    /// faces) and to the targets.
+    pub edges: usize,
+}
+
+/// σ* of every refined node and the stretching sets.
+pub struct StretchMap<const D: usize> {
+    /// Nodes with more than one refined node, ascending by node.
+    split: Vec<Split>,
+    /// Local refined index of every skeleton vertex of the split nodes.
+    maps: Vec<u32>,
+    /// σ* of every refined node (nodes first, then the split nodes' extra
+    /// refined nodes in order).
+    sigma: Vec<f64>,
+    /// The stretching set of every refined node, or `NONE`.
+    set: Vec<u32>,
+    sets: Vec<StretchingSet<D>>,
+    stats: StretchStats,
+}
+
+/// A node with more than one refined node.
+#[derive(Clone, Copy, Debug)]
+struct Split {
+    node: u32,
+    /// The refined id of its local refined node 1 (0 is the node's id).
+    base: u32,
+    /// Where its skeleton vertices start in [`StretchMap::maps`].
+    map: u32,
+}
+
+/// A node's skeleton: vertex (p, q) is the p-th vertex of the first cell
+/// (lower index) and the q-th of the second, numbered `p * kb + q`.
+struct Skeleton<'a, const D: usize> {
+    va: &'a [Point<D>],
+    vb: &'a [Point<D>],
+    ea: &'a [[u32; 2]],
+    eb: &'a [[u32; 2]],
+    /// Both fingers in one cell: (p, q) and (q, p) are one placement.
+    diagonal: bool,
+}
+
+/// A skeleton edge: its two vertices and its least separation.
+type SkeletonEdge = (u32, u32, f64);
+
+impl<'a, const D: usize> Skeleton<'a, D> {
+    fn of_node<F: FreeSpace<D>>(space: &'a F, lo: usize, hi: usize) -> Self {
+        Skeleton {
+            va: space.cell_vertices(lo),
+            vb: space.cell_vertices(hi),
+            ea: space.cell_edges(lo),
+            eb: space.cell_edges(hi),
+            diagonal: lo == hi,
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.va.len() * self.vb.len()
+    }
+
+    fn split(&self, v: usize) -> (usize, usize) {
+        (v / self.vb.len(), v % self.vb.len())
+    }
+
+    fn index(&self, p: usize, q: usize) -> usize {
+        p * self.vb.len() + q
+    }
+
+    fn f(&self, v: usize) -> f64 {
+        let (p, q) = self.split(v);
+        distance(self.va[p], self.vb[q])
+    }
+
+    fn placement(&self, v: usize) -> Placement<D> {
+        let (p, q) = self.split(v);
+        Placement {
+            a: self.va[p],
+            b: self.vb[q],
+        }
+    }
+
+    /// Every skeleton edge once, with, for each end, whether the separation
+    /// is non-decreasing from it along the edge (then the edge's weight is
+    /// that end's separation). Swap edges of a diagonal node join (p, q)
+    /// and (q, p) at their common separation.
+    fn for_each_edge(&self, mut visit: impl FnMut(usize, usize, bool, bool, &dyn Fn() -> f64)) {
+        for &[p, p2] in self.ea {
+            let (p, p2) = (p as usize, p2 as usize);
+            let d = sub(self.va[p2], self.va[p]);
+            for (q, &b) in self.vb.iter().enumerate() {
+                let up0 = dot(d, sub(self.va[p], b)) >= 0.0;
+                let up1 = dot(d, sub(b, self.va[p2])) >= 0.0;
+                let (va, p0, p1) = (self.va, p, p2);
+                visit(self.index(p, q), self.index(p2, q), up0, up1, &move || {
+                    distance(b, closest_on_segment(b, va[p0], va[p1]))
+                });
+            }
+        }
+        for &[q, q2] in self.eb {
+            let (q, q2) = (q as usize, q2 as usize);
+            let d = sub(self.vb[q2], self.vb[q]);
+            for (p, &a) in self.va.iter().enumerate() {
+                let up0 = dot(d, sub(self.vb[q], a)) >= 0.0;
+                let up1 = dot(d, sub(a, self.vb[q2])) >= 0.0;
+                let (vb, q0, q1) = (self.vb, q, q2);
+                visit(self.index(p, q), self.index(p, q2), up0, up1, &move || {
+                    distance(a, closest_on_segment(a, vb[q0], vb[q1]))
+                });
+            }
+        }
+        if self.diagonal {
+            for p in 0..self.va.len() {
+                for q in p + 1..self.va.len() {
+                    let w = distance(self.va[p], self.va[q]);
+                    visit(self.index(p, q), self.index(q, p), true, true, &move || w);
+                }
+            }
+        }
+    }
+
+    /// The local maxima: vertices with no skeleton edge along which the
+    /// separation is non-decreasing towards a vertex of greater key
+    /// (separation, then index). Following such edges from any vertex only
+    /// raises the key, never lowers the separation, and ends at one.
+    fn local_maxima(&self, f: &[f64]) -> Vec<usize> {
+        let key_above = |u: usize, v: usize| f[u] > f[v] || (f[u] == f[v] && u > v);
+        let mut has_up = vec![false; self.len()];
+        self.for_each_edge(|u, v, up0, up1, _| {
+            if up0 && key_above(v, u) {
+                has_up[u] = true;
+            }
+            if up1 && key_above(u, v) {
+                has_up[v] = true;
+            }
+        });
+        (0..self.len()).filter(|&v| !has_up[v]).collect()
+    }
+
+    /// The refined nodes of the skeleton by a descending union–find.
+    fn refine(&self) -> Local {
+        let n = self.len();
+        let f: Vec<f64> = (0..n).map(|v| self.f(v)).collect();
+        let maxima = self.local_maxima(&f);
+        if maxima.len() <= 1 {
+            let top = maxima.first().copied().unwrap_or(0);
+            return Local {
+                f,
+                births: vec![top as u32],
+                of_vertex: Vec::new(),
+                saddles: Vec::new(),
+            };
+        }
+        let mut edges: Vec<SkeletonEdge> = Vec::new();
+        self.for_each_edge(|u, v, _, _, w| edges.push((u as u32, v as u32, w())));
+        edges.sort_by(|x, y| y.2.total_cmp(&x.2).then(x.0.cmp(&y.0)).then(x.1.cmp(&y.1)));
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&u, &v| f[v].total_cmp(&f[u]).then(v.cmp(&u)));
+        let above = |u: usize, v: usize| f[u] > f[v] || (f[u] == f[v] && u > v);
+        let mut sets = DisjointSets::new(n);
+        // The highest vertex of each set, at its root.
+        let mut top: Vec<u32> = (0..n as u32).collect();
+        let mut rec = vec![NONE; n];
+        let mut saddles = Vec::new();
+        let mut next = 0;
+        let mut merge = |e: &SkeletonEdge, sets: &mut DisjointSets, top: &mut Vec<u32>| {
+            let (ru, rv) = (sets.find(e.0 as usize), sets.find(e.1 as usize));
+            if ru == rv {
+                return;
+            }
+            let (tu, tv) = (top[ru] as usize, top[rv] as usize);
+            let (hi, lo) = if above(tu, tv) { (tu, tv) } else { (tv, tu) };
+            if f[lo] > e.2 {
+                saddles.push((hi as u32, lo as u32, e.2));
+            }
+            let (keep, _) = sets.union(ru, rv).expect("two sets");
+            top[keep] = hi as u32;
+        };
+        for &v in &order {
+            while next < edges.len() && edges[next].2 >= f[v] {
+                merge(&edges[next], &mut sets, &mut top);
+                next += 1;
+            }
+            rec[v] = top[sets.find(v)];
+        }
+        for e in &edges[next..] {
+            merge(e, &mut sets, &mut top);
+        }
+        // Births (vertices heading their set when they entered), highest
+        // first, numbered locally.
+        let mut local = vec![NONE; n];
+        let mut births = Vec::new();
+        for &v in &order {
+            if rec[v] as usize == v {
+                local[v] = births.len() as u32;
+                births.push(v as u32);
+            }
+        }
+        let of_vertex = (0..n).map(|v| local[rec[v] as usize]).collect();
+        let saddles = saddles
+            .into_iter()
+            .map(|(a, b, w)| (local[a as usize], local[b as usize], w))
+            .collect();
+        Local {
+            f,
+            births,
+            of_vertex,
+            saddles,
+        }
+    }
+}
+
+/// A node's refined nodes.
+struct Local {
+    /// The separation at every skeleton vertex.
+    f: Vec<f64>,
+    /// The peak vertex of each refined node, highest first.
+    births: Vec<u32>,
+    /// The refined node of every vertex (empty when there is one): the
+    /// vertex lies in its piece of {f ≥ s} for every s up to its own f.
+    of_vertex: Vec<u32>,
+    /// Saddle edges between refined nodes (local indices) at merge levels.
+    saddles: Vec<SkeletonEdge>,
+}
+
+impl Local {
+    fn of(&self, v: usize) -> u32 {
+        if self.of_vertex.is_empty() {
+            0
+        } else {
+            self.of_vertex[v]
+        }
+    }
+}
+
+/// The vertex of `points` farthest along `dir` (the first of ties).
+fn farthest<const D: usize>(points: &[Point<D>], dir: Point<D>) -> usize {
+    let mut best = (f64::NEG_INFINITY, 0);
+    for (i, &p) in points.iter().enumerate() {
+        let h = dot(p, dir);
+        if h > best.0 {
+            best = (h, i);
+        }
+    }
+    best.1
+}
+
+/// The ascent from a placement with finger `a` in cell `ca` and `b` in
+/// `cb`: `a` to the vertex of its cell farthest along a − b, then `b` to
+/// the vertex of its cell farthest along b − a'. The separation never
+/// decreases on either straight move (it is convex along each, with a
+/// non-negative initial slope). Returns the two vertex indices.
+fn ascend<const D: usize, F: FreeSpace<D>>(
+    space: &F,
+    ca: usize,
+    a: Point<D>,
+    cb: usize,
+    b: Point<D>,
+) -> (usize, usize) {
+    let va = space.cell_vertices(ca);
+    let p = farthest(va, sub(a, b));
+    let q = farthest(space.cell_vertices(cb), sub(b, va[p]));
+    (p, q)
+}
+
+/// The skeleton vertex of node (min, max) of the cells for finger a at
+/// vertex p of `ca` and b at vertex q of `cb`.
+fn node_vertex<const D: usize, F: FreeSpace<D>>(
+    space: &F,
+    ca: usize,
+    p: usize,
+    cb: usize,
+    q: usize,
+) -> usize {
+    if ca <= cb {
+        p * space.cell_vertices(cb).len() + q
+    } else {
+        q * space.cell_vertices(ca).len() + p
+    }
+}
+
+/// The local maxima of the face skeleton of portal × cell.
+fn face_maxima<const D: usize, F: FreeSpace<D>>(
+    space: &F,
+    portal: usize,
+    cell: usize,
+) -> Vec<(usize, usize)> {
+    let pv = space.portal_vertices(portal);
+    let ring: Vec<[u32; 2]> = match pv.len() {
+        0 | 1 => Vec::new(),
+        2 => vec![[0, 1]],
+        n => (0..n as u32).map(|i| [i, (i + 1) % n as u32]).collect(),
+    };
+    let s = Skeleton {
+        va: pv,
+        vb: space.cell_vertices(cell),
+        ea: &ring,
+        eb: space.cell_edges(cell),
+        diagonal: false,
+    };
+    let f: Vec<f64> = (0..s.len()).map(|v| s.f(v)).collect();
+    s.local_maxima(&f).into_iter().map(|v| s.split(v)).collect()
+}
+
+/// Per node: the target value of each refined node (the widest target
+/// vertex it holds), for nodes where a finger can be on the box wall.
+fn targets<const D: usize, F: FreeSpace<D>>(
+    space: &F,
+    [lo, hi]: [usize; 2],
+    walled: &[bool],
+    s: &Skeleton<'_, D>,
+    local: &Local,
+) -> Vec<(u32, f64)> {
+    let wall_a = walled[lo] && space.is_escapable(hi);
+    let wall_b = walled[hi] && space.is_escapable(lo);
+    if !wall_a && !wall_b {
+        return Vec::new();
+    }
+    let on_a: Vec<bool> =
+        s.va.iter()
+            .map(|&p| wall_a && space.on_box_wall(p))
+            .collect();
+    let on_b: Vec<bool> =
+        s.vb.iter()
+            .map(|&p| wall_b && space.on_box_wall(p))
+            .collect();
+    if !on_a.contains(&true) && !on_b.contains(&true) {
+        return Vec::new();
+    }
+    let mut best = vec![f64::NEG_INFINITY; local.births.len()];
+    for v in 0..s.len() {
+        let (p, q) = s.split(v);
+        if on_a[p] || on_b[q] {
+            let r = local.of(v) as usize;
+            best[r] = best[r].max(local.f[v]);
+        }
+    }
+    best.into_iter()
+        .enumerate()
+        .filter(|(_, t)| t.is_finite())
+        .map(|(r, t)| (r as u32, t))
+        .collect()
+}
+
+/// What the node pass finds in one node.
+struct NodeFacts {
+    node: u32,
+    /// Local refined index and target value.
+    targets: Vec<(u32, f64)>,
+    /// For split nodes: the local index of every vertex, and the saddles.
+    split: Option<(Vec<u32>, Vec<SkeletonEdge>)>,
+}
+
+impl<const D: usize> StretchMap<D> {
+    /// Runs the stretching search over `space`.
+    ///
+    /// Guarantees: for every placement x of the box, [`Self::query`] gives
+    /// σ*(x), the largest s such that a motion from x with separation at
+    /// least s throughout reaches a finger on the box wall with the other
+    /// in the unbounded component (−∞ when none exists at any s); the
+    /// stretching sets are the groups holding placements wider than their
+    /// σ* by more than the tolerance, ordered by σ* ascending (−∞ first),
+    /// then by first node.
+    pub fn new<F: FreeSpace<D>>(space: &F) -> Self {
+        let m = space.cell_count();
+        let n_nodes = m * (m + 1) / 2;
+        // Cells with a vertex on the box wall.
+        let walled: Vec<bool> = (0..m)
+            .map(|c| space.cell_vertices(c).iter().any(|&p| space.on_box_wall(p)))
+            .collect();
+        let walled = &walled;
+        // Node pass: refined nodes and targets, in node order.
+        let facts: Vec<NodeFacts> = (0..m)
+            .into_par_iter()
+            .flat_map_iter(|hi| {
+                (0..=hi).filter_map(move |lo| {
+                    let s = Skeleton::of_node(space, lo, hi);
+                    if s.len() == 0 {
+                        return None;
+                    }
+                    let local = s.refine();
+                    let t = targets(space, [lo, hi], walled, &s, &local);
+                    let split =
+                        (local.births.len() > 1).then_some((local.of_vertex, local.saddles));
+                    (!t.is_empty() || split.is_some()).then(|| NodeFacts {
+                        node: node_index(lo, hi) as u32,
+                        targets: t,
+                        split,
+                    })
+                })
+            })
+            .collect();
+        let mut split = Vec::new();
+        let mut maps = Vec::new();
+        let mut next = n_nodes as u32;
+        for nf in &facts {
+            if let Some((map, _)) = &nf.split {
+                let count = map.iter().copied().max().unwrap_or(0) + 1;
+                split.push(Split {
+                    node: nf.node,
+                    base: next,
+                    map: maps.len() as u32,
+                });
+                maps.extend_from_slice(map);
+                next += count - 1;
+            }
+        }
+        let total = next as usize;
+        let target = total as u32;
+        let mut map = StretchMap {
+            split,
+            maps,
+            sigma: Vec::new(),
+            set: Vec::new(),
+            sets: Vec::new(),
+            stats: StretchStats::default(),
+        };
+        // Edges: saddles, targets, portal faces.
+        let mut edges: Vec<(f64, u32, u32)> = Vec::new();
+        for nf in &facts {
+            for &(l, t) in &nf.targets {
+                edges.push((t, map.refined(nf.node as usize, l), target));
+            }
+            if let Some((_, saddles)) = &nf.split {
+                for &(x, y, w) in saddles {
+                    let node = nf.node as usize;
+                    edges.push((w, map.refined(node, x), map.refined(node, y)));
+                }
+            }
+        }
+        drop(facts);
+        let portals = space.portals();
+        let faces: Vec<(f64, u32, u32)> = (0..portals.len())
+            .into_par_iter()
+            .flat_map_iter(|p| {
+                let map = &map;
+                let [i, k] = portals[p].cells;
+                (0..m).flat_map(move |j| {
+                    face_maxima(space, p, j)
+                        .into_iter()
+                        .filter_map(move |(r, q)| {
+                            let a = space.portal_vertices(p)[r];
+                            let b = space.cell_vertices(j)[q];
+                            let u = map.refined_at(space, i, a, j, b);
+                            let u2 = map.refined_at(space, k, a, j, b);
+                            (u != u2).then(|| (distance(a, b), u.min(u2), u.max(u2)))
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        edges.extend(faces);
+        edges.par_sort_unstable_by(|x, y| {
+            y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)).then(x.2.cmp(&y.2))
+        });
+        edges.dedup();
+        map.stats = StretchStats {
+            refined_nodes: total,
+            split_nodes: map.split.len(),
+            edges: edges.len(),
+        };
+        let (sigma, root) = sweep(total, &edges);
+        drop(edges);
+        map.sigma = sigma;
+        map.build_sets(space, &root);
+        map
+    }
+
+    /// The refined id of local refined node `l` of `node`.
+    fn refined(&self, node: usize, l: u32) -> u32 {
+        if l == 0 {
+            return node as u32;
+        }
+        let s = self.split_of(node).expect("a split node");
+        s.base + l - 1
+    }
+
+    fn split_of(&self, node: usize) -> Option<&Split> {
+        self.split
+            .binary_search_by_key(&(node as u32), |s| s.node)
+            .ok()
+            .map(|i| &self.split[i])
+    }
+
+    /// The refined node of a skeleton vertex.
+    fn refined_of_vertex(&self, node: usize, v: usize) -> u32 {
+        match self.split_of(node) {
+            None => node as u32,
+            Some(s) => {
+                let l = self.maps[s.map as usize + v];
+                if l == 0 {
+                    node as u32
+                } else {
+                    s.base + l - 1
+                }
+            }
+        }
+    }
+
+    /// The refined node holding placement (a in `ca`, b in `cb`) after the
+    /// ascent.
+    fn refined_at<F: FreeSpace<D>>(
+        &self,
+        space: &F,
+        ca: usize,
+        a: Point<D>,
+        cb: usize,
+        b: Point<D>,
+    ) -> u32 {
+        let (p, q) = ascend(space, ca, a, cb, b);
+        let v = node_vertex(space, ca, p, cb, q);
+        self.refined_of_vertex(node_index(ca, cb), v)
+    }
+
+    /// The node of a refined id and its local index.
+    fn node_of_refined(&self, r: u32, nodes: usize) -> (usize, u32) {
+        if (r as usize) < nodes {
+            return (r as usize, 0);
+        }
+        let i = self.split.partition_point(|s| s.base <= r) - 1;
+        let s = &self.split[i];
+        (s.node as usize, r - s.base + 1)
+    }
+
+    /// The stretching sets from the sweep's groups.
+    fn build_sets<F: FreeSpace<D>>(&mut self, space: &F, root: &[u32]) {
+        let m = space.cell_count();
+        let tie = space.tolerance();
+        let this = &*self;
+        // The peak of every refined node: (node, peak separation, vertex).
+        let peaks: Vec<(u32, f64, u32, u32)> = (0..m)
+            .into_par_iter()
+            .flat_map_iter(|hi| {
+                (0..=hi).flat_map(move |lo| {
+                    let node = node_index(lo, hi);
+                    let s = Skeleton::of_node(space, lo, hi);
+                    let out: Vec<(u32, f64, u32, u32)> = if this.split_of(node).is_some() {
+                        let local = s.refine();
+                        local
+                            .births
+                            .iter()
+                            .enumerate()
+                            .map(|(l, &v)| {
+                                let r = this.refined(node, l as u32);
+                                (r, local.f[v as usize], v, node as u32)
+                            })
+                            .collect()
+                    } else {
+                        (0..s.len())
+                            .map(|v| (s.f(v), v))
+                            .max_by(|x, y| x.0.total_cmp(&y.0).then(y.1.cmp(&x.1)))
+                            .map(|(f, v)| (node as u32, f, v as u32, node as u32))
+                            .into_iter()
+                            .collect()
+                    };
+                    out
+                })
+            })
+            .filter(|&(r, f, _, _)| {
+                let sigma = this.sigma[r as usize];
+                f > sigma + tie
+            })
+            .collect();
+        // Group by root: the widest peak and the member nodes.
+        let mut by_root: Vec<(u32, u32, f64, u32)> = peaks
+            .iter()
+            .enumerate()
+            .map(|(i, &(r, f, _, node))| (root[r as usize], node, f, i as u32))
+            .collect();
+        by_root.par_sort_unstable_by(|x, y| x.0.cmp(&y.0).then(x.1.cmp(&y.1)));
+        struct Group<const D: usize> {
+            root: u32,
+            first: u32,
+            sigma: f64,
+            widest: (f64, Placement<D>),
+            nodes: Vec<(usize, usize)>,
+        }
+        let mut groups: Vec<Group<D>> = Vec::new();
+        for &(g, node, f, i) in &by_root {
+            let (r, _, v, _) = peaks[i as usize];
+            if groups.last().is_none_or(|x| x.root != g) {
+                groups.push(Group {
+                    root: g,
+                    first: node,
+                    sigma: self.sigma[r as usize],
+                    widest: (
+                        f64::NEG_INFINITY,
+                        Placement {
+                            a: [0.0; D],
+                            b: [0.0; D],
+                        },
+                    ),
+                    nodes: Vec::new(),
+                });
+            }
+            let grp = groups.last_mut().expect("a group");
+            if f > grp.widest.0 {
+                let (lo, hi) = node_cells(node as usize);
+                grp.widest = (f, Skeleton::of_node(space, lo, hi).placement(v as usize));
+            }
+            let cells = node_cells(node as usize);
+            if grp.nodes.last() != Some(&cells) {
+                grp.nodes.push(cells);
+            }
+        }
+        groups.sort_by(|x, y| x.sigma.total_cmp(&y.sigma).then(x.first.cmp(&y.first)));
+        let mut ids: Vec<(u32, u32)> = groups
+            .iter()
+            .enumerate()
+            .map(|(id, g)| (g.root, id as u32))
+            .collect();
+        ids.sort_unstable();
+        // Refined nodes never wider than their σ* hold no caged placement
+        // and belong to no set.
+        self.set = vec![NONE; root.len()];
+        for &(r, _, _, _) in &peaks {
+            let g = root[r as usize];
+            let at = ids.partition_point(|&(x, _)| x < g);
+            self.set[r as usize] = ids[at].1;
+        }
+        self.sets = groups
+            .into_iter()
+            .enumerate()
+            .map(|(id, g)| StretchingSet {
+                id,
+                critical_distance: g.sigma,
+                widest: g.widest.1,
+                nodes: g.nodes,
+            })
+            .collect();
+    }
+
+    /// Every stretching set.
+    pub fn stretching_sets(&self) -> &[StretchingSet<D>] {
+        &self.sets
+    }
+
+    /// Sizes of the search.
+    pub fn stats(&self) -> StretchStats {
+        self.stats
+    }
+
+    /// The cells of both fingers, or `None` for a finger outside the box.
+    fn locate<F: FreeSpace<D>>(
+        space: &F,
+        x: &Placement<D>,
+    ) -> Result<[Option<usize>; 2], PlacementError> {
+        let mut cells = [None; 2];
+        for (k, (finger, p)) in [(Finger::A, x.a), (Finger::B, x.b)].into_iter().enumerate() {
+            if !is_finite(p) {
+                return Err(PlacementError::NonFinite {
+                    finger,
+                    point: p.to_vec(),
+                });
+            }
+            if space.bounds().contains(p) {
+                cells[k] = Some(space.locate(p).ok_or(PlacementError::InsideObject {
+                    finger,
+                    point: p.to_vec(),
+                })?);
+            }
+        }
+        Ok(cells)
+    }
+
+    /// σ*(x) and stretch-cage membership of a placement: point location,
+    /// the ascent in its node (linear in the node's vertex count) and a
+    /// look-up.
+    ///
+    /// A finger outside the box is already at a target: σ*(x) = [x] unless
+    /// the other finger is shut in a bounded component (−∞).
+    pub fn query<F: FreeSpace<D>>(
+        &self,
+        space: &F,
+        x: &Placement<D>,
+    ) -> Result<StretchAnswer, PlacementError> {
+        let cells = Self::locate(space, x)?;
+        let separation = x.separation();
+        let (node_sigma, refined) = match cells {
+            [Some(ca), Some(cb)] => {
+                let r = self.refined_at(space, ca, x.a, cb, x.b);
+                (self.sigma[r as usize], Some(r))
+            }
+            [Some(c), None] | [None, Some(c)] if !space.is_escapable(c) => {
+                (f64::NEG_INFINITY, None)
+            }
+            _ => (separation, None),
+        };
+        let caged = node_sigma < separation - space.tolerance();
+        Ok(StretchAnswer {
+            separation,
+            critical_distance: separation.min(node_sigma),
+            node_critical_distance: node_sigma,
+            caged,
+            stretching_set: refined
+                .filter(|_| caged)
+                .map(|r| self.set[r as usize])
+                .filter(|&s| s != NONE)
+                .map(|s| s as usize),
+        })
+    }
+
+    /// A stretching escape path: the ascent, then through refined nodes
+    /// along edges no narrower than σ*(x), crossing each portal face at the
+    /// placement that made the edge, and inside each node along skeleton
+    /// edges, to a target.
+    pub fn escape_path<F: FreeSpace<D>>(
+        &self,
+        space: &F,
+        x: &Placement<D>,
+    ) -> Result<StretchPath<D>, StretchPathError> {
+        let cells = Self::locate(space, x)?;
+        let answer = self.query(space, x)?;
+        let level = answer.critical_distance;
+        if level == f64::NEG_INFINITY {
+            return Err(StretchPathError::ShutIn);
+        }
+        let [Some(ca), Some(cb)] = cells else {
+            return Ok(StretchPath {
+                waypoints: vec![*x],
+                min_separation: answer.separation,
+            });
+        };
+        let mut walk = Walk {
+            space,
+            map: self,
+            level,
+            state: State {
+                cells: [ca, cb],
+                points: [x.a, x.b],
+            },
+            waypoints: vec![*x],
+        };
+        walk.ascend();
+        walk.search();
+        let min_separation = walk
+            .waypoints
+            .windows(2)
+            .map(|w| move_minimum(&w[0], &w[1]))
+            .fold(answer.separation, f64::min);
+        Ok(StretchPath {
+            waypoints: walk.waypoints,
+            min_separation,
+        })
+    }
+}
+
+/// The least separation along a straight move between two placements that
+/// differ in one finger.
+fn move_minimum<const D: usize>(x: &Placement<D>, y: &Placement<D>) -> f64 {
+    if x.a == y.a {
+        distance(x.a, closest_on_segment(x.a, x.b, y.b))
+    } else if x.b == y.b {
+        distance(x.b, closest_on_segment(x.b, x.a, y.a))
+    } else {
+        x.separation().min(y.separation())
+    }
+}
+
+/// The descending sweep over edges `(weight, u, v)` sorted widest first,
+/// where `v == total` is the target. Returns σ* of every refined node and
+/// its group's root.
+fn sweep(total: usize, edges: &[(f64, u32, u32)]) -> (Vec<f64>, Vec<u32>) {
+    let mut sets = DisjointSets::new(total + 1);
+    // σ* at frozen roots; NaN at live ones.
+    let mut sigma = vec![f64::NAN; total + 1];
+    sigma[total] = f64::INFINITY;
+    let mut i = 0;
+    let mut joins: Vec<[usize; 2]> = Vec::new();
+    while i < edges.len() {
+        let w = edges[i].0;
+        let mut j = i;
+        joins.clear();
+        while j < edges.len() && edges[j].0 == w {
+            let (_, u, v) = edges[j];
+            let r = [sets.find(u as usize), sets.find(v as usize)];
+            j += 1;
+            if r[0] == r[1] {
+                continue;
+            }
+            match (sigma[r[0]].is_nan(), sigma[r[1]].is_nan()) {
+                (false, false) => {}
+                (true, false) => sigma[r[0]] = w,
+                (false, true) => sigma[r[1]] = w,
+                (true, true) => joins.push(r),
+            }
+        }
+        if !joins.is_empty() {
+            // Live sets joined in this batch to a set frozen in it freeze
+            // at w too, each a group of its own.
+            let mut roots: Vec<usize> = joins.iter().flatten().copied().collect();
+            roots.sort_unstable();
+            roots.dedup();
+            let at = |r: usize| roots.binary_search(&r).expect("a listed root");
+            let mut adjacent = vec![Vec::new(); roots.len()];
+            for jn in &joins {
+                adjacent[at(jn[0])].push(at(jn[1]));
+                adjacent[at(jn[1])].push(at(jn[0]));
+            }
+            let mut queue: VecDeque<usize> = (0..roots.len())
+                .filter(|&l| !sigma[roots[l]].is_nan())
+                .collect();
+            while let Some(l) = queue.pop_front() {
+                for &o in &adjacent[l] {
+                    if sigma[roots[o]].is_nan() {
+                        sigma[roots[o]] = w;
+                        queue.push_back(o);
+                    }
+                }
+            }
+            for jn in &joins {
+                let r = [sets.find(jn[0]), sets.find(jn[1])];
+                if r[0] != r[1] && sigma[r[0]].is_nan() && sigma[r[1]].is_nan() {
+                    sets.union(r[0], r[1]);
+                }
+            }
+        }
+        i = j;
+    }
+    let root: Vec<u32> = (0..total).map(|x| sets.find(x) as u32).collect();
+    let out = root
+        .iter()
+        .map(|&r| {
+            let s = sigma[r as usize];
+            if s.is_nan() {
+                f64::NEG_INFINITY
+            } else {
+                s
+            }
+        })
+        .collect();
+    (out, root)
+}
+
+/// Where a stretching escape path is: the fingers' cells and points.
+#[derive(Clone, Copy, Debug)]
+struct State<const D: usize> {
+    cells: [usize; 2],
+    points: [Point<D>; 2],
+}
+
+/// Builds a stretching escape path at one level.
+struct Walk<'a, const D: usize, F: FreeSpace<D>> {
+    space: &'a F,
+    map: &'a StretchMap<D>,
+    level: f64,
+    state: State<D>,
+    waypoints: Vec<Placement<D>>,
+}
+
+/// A refined node on the search: its node and local index.
+type Refined = (usize, u32);
+
+/// How the search reached a refined node: from which, and through which
+/// face placement (fingers' cells after the crossing and the points).
+#[derive(Clone, Copy)]
+struct Reached<const D: usize> {
+    from: u32,
+    /// For a portal crossing: the moving finger's cell before and after,
+    /// the fixed finger's cell, and the face placement (moving, fixed).
+    crossing: Option<(usize, usize, usize, Point<D>, Point<D>)>,
+}
+
+impl<const D: usize, F: FreeSpace<D>> Walk<'_, D, F> {
+    fn push(&mut self) {
+        let [a, b] = self.state.points;
+        let x = Placement { a, b };
+        if self.waypoints.last() != Some(&x) {
+            self.waypoints.push(x);
+        }
+    }
+
+    /// Moves finger `k` straight to `p`.
+    fn move_to(&mut self, k: usize, p: Point<D>) {
+        self.state.points[k] = p;
+        self.push();
+    }
+
+    /// The ascent from the current placement to a vertex of its node.
+    fn ascend(&mut self) {
+        let State { cells, points } = self.state;
+        let (p, q) = ascend(self.space, cells[0], points[0], cells[1], points[1]);
+        self.move_to(0, self.space.cell_vertices(cells[0])[p]);
+        self.move_to(1, self.space.cell_vertices(cells[1])[q]);
+    }
+
+    /// The node of the current state, its skeleton, and the current
+    /// skeleton vertex (the fingers sit at vertices of their cells).
+    fn vertex_of(&self, state: &State<D>) -> (usize, usize) {
+        let [ca, cb] = state.cells;
+        let find = |c: usize, p: Point<D>| {
+            let v = self.space.cell_vertices(c);
+            (0..v.len())
+                .min_by(|&i, &j| distance(v[i], p).total_cmp(&distance(v[j], p)))
+                .unwrap_or(0)
+        };
+        let (p, q) = (find(ca, state.points[0]), find(cb, state.points[1]));
+        (node_index(ca, cb), node_vertex(self.space, ca, p, cb, q))
+    }
+
+    /// The refined nodes next to `r` at the level, with how to cross.
+    fn neighbours(&self, r: Refined, out: &mut Vec<(Refined, Reached<D>)>, id: u32) {
+        let space = self.space;
+        let (node, l) = r;
+        let (lo, hi) = node_cells(node);
+        let skeleton = Skeleton::of_node(space, lo, hi);
+        let split = self.map.split_of(node).is_some();
+        if split {
+            let local = skeleton.refine();
+            for &(x, y, w) in &local.saddles {
+                if w >= self.level && (x == l || y == l) {
+                    let o = if x == l { y } else { x };
+                    out.push((
+                        (node, o),
+                        Reached {
+                            from: id,
+                            crossing: None,
+                        },
+                    ));
+                }
+            }
+        }
+        let portals = space.portals();
+        for (moving, fixed) in [(lo, hi), (hi, lo)] {
+            for (p, portal) in portals.iter().enumerate() {
+                if !portal.cells.contains(&moving) {
+                    continue;
+                }
+                let to = portal.other(moving);
+                for (rv, q) in face_maxima(space, p, fixed) {
+                    let a = space.portal_vertices(p)[rv];
+                    let b = space.cell_vertices(fixed)[q];
+                    if distance(a, b) < self.level {
+                        continue;
+                    }
+                    let here = self.map.refined_at(space, moving, a, fixed, b);
+                    if self.map.node_of_refined(here, self.nodes()) != r {
+                        continue;
+                    }
+                    let there = self.map.refined_at(space, to, a, fixed, b);
+                    out.push((
+                        self.map.node_of_refined(there, self.nodes()),
+                        Reached {
+                            from: id,
+                            crossing: Some((moving, to, fixed, a, b)),
+                        },
+                    ));
+                }
+            }
+        }
+    }
+
+    fn nodes(&self) -> usize {
+        let m = self.space.cell_count();
+        m * (m + 1) / 2
+    }
+
+    /// A target vertex of refined node `r` at the level, if any.
+    fn target_in(&self, r: Refined) -> Option<usize> {
+        let (node, l) = r;
+        let (lo, hi) = node_cells(node);
+        let s = Skeleton::of_node(self.space, lo, hi);
+        let local = s.refine();
+        (0..s.len()).find(|&v| {
+            let (p, q) = s.split(v);
+            local.of(v) == l
+                && local.f[v] >= self.level
+                && ((self.space.is_escapable(hi) && self.space.on_box_wall(s.va[p]))
+                    || (self.space.is_escapable(lo) && self.space.on_box_wall(s.vb[q])))
+        })
+    }
+
+    /// Breadth-first search over refined nodes at the level from the
+    /// current one to one holding a target vertex, then the motion.
+    fn search(&mut self) {
+        let (node, v) = self.vertex_of(&self.state);
+        let start_id = self.map.refined_of_vertex(node, v);
+        let start = self.map.node_of_refined(start_id, self.nodes());
+        let mut seen = std::collections::HashSet::new();
+        let mut found: Vec<(Refined, Reached<D>)> = vec![(
+            start,
+            Reached {
+                from: NONE,
+                crossing: None,
+            },
+        )];
+        seen.insert(start);
+        let mut queue = VecDeque::from([0u32]);
+        let mut end = None;
+        let mut next = Vec::new();
+        while let Some(i) = queue.pop_front() {
+            let r = found[i as usize].0;
+            if let Some(t) = self.target_in(r) {
+                end = Some((i, t));
+                break;
+            }
+            next.clear();
+            self.neighbours(r, &mut next, i);
+            for &(o, reached) in &next {
+                if seen.insert(o) {
+                    queue.push_back(found.len() as u32);
+                    found.push((o, reached));
+                }
+            }
+        }
+        let (mut i, t) = end.expect("a refined node at σ*(x) reaches a target at that level");
+        let mut chain = vec![];
+        while i != NONE {
+            chain.push(found[i as usize].1);
+            i = found[i as usize].1.from;
+        }
+        chain.reverse();
+        for reached in chain.iter().skip(1) {
+            // A saddle needs no move of its own: the skeleton walk to the
+            // next crossing goes over it.
+            let Some((moving, to, fixed, a, b)) = reached.crossing else {
+                continue;
+            };
+            // To the vertex the face placement ascends to here, back down
+            // that ascent to the face placement, across, and up the ascent
+            // on the other side.
+            let (pm, qf) = ascend(self.space, moving, a, fixed, b);
+            let here = node_vertex(self.space, moving, pm, fixed, qf);
+            let first = self.skeleton_walk(here);
+            let km = if moving <= fixed { first } else { 1 - first };
+            let kf = 1 - km;
+            self.move_to(kf, b);
+            self.move_to(km, a);
+            self.state.cells[km] = to;
+            let (pt, qt) = ascend(self.space, to, a, fixed, b);
+            self.move_to(km, self.space.cell_vertices(to)[pt]);
+            self.move_to(kf, self.space.cell_vertices(fixed)[qt]);
+        }
+        self.skeleton_walk(t);
+    }
+
+    /// Walks the current node's skeleton at the level from the current
+    /// vertex to vertex `goal` (in node orientation), by breadth-first
+    /// search; swap edges of a diagonal node relabel the fingers. Returns
+    /// the finger (0 or 1) at the lower cell's vertex of `goal`.
+    fn skeleton_walk(&mut self, goal: usize) -> usize {
+        let [ca, cb] = self.state.cells;
+        let (lo, hi) = (ca.min(cb), ca.max(cb));
+        let s = Skeleton::of_node(self.space, lo, hi);
+        let (_, start) = self.vertex_of(&self.state);
+        // Finger in the node's lower cell: 0 when ca is lower (or equal).
+        let mut first = if ca <= cb { 0 } else { 1 };
+        if start == goal {
+            return first;
+        }
+        let n = s.len();
+        let mut adjacent: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let level = self.level;
+        s.for_each_edge(|u, v, _, _, w| {
+            if w() >= level {
+                adjacent[u].push(v as u32);
+                adjacent[v].push(u as u32);
+            }
+        });
+        let mut prev = vec![NONE; n];
+        prev[start] = start as u32;
+        let mut queue = VecDeque::from([start]);
+        while let Some(u) = queue.pop_front() {
+            if u == goal {
+                break;
+            }
+            for &v in &adjacent[u] {
+                if prev[v as usize] == NONE {
+                    prev[v as usize] = u as u32;
+                    queue.push_back(v as usize);
+                }
+            }
+        }
+        assert!(
+            prev[goal] != NONE,
+            "vertices of one refined node are joined on the skeleton at its level"
+        );
+        let mut route = vec![goal];
+        while *route.last().expect("nonempty") != start {
+            let u = *route.last().expect("nonempty");
+            route.push(prev[u] as usize);
+        }
+        route.reverse();
+        for w in route.windows(2) {
+            let ((p0, q0), (p1, q1)) = (s.split(w[0]), s.split(w[1]));
+            if s.diagonal && p0 == q1 && q0 == p1 && p0 != p1 {
+                first = 1 - first;
+            } else if p0 != p1 {
+                self.move_to(first, s.va[p1]);
+            } else {
+                self.move_to(1 - first, s.vb[q1]);
+            }
+        }
+        first
+    }
+}

@@ -1,0 +1,229 @@
+//! Stretching cages of polyhedra: a box with a square hole in its lid in
+//! closed form, shapes with no stretching cage, a sealed cavity, rigid
+//! motions, box margin, and stretching escape paths.
+
+mod common;
+
+use cagecheck::cage::Placement;
+use cagecheck::free_space::FreeSpace;
+use cagecheck::object::mesh_format::RawMesh;
+use cagecheck::object::space::PolyhedralObject;
+use cagecheck::solve::{solve_spatial, SolverOptions, SpatialSolution};
+use cagecheck::stretch::StretchAnswer;
+use common::solid::*;
+use common::solve3;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A closed box with cavity K = [-w, w]² × [0, h], walls of thickness t,
+/// and a square hole [-n, n]² through its lid.
+fn lidded_box(w: f64, h: f64, n: f64, t: f64) -> RawMesh {
+    let xs = [-w - t, -w, -n, n, w, w + t];
+    grid_solid(&xs, &xs, &[-t, 0.0, h, h + t], |i, j, k| {
+        let cavity = (1..=3).contains(&i) && (1..=3).contains(&j) && k == 1;
+        let hole = i == 2 && j == 2 && k == 2;
+        !cavity && !hole
+    })
+}
+
+fn at(s: &SpatialSolution, a: [f64; 3], b: [f64; 3]) -> StretchAnswer {
+    s.stretch
+        .query(s.map.space(), &Placement { a, b })
+        .unwrap_or_else(|e| panic!("placement {a:?} {b:?}: {e}"))
+}
+
+fn random_in(rng: &mut ChaCha8Rng, lo: [f64; 3], hi: [f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|i| lo[i] + (hi[i] - lo[i]) * rng.random::<f64>())
+}
+
+fn dist(p: [f64; 3], q: [f64; 3]) -> f64 {
+    (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>().sqrt()
+}
+
+/// Both fingers in K. The first finger to leave K crosses the entrance
+/// E = [-n, n]² × {h} with the other still in K, so σ*(x) ≤ min([x], S),
+/// S = max over E × K of the separation: from e = (x, y, h) the farthest
+/// point of K is the bottom corner (∓w, ∓w, 0), at
+/// √((w + |x|)² + (w + |y|)² + h²), widest at the corners of E:
+/// S = √(2(w + n)² + h²).
+/// And σ*(x) ≥ min([x], S): the ascent (K is convex) takes x to a corner
+/// pair without narrowing; moving one finger along edges of K to the
+/// corner opposite the other only widens (each step moves one coordinate
+/// away from the other finger's); of a space-diagonal pair one finger is on
+/// the lid's underside, and moving it straight to the nearest corner of E
+/// narrows monotonically to S ((x + w)² + (y + w)² + h² falls as x, y fall
+/// from w to n); from there it rises through the hole, away from the other.
+/// The widest grasp is the space diagonal √(8w² + h²).
+#[test]
+fn lidded_box_closed_form() {
+    let (w, h, n, t) = (1.0, 1.2, 0.3, 0.25);
+    let s = solve3(&lidded_box(w, h, n, t));
+    let sigma = (2.0 * (w + n).powi(2) + h * h).sqrt();
+    let widest = (8.0 * w * w + h * h).sqrt();
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    for _ in 0..1500 {
+        let a = random_in(&mut rng, [-w, -w, 0.0], [w, w, h]);
+        let b = random_in(&mut rng, [-w, -w, 0.0], [w, w, h]);
+        let f = dist(a, b);
+        let ans = at(&s, a, b);
+        let want = f.min(sigma);
+        assert!(
+            (ans.critical_distance - want).abs() <= 1e-9,
+            "at {a:?} {b:?}: σ* {} want {want}",
+            ans.critical_distance
+        );
+        assert_eq!(ans.caged, f > sigma + 1e-9);
+        if ans.caged {
+            let set = &s.stretch.stretching_sets()[ans.stretching_set.expect("a set")];
+            assert!((set.critical_distance - sigma).abs() <= 1e-9, "{set:?}");
+            assert!((set.widest.separation() - widest).abs() <= 1e-9, "{set:?}");
+        }
+    }
+}
+
+/// A convex solid cages nothing (both fingers outside a convex K escape by
+/// a translation along the sum of the outward normals at their nearest
+/// points, at constant separation); a cup's mouth is a whole side of its
+/// box-shaped cavity, so there S is the cavity's diagonal, the widest grasp
+/// in it. A sealed cavity shuts a finger in: σ* = −∞.
+#[test]
+fn convex_open_and_sealed_solids() {
+    let cube = grid_solid(&[0.0, 1.0], &[0.0, 1.0], &[0.0, 1.0], |_, _, _| true);
+    for mesh in [cube, cup(2.0, 1.0, 0.5, 3.0)] {
+        let s = solve3(&mesh);
+        assert!(
+            s.stretch.stretching_sets().is_empty(),
+            "{:?}",
+            s.stretch.stretching_sets()
+        );
+        let tris = triangles(&fan(mesh.clone()));
+        let b = s.map.space().bounds();
+        let mut rng = ChaCha8Rng::seed_from_u64(22);
+        let mut checked = 0;
+        while checked < 300 {
+            let (a, c) = (
+                random_in(&mut rng, b.min, b.max),
+                random_in(&mut rng, b.min, b.max),
+            );
+            if inside(&tris, a) || inside(&tris, c) {
+                continue;
+            }
+            checked += 1;
+            let ans = at(&s, a, c);
+            assert!(!ans.caged && (ans.critical_distance - ans.separation).abs() <= 1e-9);
+        }
+    }
+    let xs = [-1.5, -0.5, 0.5, 1.5];
+    let hollow = grid_solid(&xs, &xs, &xs, |i, j, k| !(i == 1 && j == 1 && k == 1));
+    let s = solve3(&hollow);
+    let ans = at(&s, [0.1, 0.0, 0.2], [3.0, 0.0, 0.0]);
+    assert!(ans.caged && ans.critical_distance == f64::NEG_INFINITY);
+    assert!(s
+        .stretch
+        .stretching_sets()
+        .iter()
+        .any(|t| t.critical_distance == f64::NEG_INFINITY));
+    assert!(s
+        .stretch
+        .escape_path(
+            s.map.space(),
+            &Placement {
+                a: [0.1, 0.0, 0.2],
+                b: [3.0, 0.0, 0.0]
+            }
+        )
+        .is_err());
+}
+
+#[test]
+fn rigid_motion_and_margin_change_nothing() {
+    let mesh = lidded_box(1.0, 1.2, 0.3, 0.25);
+    let base = solve3(&mesh);
+    let motion = random_rigid(5);
+    let moved = solve3(&map_mesh(&mesh, &motion));
+    let (object, _) = PolyhedralObject::new(&mesh).expect("valid");
+    let wide = solve_spatial(
+        &object,
+        0.0,
+        &SolverOptions {
+            box_margin: 2.0,
+            ..Default::default()
+        },
+    )
+    .expect("solvable");
+    let close = |x: f64, y: f64| x == y || (x - y).abs() <= 1e-8 * x.abs().max(1.0);
+    let sigmas = |s: &SpatialSolution| {
+        let mut v: Vec<f64> = s
+            .stretch
+            .stretching_sets()
+            .iter()
+            .map(|t| t.critical_distance)
+            .collect();
+        v.sort_by(f64::total_cmp);
+        v
+    };
+    let want = sigmas(&base);
+    assert!(!want.is_empty());
+    for other in [&moved, &wide] {
+        let got = sigmas(other);
+        assert_eq!(want.len(), got.len(), "{want:?} vs {got:?}");
+        assert!(
+            want.iter().zip(&got).all(|(x, y)| close(*x, *y)),
+            "{want:?} vs {got:?}"
+        );
+    }
+    let tris = triangles(&fan(mesh.clone()));
+    let b = base.map.space().bounds();
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let mut checked = 0;
+    while checked < 300 {
+        let (a, c) = (
+            random_in(&mut rng, b.min, b.max),
+            random_in(&mut rng, b.min, b.max),
+        );
+        if inside(&tris, a) || inside(&tris, c) {
+            continue;
+        }
+        checked += 1;
+        let x = at(&base, a, c).critical_distance;
+        let y = at(&moved, motion(a), motion(c)).critical_distance;
+        let z = at(&wide, a, c).critical_distance;
+        assert!(close(x, y) && close(x, z), "{x} {y} {z} at {a:?} {c:?}");
+    }
+}
+
+/// Paths move one finger at a time, never narrower than σ*(x), and end
+/// with a finger on the box wall.
+#[test]
+fn stretching_escape_paths_in_space() {
+    let s = solve3(&lidded_box(1.0, 1.2, 0.3, 0.25));
+    let space = s.map.space();
+    let mut rng = ChaCha8Rng::seed_from_u64(24);
+    for _ in 0..60 {
+        let a = random_in(&mut rng, [-1.0, -1.0, 0.0], [1.0, 1.0, 1.2]);
+        let b = random_in(&mut rng, [-1.0, -1.0, 0.0], [1.0, 1.0, 1.2]);
+        let x = Placement { a, b };
+        let sigma = at(&s, a, b).critical_distance;
+        let path = s.stretch.escape_path(space, &x).expect("an escape");
+        assert_eq!(path.waypoints[0], x);
+        for w in path.waypoints.windows(2) {
+            let (p, q) = (&w[0], &w[1]);
+            assert!(
+                p.a == q.a || p.b == q.b,
+                "one finger at a time: {p:?} → {q:?}"
+            );
+            for k in 0..=32 {
+                let t = k as f64 / 32.0;
+                let m = |u: [f64; 3], v: [f64; 3]| -> [f64; 3] {
+                    std::array::from_fn(|i| u[i] + t * (v[i] - u[i]))
+                };
+                assert!(dist(m(p.a, q.a), m(p.b, q.b)) >= sigma - 1e-9);
+            }
+        }
+        let end = path.waypoints.last().expect("nonempty");
+        assert!(
+            space.on_box_wall(end.a) || space.on_box_wall(end.b),
+            "{end:?}"
+        );
+    }
+}
