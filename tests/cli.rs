@@ -169,7 +169,16 @@ fn svg_file() {
 fn assert_answer_keys(v: &Value) {
     assert_eq!(
         keys(v),
-        ["cage_set", "caged", "critical_distance", "separation"],
+        [
+            "cage_set",
+            "caged",
+            "critical_distance",
+            "fixed_caged",
+            "separation",
+            "stretch_caged",
+            "stretch_critical_distance",
+            "stretching_set"
+        ],
         "{v}"
     );
 }

@@ -651,7 +651,16 @@ fn query_sandwiched_i_beam() {
                 1 0.5 -0.5 -1 -0.5 0.5\n";
     let answers = query(&s, text);
     assert_eq!(answers.len(), 5, "{answers:?}");
-    let fields = ["cage_set", "caged", "critical_distance", "separation"];
+    let fields = [
+        "cage_set",
+        "caged",
+        "critical_distance",
+        "fixed_caged",
+        "separation",
+        "stretch_caged",
+        "stretch_critical_distance",
+        "stretching_set",
+    ];
     for k in [0, 1, 4] {
         let a = &answers[k];
         assert_eq!(keys(a), fields, "{a}");

@@ -62,6 +62,10 @@ enum Command {
         b: String,
         #[arg(long)]
         json: bool,
+        /// A stretching escape path instead: separation never below the
+        /// placement's stretching critical distance.
+        #[arg(long)]
+        stretch: bool,
     },
 }
 
@@ -143,6 +147,7 @@ fn summary<const D: usize, O, F: FreeSpace<D>>(
             set.nodes.len()
         );
     }
+    out += &stretch_summary(s);
     let t = &s.timings;
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
     out += &format!(
@@ -158,6 +163,34 @@ fn summary<const D: usize, O, F: FreeSpace<D>>(
 }
 
 /// Parses `count` numbers separated by commas and/or white space.
+/// The stretching sets, one line each, after their count and search time.
+fn stretch_summary<const D: usize, O, F: FreeSpace<D>>(s: &Solution<D, O, F>) -> String {
+    let sets = s.stretch.stretching_sets();
+    let mut out = format!(
+        "stretching sets: {} ({:.2} ms, {} refined nodes)\n",
+        sets.len(),
+        s.timings.stretch.as_secs_f64() * 1e3,
+        s.stretch.stats().refined_nodes
+    );
+    for set in sets {
+        let w = &set.widest;
+        let sigma = if set.critical_distance.is_finite() {
+            format!("{:.6}", set.critical_distance)
+        } else {
+            "-inf".into()
+        };
+        out += &format!(
+            "  s{:<3} stretching critical distance {sigma}  widest a={} b={} separation {:.6}  {} nodes\n",
+            set.id,
+            fmt_point(w.a),
+            fmt_point(w.b),
+            w.separation(),
+            set.nodes.len()
+        );
+    }
+    out
+}
+
 fn numbers(text: &str, count: usize) -> Result<Vec<f64>, String> {
     let parts: Vec<&str> = text
         .split(|c: char| c == ',' || c.is_whitespace())
@@ -213,8 +246,12 @@ fn query<const D: usize, O, F: FreeSpace<D>>(
         });
     }
     for x in &xs {
-        let line = match s.map.query(x) {
-            Ok(a) => json::answer(&a),
+        let answers = s
+            .map
+            .query(x)
+            .and_then(|a| Ok((a, s.stretch.query(s.map.space(), x)?)));
+        let line = match answers {
+            Ok((a, t)) => json::answer_with_stretch(&a, &t),
             Err(e) => serde_json::json!({ "error": e.to_string() }),
         };
         writeln!(out, "{line}").map_err(Failure::stdout)?;
@@ -246,6 +283,46 @@ fn path<const D: usize, O, F: FreeSpace<D>>(
         "escape path: {} waypoints, largest separation {:.6}",
         p.waypoints.len(),
         p.max_separation
+    )
+    .map_err(Failure::stdout)?;
+    for (k, w) in p.waypoints.iter().enumerate() {
+        writeln!(
+            out,
+            "  {k:>3}  a={}  b={}  separation {:.6}",
+            fmt_point(w.a),
+            fmt_point(w.b),
+            w.separation()
+        )
+        .map_err(Failure::stdout)?;
+    }
+    Ok(())
+}
+
+/// Prints the stretching escape path of one placement.
+fn stretch_path<const D: usize, O, F: FreeSpace<D>>(
+    s: &Solution<D, O, F>,
+    a: &str,
+    b: &str,
+    as_json: bool,
+    out: &mut impl Write,
+) -> Result<(), Failure> {
+    let x = Placement {
+        a: point::<D>(a, "a")?,
+        b: point::<D>(b, "b")?,
+    };
+    let p = s
+        .stretch
+        .escape_path(s.map.space(), &x)
+        .map_err(|e| Failure::input(format!("placement a=({a}) b=({b}): {e}")))?;
+    if as_json {
+        writeln!(out, "{}", json::stretch_path(&p)).map_err(Failure::stdout)?;
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "stretching escape path: {} waypoints, least separation {:.6}",
+        p.waypoints.len(),
+        p.min_separation
     )
     .map_err(Failure::stdout)?;
     for (k, w) in p.waypoints.iter().enumerate() {
@@ -354,9 +431,12 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
             a,
             b,
             json: as_json,
-        } => match solve(&scenario)?.0 {
-            Solved::Planar(s) => path(&s, &a, &b, as_json, &mut out)?,
-            Solved::Spatial(s) => path(&s, &a, &b, as_json, &mut out)?,
+            stretch,
+        } => match (solve(&scenario)?.0, stretch) {
+            (Solved::Planar(s), false) => path(&s, &a, &b, as_json, &mut out)?,
+            (Solved::Spatial(s), false) => path(&s, &a, &b, as_json, &mut out)?,
+            (Solved::Planar(s), true) => stretch_path(&s, &a, &b, as_json, &mut out)?,
+            (Solved::Spatial(s), true) => stretch_path(&s, &a, &b, as_json, &mut out)?,
         },
     }
     Ok(ExitCode::SUCCESS)

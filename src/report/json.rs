@@ -6,6 +6,7 @@ use crate::cage::{Answer, CageSet, EscapePath, Placement};
 use crate::free_space::FreeSpace;
 use crate::graph::Graph;
 use crate::solve::{Bracket, PlanarSolution, Solution, SpatialSolution, Timings};
+use crate::stretch::{StretchAnswer, StretchPath, StretchingSet};
 
 /// A distance as JSON: a number, or `"inf"`.
 pub fn distance(d: f64) -> Value {
@@ -37,6 +38,7 @@ pub fn timings(t: &Timings) -> Value {
         "preprocess_ms": millis(t.preprocess),
         "search_ms": millis(t.search),
         "report_ms": millis(t.report),
+        "stretch_ms": millis(t.stretch),
         "total_ms": millis(t.total()),
     })
 }
@@ -93,7 +95,45 @@ fn frame<const D: usize, O, F: FreeSpace<D>>(s: &Solution<D, O, F>) -> Value {
             "timings": timings(&s.timings),
         }),
     );
+    merge(&mut v, stretching(s));
     v
+}
+
+/// A stretching critical distance as JSON: a number, or `"-inf"` when a
+/// finger is shut in a bounded free component.
+pub fn stretch_distance(d: f64) -> Value {
+    if d.is_finite() {
+        json!(d)
+    } else if d < 0.0 {
+        json!("-inf")
+    } else {
+        json!("inf")
+    }
+}
+
+/// One stretching set as a value.
+fn stretching_set<const D: usize>(t: &StretchingSet<D>) -> Value {
+    json!({
+        "id": t.id,
+        "critical_distance": stretch_distance(t.critical_distance),
+        "widest": placement(&t.widest),
+        "nodes": t.nodes.iter().map(|&(i, j)| [i, j]).collect::<Vec<_>>(),
+    })
+}
+
+/// The stretching sets and the stretching search's sizes.
+fn stretching<const D: usize, O, F: FreeSpace<D>>(s: &Solution<D, O, F>) -> Value {
+    let stats = s.stretch.stats();
+    json!({
+        "refined_nodes": stats.refined_nodes,
+        "stretch_edges": stats.edges,
+        "stretching_sets": s
+            .stretch
+            .stretching_sets()
+            .iter()
+            .map(stretching_set)
+            .collect::<Vec<_>>(),
+    })
 }
 
 /// Fills in the cage sets of a [`frame`]. They are built as values
@@ -316,6 +356,32 @@ pub fn answer(a: &Answer) -> Value {
         "critical_distance": distance(a.critical_distance),
         "caged": a.caged,
         "cage_set": a.cage_set,
+    })
+}
+
+/// One query answer with the stretching answer beside it: its σ*, whether
+/// it is stretch-caged (and in which set), and whether the fixed formation
+/// is caged (squeezing or stretching cage).
+pub fn answer_with_stretch(a: &Answer, t: &StretchAnswer) -> Value {
+    let mut v = answer(a);
+    merge(
+        &mut v,
+        json!({
+            "stretch_critical_distance": stretch_distance(t.critical_distance),
+            "stretch_caged": t.caged,
+            "stretching_set": t.stretching_set,
+            "fixed_caged": a.caged || t.caged,
+        }),
+    );
+    v
+}
+
+/// A stretching escape path.
+pub fn stretch_path<const D: usize>(p: &StretchPath<D>) -> Value {
+    json!({
+        "stretch_critical_distance": stretch_distance(p.min_separation),
+        "min_separation": stretch_distance(p.min_separation),
+        "waypoints": p.waypoints.iter().map(placement).collect::<Vec<_>>(),
     })
 }
 

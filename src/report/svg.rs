@@ -1,5 +1,6 @@
 //! An SVG picture of a planar solution: the object, the cells and portals,
-//! and each cage set's tightest grasp labelled with its critical distance.
+//! each cage set's tightest grasp labelled with its critical distance, and
+//! each stretching set's widest grasp (dashed) labelled with its σ*.
 
 use std::fmt::Write;
 
@@ -131,6 +132,53 @@ pub fn planar(s: &PlanarSolution) -> String {
         );
         let _ = writeln!(out, "</g>");
     }
+    widest_grasps(&mut out, s, stroke, dot, font);
     let _ = writeln!(out, "</svg>");
     out
+}
+
+/// Each stretching set's widest grasp: a dashed line between hollow
+/// finger marks, labelled with its stretching critical distance.
+fn widest_grasps(out: &mut String, s: &PlanarSolution, stroke: f64, dot: f64, font: f64) {
+    for set in s.stretch.stretching_sets().iter().take(MAX_SETS) {
+        let colour = PALETTE[(set.id + 4) % PALETTE.len()];
+        let (a, b) = (set.widest.a, set.widest.b);
+        let _ = writeln!(
+            out,
+            r#"<g class="stretching-set" stroke="{colour}" fill="none">"#
+        );
+        let _ = writeln!(
+            out,
+            r#"<line x1="{:.6}" y1="{:.6}" x2="{:.6}" y2="{:.6}" stroke-width="{:.6}" stroke-dasharray="{:.6}"/>"#,
+            a[0],
+            -a[1],
+            b[0],
+            -b[1],
+            stroke * 2.0,
+            stroke * 8.0
+        );
+        for p in [a, b] {
+            let _ = writeln!(
+                out,
+                r#"<circle cx="{:.6}" cy="{:.6}" r="{:.6}" stroke-width="{:.6}"/>"#,
+                p[0],
+                -p[1],
+                dot,
+                stroke * 1.5
+            );
+        }
+        let label = if set.critical_distance.is_finite() {
+            format!("{:.4}", set.critical_distance)
+        } else {
+            "-inf".into()
+        };
+        let _ = writeln!(
+            out,
+            r#"<text x="{:.6}" y="{:.6}" font-size="{font:.6}" stroke="none" fill="{colour}" font-family="sans-serif">s{} σ*={label}</text>"#,
+            (a[0] + b[0]) / 2.0 + dot * 1.5,
+            -(a[1] + b[1]) / 2.0 + dot * 3.0,
+            set.id
+        );
+        let _ = writeln!(out, "</g>");
+    }
 }
