@@ -18,7 +18,11 @@
 //! escapable diagonal nodes: every node's *critical distance*) → [`cage`]
 //! (*cage sets*, logarithmic-time placement queries, *escape paths*).
 //! [`solve`] runs it all and [`report`] renders the answer as JSON, SVG
-//! (2-D) and OBJ (3-D).
+//! (2-D) and OBJ (3-D). [`stretch`] answers the mirror problem on the same
+//! free space: stretching cages (separation kept at least d), their
+//! critical distances σ*, sets, queries and escape paths; with both, a
+//! fixed formation of two fingers is caged exactly when it is a squeezing
+//! or a stretching cage.
 //!
 //! The graph, search, cage sets and queries never mention a dimension: they
 //! are generic over [`free_space::FreeSpace`], which only geometry implements.

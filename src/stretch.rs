@@ -1,5 +1,5 @@
 //! Stretching cages: the stretching critical distance σ*(x), stretching
-//! sets, queries and stretching escape paths (docs/NOTES.md, note 10).
+//! sets, queries and stretching escape paths (docs/NOTES.md, note 14).
 //!
 //! σ*(x) is the largest s such that some escape path from x keeps the
 //! separation f = ‖a − b‖ ≥ s throughout; x is stretch-caged when
