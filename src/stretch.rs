@@ -113,8 +113,13 @@ pub struct StretchStats {
 pub struct StretchMap<const D: usize> {
     /// Nodes with more than one refined node, ascending by node.
     split: Vec<Split>,
+    /// One bit per node: set for the nodes in `split`.
+    split_bits: Vec<u64>,
     /// Local refined index of every skeleton vertex of the split nodes.
     maps: Vec<u32>,
+    /// The peak (separation, skeleton vertex) of every refined node of
+    /// the split nodes.
+    peaks: Vec<(f64, u32)>,
     /// σ* of every refined node (nodes first, then the split nodes' extra
     /// refined nodes in order).
     sigma: Vec<f64>,
@@ -132,6 +137,8 @@ struct Split {
     base: u32,
     /// Where its skeleton vertices start in [`StretchMap::maps`].
     map: u32,
+    /// Where its refined nodes' peaks start in [`StretchMap::peaks`].
+    peaks: u32,
 }
 
 /// A node's skeleton: vertex (p, q) is the p-th vertex of the first cell
@@ -227,9 +234,11 @@ impl<'a, const D: usize> Skeleton<'a, D> {
     /// separation is non-decreasing towards a vertex of greater key
     /// (separation, then index). Following such edges from any vertex only
     /// raises the key, never lowers the separation, and ends at one.
-    fn local_maxima(&self, f: &[f64]) -> Vec<usize> {
+    /// Written to `out`, with `has_up` as scratch.
+    fn local_maxima(&self, f: &[f64], has_up: &mut Vec<bool>, out: &mut Vec<usize>) {
         let key_above = |u: usize, v: usize| f[u] > f[v] || (f[u] == f[v] && u > v);
-        let mut has_up = vec![false; self.len()];
+        has_up.clear();
+        has_up.resize(self.len(), false);
         self.for_each_edge(|u, v, up0, up1, _| {
             if up0 && key_above(v, u) {
                 has_up[u] = true;
@@ -238,14 +247,16 @@ impl<'a, const D: usize> Skeleton<'a, D> {
                 has_up[v] = true;
             }
         });
-        (0..self.len()).filter(|&v| !has_up[v]).collect()
+        out.clear();
+        out.extend((0..self.len()).filter(|&v| !has_up[v]));
     }
 
     /// The refined nodes of the skeleton by a descending union–find.
     fn refine(&self) -> Local {
         let n = self.len();
         let f: Vec<f64> = (0..n).map(|v| self.f(v)).collect();
-        let maxima = self.local_maxima(&f);
+        let mut maxima = Vec::new();
+        self.local_maxima(&f, &mut Vec::new(), &mut maxima);
         if maxima.len() <= 1 {
             let top = maxima.first().copied().unwrap_or(0);
             return Local {
@@ -383,27 +394,44 @@ fn node_vertex<const D: usize, F: FreeSpace<D>>(
     }
 }
 
-/// The local maxima of the face skeleton of portal × cell.
-fn face_maxima<const D: usize, F: FreeSpace<D>>(
-    space: &F,
-    portal: usize,
-    cell: usize,
-) -> Vec<(usize, usize)> {
-    let pv = space.portal_vertices(portal);
-    let ring: Vec<[u32; 2]> = match pv.len() {
+/// The sides of a portal's vertex ring as index pairs (one for a segment).
+fn portal_ring(n: usize) -> Vec<[u32; 2]> {
+    match n {
         0 | 1 => Vec::new(),
         2 => vec![[0, 1]],
         n => (0..n as u32).map(|i| [i, (i + 1) % n as u32]).collect(),
-    };
+    }
+}
+
+/// Buffers reused across faces.
+#[derive(Default)]
+struct Scratch {
+    f: Vec<f64>,
+    has_up: Vec<bool>,
+    maxima: Vec<usize>,
+}
+
+/// The local maxima of the face skeleton of portal × cell, as (portal
+/// vertex, cell vertex) pairs; `ring` is [`portal_ring`] of the portal.
+fn face_maxima<'s, const D: usize, F: FreeSpace<D>>(
+    space: &F,
+    portal: usize,
+    ring: &[[u32; 2]],
+    cell: usize,
+    scratch: &'s mut Scratch,
+) -> impl Iterator<Item = (usize, usize)> + 's {
     let s = Skeleton {
-        va: pv,
+        va: space.portal_vertices(portal),
         vb: space.cell_vertices(cell),
-        ea: &ring,
+        ea: ring,
         eb: space.cell_edges(cell),
         diagonal: false,
     };
-    let f: Vec<f64> = (0..s.len()).map(|v| s.f(v)).collect();
-    s.local_maxima(&f).into_iter().map(|v| s.split(v)).collect()
+    scratch.f.clear();
+    scratch.f.extend((0..s.len()).map(|v| s.f(v)));
+    s.local_maxima(&scratch.f, &mut scratch.has_up, &mut scratch.maxima);
+    let kb = s.vb.len();
+    scratch.maxima.iter().map(move |&v| (v / kb, v % kb))
 }
 
 /// Per node: the target value of each refined node (the widest target
@@ -451,8 +479,15 @@ struct NodeFacts {
     node: u32,
     /// Local refined index and target value.
     targets: Vec<(u32, f64)>,
-    /// For split nodes: the local index of every vertex, and the saddles.
-    split: Option<(Vec<u32>, Vec<SkeletonEdge>)>,
+    split: Option<SplitFacts>,
+}
+
+/// What a split node keeps: the local index of every vertex, the saddles,
+/// and the peak (separation, vertex) of each refined node.
+struct SplitFacts {
+    of_vertex: Vec<u32>,
+    saddles: Vec<SkeletonEdge>,
+    peaks: Vec<(f64, u32)>,
 }
 
 impl<const D: usize> StretchMap<D> {
@@ -484,8 +519,18 @@ impl<const D: usize> StretchMap<D> {
                     }
                     let local = s.refine();
                     let t = targets(space, [lo, hi], walled, &s, &local);
-                    let split =
-                        (local.births.len() > 1).then_some((local.of_vertex, local.saddles));
+                    let split = (local.births.len() > 1).then(|| {
+                        let peaks = local
+                            .births
+                            .iter()
+                            .map(|&v| (local.f[v as usize], v))
+                            .collect();
+                        SplitFacts {
+                            of_vertex: local.of_vertex,
+                            saddles: local.saddles,
+                            peaks,
+                        }
+                    });
                     (!t.is_empty() || split.is_some()).then(|| NodeFacts {
                         node: node_index(lo, hi) as u32,
                         targets: t,
@@ -496,24 +541,37 @@ impl<const D: usize> StretchMap<D> {
             .collect();
         let mut split = Vec::new();
         let mut maps = Vec::new();
+        let mut peaks = Vec::new();
         let mut next = n_nodes as u32;
         for nf in &facts {
-            if let Some((map, _)) = &nf.split {
-                let count = map.iter().copied().max().unwrap_or(0) + 1;
+            if let Some(SplitFacts {
+                of_vertex: map,
+                peaks: node_peaks,
+                ..
+            }) = &nf.split
+            {
                 split.push(Split {
                     node: nf.node,
                     base: next,
                     map: maps.len() as u32,
+                    peaks: peaks.len() as u32,
                 });
                 maps.extend_from_slice(map);
-                next += count - 1;
+                peaks.extend_from_slice(node_peaks);
+                next += node_peaks.len() as u32 - 1;
             }
         }
         let total = next as usize;
         let target = total as u32;
+        let mut split_bits = vec![0u64; n_nodes.div_ceil(64)];
+        for sp in &split {
+            split_bits[sp.node as usize / 64] |= 1 << (sp.node % 64);
+        }
         let mut map = StretchMap {
             split,
+            split_bits,
             maps,
+            peaks,
             sigma: Vec::new(),
             set: Vec::new(),
             sets: Vec::new(),
@@ -525,7 +583,7 @@ impl<const D: usize> StretchMap<D> {
             for &(l, t) in &nf.targets {
                 edges.push((t, map.refined(nf.node as usize, l), target));
             }
-            if let Some((_, saddles)) = &nf.split {
+            if let Some(SplitFacts { saddles, .. }) = &nf.split {
                 for &(x, y, w) in saddles {
                     let node = nf.node as usize;
                     edges.push((w, map.refined(node, x), map.refined(node, y)));
@@ -534,26 +592,26 @@ impl<const D: usize> StretchMap<D> {
         }
         drop(facts);
         let portals = space.portals();
-        let faces: Vec<(f64, u32, u32)> = (0..portals.len())
-            .into_par_iter()
-            .flat_map_iter(|p| {
-                let map = &map;
-                let [i, k] = portals[p].cells;
-                (0..m).flat_map(move |j| {
-                    face_maxima(space, p, j)
-                        .into_iter()
-                        .filter_map(move |(r, q)| {
-                            let a = space.portal_vertices(p)[r];
-                            let b = space.cell_vertices(j)[q];
-                            let u = map.refined_at(space, i, a, j, b);
-                            let u2 = map.refined_at(space, k, a, j, b);
-                            (u != u2).then(|| (distance(a, b), u.min(u2), u.max(u2)))
-                        })
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        edges.extend(faces);
+        let faces = (0..portals.len()).into_par_iter().flat_map_iter(|p| {
+            let map = &map;
+            let [i, k] = portals[p].cells;
+            let ring = portal_ring(space.portal_vertices(p).len());
+            let mut scratch = Scratch::default();
+            let mut out = Vec::new();
+            for j in 0..m {
+                for (r, q) in face_maxima(space, p, &ring, j, &mut scratch) {
+                    let a = space.portal_vertices(p)[r];
+                    let b = space.cell_vertices(j)[q];
+                    let u = map.refined_at(space, i, a, j, b);
+                    let u2 = map.refined_at(space, k, a, j, b);
+                    if u != u2 {
+                        out.push((distance(a, b), u.min(u2), u.max(u2)));
+                    }
+                }
+            }
+            out
+        });
+        edges.par_extend(faces);
         edges.par_sort_unstable_by(|x, y| {
             y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)).then(x.2.cmp(&y.2))
         });
@@ -580,6 +638,9 @@ impl<const D: usize> StretchMap<D> {
     }
 
     fn split_of(&self, node: usize) -> Option<&Split> {
+        if self.split_bits[node / 64] & 1 << (node % 64) == 0 {
+            return None;
+        }
         self.split
             .binary_search_by_key(&(node as u32), |s| s.node)
             .ok()
@@ -638,15 +699,16 @@ impl<const D: usize> StretchMap<D> {
                 (0..=hi).flat_map(move |lo| {
                     let node = node_index(lo, hi);
                     let s = Skeleton::of_node(space, lo, hi);
-                    let out: Vec<(u32, f64, u32, u32)> = if this.split_of(node).is_some() {
-                        let local = s.refine();
-                        local
-                            .births
-                            .iter()
-                            .enumerate()
-                            .map(|(l, &v)| {
-                                let r = this.refined(node, l as u32);
-                                (r, local.f[v as usize], v, node as u32)
+                    let out: Vec<(u32, f64, u32, u32)> = if let Some(sp) = this.split_of(node) {
+                        let count = this
+                            .split
+                            .get(this.split.partition_point(|x| x.node <= node as u32))
+                            .map_or(this.peaks.len(), |next| next.peaks as usize)
+                            - sp.peaks as usize;
+                        (0..count)
+                            .map(|l| {
+                                let (f, v) = this.peaks[sp.peaks as usize + l];
+                                (this.refined(node, l as u32), f, v, node as u32)
                             })
                             .collect()
                     } else {
@@ -1031,7 +1093,11 @@ impl<const D: usize, F: FreeSpace<D>> Walk<'_, D, F> {
                     continue;
                 }
                 let to = portal.other(moving);
-                for (rv, q) in face_maxima(space, p, fixed) {
+                let ring = portal_ring(space.portal_vertices(p).len());
+                let mut scratch = Scratch::default();
+                let maxima: Vec<(usize, usize)> =
+                    face_maxima(space, p, &ring, fixed, &mut scratch).collect();
+                for (rv, q) in maxima {
                     let a = space.portal_vertices(p)[rv];
                     let b = space.cell_vertices(fixed)[q];
                     if distance(a, b) < self.level {
@@ -1196,5 +1262,89 @@ impl<const D: usize, F: FreeSpace<D>> Walk<'_, D, F> {
             }
         }
         first
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(lo: [f64; 2], side: f64) -> Vec<Point<2>> {
+        vec![
+            lo,
+            [lo[0] + side, lo[1]],
+            [lo[0] + side, lo[1] + side],
+            [lo[0], lo[1] + side],
+        ]
+    }
+
+    const SIDES: [[u32; 2]; 4] = [[0, 1], [1, 2], [2, 3], [3, 0]];
+
+    /// Both fingers in the square [0, 3]²: for s > 3 a placement with
+    /// |a − b| ≥ s has both |dx| and |dy| positive (each is at most 3), so
+    /// the sign of dx·dy splits it into the NE–SW and NW–SE classes (each
+    /// one placement up to swapping the fingers), peaking at the diagonal
+    /// 3√2. At s = 3 they meet: a at a corner, b sliding along the far side
+    /// keeps distance 3. So two refined nodes and one saddle of weight 3.
+    #[test]
+    fn a_square_node_splits_into_its_two_diagonals() {
+        let w = square([0.0, 0.0], 3.0);
+        let s = Skeleton {
+            va: &w,
+            vb: &w,
+            ea: &SIDES,
+            eb: &SIDES,
+            diagonal: true,
+        };
+        let local = s.refine();
+        assert_eq!(local.births.len(), 2);
+        for &b in &local.births {
+            assert!((local.f[b as usize] - 18f64.sqrt()).abs() < 1e-12);
+        }
+        assert_eq!(local.saddles.len(), 1);
+        assert!((local.saddles[0].2 - 3.0).abs() < 1e-12);
+        // Opposite corners of one diagonal share a refined node, swapped
+        // or not; the two diagonals differ.
+        let ne_sw = local.of(s.index(2, 0));
+        assert_eq!(local.of(s.index(0, 2)), ne_sw);
+        assert_ne!(local.of(s.index(1, 3)), ne_sw);
+        assert_eq!(local.of(s.index(3, 1)), local.of(s.index(1, 3)));
+    }
+
+    /// Two unit squares far apart: D = W_i − W_j is a small square far from
+    /// the origin, whose distance from the origin has one maximum on its
+    /// boundary: one refined node, no saddle.
+    #[test]
+    fn distant_cells_stay_one_refined_node() {
+        let (wa, wb) = (square([0.0, 0.0], 1.0), square([10.0, 3.0], 1.0));
+        let s = Skeleton {
+            va: &wa,
+            vb: &wb,
+            ea: &SIDES,
+            eb: &SIDES,
+            diagonal: false,
+        };
+        let local = s.refine();
+        assert_eq!(local.births.len(), 1);
+        assert!(local.of_vertex.is_empty() && local.saddles.is_empty());
+        // The peak is the widest vertex pair: (0, 0) against (11, 4).
+        assert_eq!(local.births[0] as usize, s.index(0, 2));
+    }
+
+    /// The sweep on a hand-made graph (node 5 is the target): node 0 meets
+    /// the target at 5; nodes 1 and 2 join it only at 4, in one batch, so
+    /// both freeze at 4, each a group of its own; nodes 3 and 4 never reach
+    /// it (σ* = −∞) and form one group.
+    #[test]
+    fn the_sweep_freezes_at_the_first_target_meeting() {
+        let edges: [(f64, u32, u32); 4] = [(5.0, 0, 5), (4.0, 0, 1), (4.0, 1, 2), (3.5, 3, 4)];
+        let mut sorted = edges.to_vec();
+        sorted.sort_by(|x, y| y.0.total_cmp(&x.0));
+        let (sigma, root) = sweep(5, &sorted);
+        assert_eq!(&sigma[..3], &[5.0, 4.0, 4.0]);
+        assert_eq!(sigma[3], f64::NEG_INFINITY);
+        assert_eq!(sigma[4], f64::NEG_INFINITY);
+        assert!(root[0] != root[1] && root[1] != root[2] && root[0] != root[2]);
+        assert_eq!(root[3], root[4]);
     }
 }

@@ -227,3 +227,187 @@ fn stretching_escape_paths_in_space() {
         );
     }
 }
+
+/// Möller–Trumbore with the triangle grown by `eps` (grazing counts): true
+/// when segment pq meets the triangle.
+fn segment_meets(p: [f64; 3], q: [f64; 3], t: &[[f64; 3]; 3], eps: f64) -> bool {
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let d = sub(q, p);
+    let (e1, e2) = (sub(t[1], t[0]), sub(t[2], t[0]));
+    let h = cross(d, e2);
+    let a = dot(e1, h);
+    if a.abs() < 1e-14 {
+        // Parallel: the grid's moves never run inside a face's plane here
+        // except along walls, which the end points' containment settles.
+        return false;
+    }
+    let f = 1.0 / a;
+    let s = sub(p, t[0]);
+    let u = f * dot(s, h);
+    let qv = cross(s, e1);
+    let v = f * dot(d, qv);
+    let w = f * dot(e2, qv);
+    u >= -eps && v >= -eps && u + v <= 1.0 + eps && (-eps..=1.0 + eps).contains(&w)
+}
+
+fn point_segment(p: [f64; 3], a: [f64; 3], b: [f64; 3]) -> f64 {
+    let ab: [f64; 3] = std::array::from_fn(|i| b[i] - a[i]);
+    let len2: f64 = ab.iter().map(|x| x * x).sum();
+    let t = if len2 == 0.0 {
+        0.0
+    } else {
+        ((0..3).map(|i| (p[i] - a[i]) * ab[i]).sum::<f64>() / len2).clamp(0.0, 1.0)
+    };
+    dist(p, std::array::from_fn(|i| a[i] + t * ab[i]))
+}
+
+/// A voxel oracle for stretching, independent of the solver: a jittered
+/// grid, one finger at a time along 26-neighbourhood moves that meet no
+/// triangle, a move's value its least separation, targets a finger at a
+/// border point (outside the object's bounding box) with the other in the
+/// outer component, widest paths by a max–min Dijkstra. Every grid path is
+/// a real motion, so the solver's σ* is never below the oracle's.
+#[test]
+fn lidded_box_never_below_voxel_oracle() {
+    use std::collections::BinaryHeap;
+    let mesh = lidded_box(1.0, 1.2, 0.3, 0.25);
+    let s = solve3(&mesh);
+    let tris = triangles(&fan(mesh.clone()));
+    let (h, margin): (f64, f64) = (0.27, 0.3);
+    let (lo, hi): ([f64; 3], [f64; 3]) = ([-1.25, -1.25, -0.25], [1.25, 1.25, 1.45]);
+    let n: [usize; 3] =
+        std::array::from_fn(|i| ((hi[i] - lo[i] + 2.0 * margin) / h).ceil() as usize + 1);
+    let mut rng = ChaCha8Rng::seed_from_u64(25);
+    let mut id = vec![usize::MAX; n[0] * n[1] * n[2]];
+    let (mut points, mut border) = (Vec::new(), Vec::new());
+    let cell = |i: usize, j: usize, k: usize| (k * n[1] + j) * n[0] + i;
+    for k in 0..n[2] {
+        for j in 0..n[1] {
+            for i in 0..n[0] {
+                let ijk = [i, j, k];
+                let p: [f64; 3] = std::array::from_fn(|c| {
+                    lo[c] - margin + ijk[c] as f64 * h + (rng.random::<f64>() - 0.5) * 0.2 * h
+                });
+                if inside(&tris, p) {
+                    continue;
+                }
+                id[cell(i, j, k)] = points.len();
+                if (0..3).any(|c| ijk[c] == 0 || ijk[c] + 1 == n[c]) {
+                    border.push(points.len());
+                }
+                points.push(p);
+            }
+        }
+    }
+    let g = points.len();
+    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); g];
+    for k in 0..n[2] {
+        for j in 0..n[1] {
+            for i in 0..n[0] {
+                let u = id[cell(i, j, k)];
+                if u == usize::MAX {
+                    continue;
+                }
+                for dk in -1i64..=1 {
+                    for dj in -1i64..=1 {
+                        for di in -1i64..=1 {
+                            let (ii, jj, kk) = (i as i64 + di, j as i64 + dj, k as i64 + dk);
+                            if (di, dj, dk) <= (0, 0, 0)
+                                || ii < 0
+                                || jj < 0
+                                || kk < 0
+                                || ii >= n[0] as i64
+                                || jj >= n[1] as i64
+                                || kk >= n[2] as i64
+                            {
+                                continue;
+                            }
+                            let v = id[cell(ii as usize, jj as usize, kk as usize)];
+                            if v != usize::MAX
+                                && !tris
+                                    .iter()
+                                    .any(|t| segment_meets(points[u], points[v], t, 1e-9))
+                            {
+                                adj[u].push(v);
+                                adj[v].push(u);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let mut outer = vec![false; g];
+    let mut stack = border.clone();
+    for &b in &border {
+        outer[b] = true;
+    }
+    while let Some(u) = stack.pop() {
+        for &v in &adj[u] {
+            if !outer[v] {
+                outer[v] = true;
+                stack.push(v);
+            }
+        }
+    }
+    let mut on_border = vec![false; g];
+    for &b in &border {
+        on_border[b] = true;
+    }
+    // Max-heap on separation bits (all separations are non-negative).
+    let mut value = vec![f64::NEG_INFINITY; g * g];
+    let mut heap = BinaryHeap::new();
+    for u in 0..g {
+        for v in 0..g {
+            if (on_border[u] && outer[v]) || (on_border[v] && outer[u]) {
+                let f = dist(points[u], points[v]);
+                value[u * g + v] = f;
+                heap.push((f.to_bits(), u * g + v));
+            }
+        }
+    }
+    while let Some((bits, x)) = heap.pop() {
+        let d = f64::from_bits(bits);
+        if d < value[x] {
+            continue;
+        }
+        let (u, v) = (x / g, x % g);
+        for &u2 in &adj[u] {
+            let nd = d.min(point_segment(points[v], points[u], points[u2]));
+            if nd > value[u2 * g + v] {
+                value[u2 * g + v] = nd;
+                heap.push((nd.to_bits(), u2 * g + v));
+            }
+        }
+        for &v2 in &adj[v] {
+            let nd = d.min(point_segment(points[u], points[v], points[v2]));
+            if nd > value[u * g + v2] {
+                value[u * g + v2] = nd;
+                heap.push((nd.to_bits(), u * g + v2));
+            }
+        }
+    }
+    let mut caged_in_oracle = 0;
+    for u in 0..g {
+        for v in 0..g {
+            let o = value[u * g + v];
+            let d = at(&s, points[u], points[v]).critical_distance;
+            assert!(
+                d >= o - 1e-9,
+                "solver σ* {d} below the oracle's {o} at {:?} {:?}",
+                points[u],
+                points[v]
+            );
+            caged_in_oracle += (o < dist(points[u], points[v]) - 1e-9) as usize;
+        }
+    }
+    assert!(caged_in_oracle > 0, "the grid reaches into the cavity");
+}
