@@ -896,6 +896,15 @@ impl<const D: usize> StretchMap<D> {
                 points: [x.a, x.b],
             },
             waypoints: vec![*x],
+            portals_of: {
+                let mut of = vec![Vec::new(); space.cell_count()];
+                for (p, portal) in space.portals().iter().enumerate() {
+                    for &c in &portal.cells {
+                        of[c].push(p);
+                    }
+                }
+                of
+            },
         };
         walk.ascend();
         walk.search();
@@ -1012,6 +1021,8 @@ struct Walk<'a, const D: usize, F: FreeSpace<D>> {
     level: f64,
     state: State<D>,
     waypoints: Vec<Placement<D>>,
+    /// The portals of each cell.
+    portals_of: Vec<Vec<usize>>,
 }
 
 /// A refined node on the search: its node and local index.
@@ -1050,8 +1061,8 @@ impl<const D: usize, F: FreeSpace<D>> Walk<'_, D, F> {
         self.move_to(1, self.space.cell_vertices(cells[1])[q]);
     }
 
-    /// The node of the current state, its skeleton, and the current
-    /// skeleton vertex (the fingers sit at vertices of their cells).
+    /// The node of a state and its skeleton vertex (the fingers sit at
+    /// vertices of their cells: the nearest vertex of each is taken).
     fn vertex_of(&self, state: &State<D>) -> (usize, usize) {
         let [ca, cb] = state.cells;
         let find = |c: usize, p: Point<D>| {
@@ -1069,10 +1080,8 @@ impl<const D: usize, F: FreeSpace<D>> Walk<'_, D, F> {
         let space = self.space;
         let (node, l) = r;
         let (lo, hi) = node_cells(node);
-        let skeleton = Skeleton::of_node(space, lo, hi);
-        let split = self.map.split_of(node).is_some();
-        if split {
-            let local = skeleton.refine();
+        if self.map.split_of(node).is_some() {
+            let local = Skeleton::of_node(space, lo, hi).refine();
             for &(x, y, w) in &local.saddles {
                 if w >= self.level && (x == l || y == l) {
                     let o = if x == l { y } else { x };
@@ -1088,11 +1097,8 @@ impl<const D: usize, F: FreeSpace<D>> Walk<'_, D, F> {
         }
         let portals = space.portals();
         for (moving, fixed) in [(lo, hi), (hi, lo)] {
-            for (p, portal) in portals.iter().enumerate() {
-                if !portal.cells.contains(&moving) {
-                    continue;
-                }
-                let to = portal.other(moving);
+            for &p in &self.portals_of[moving] {
+                let to = portals[p].other(moving);
                 let ring = portal_ring(space.portal_vertices(p).len());
                 let mut scratch = Scratch::default();
                 let maxima: Vec<(usize, usize)> =
