@@ -598,3 +598,40 @@ fn stretching_escape_paths_are_valid() {
         }
     }
 }
+
+/// The JSON text written straight from the solution is the value's text,
+/// stretching sets included (here the two facing U's of
+/// scenarios/two-components.toml, which have one).
+#[test]
+fn json_text_matches_value_with_stretching_sets() {
+    let rings: Rings = vec![
+        vec![
+            [-1.0, 0.0],
+            [1.0, 0.0],
+            [1.0, 1.5],
+            [0.5, 1.5],
+            [0.5, 0.3],
+            [-0.5, 0.3],
+            [-0.5, 1.5],
+            [-1.0, 1.5],
+        ],
+        vec![
+            [-0.8, 3.2],
+            [-0.8, 1.7],
+            [-0.3, 1.7],
+            [-0.3, 2.9],
+            [0.7, 2.9],
+            [0.7, 1.7],
+            [1.2, 1.7],
+            [1.2, 3.2],
+        ],
+    ];
+    let s = solve(&rings, 0.0);
+    assert_eq!(s.stretch.stretching_sets().len(), 1);
+    let value = cagecheck::report::json::planar_solution(&s);
+    assert_eq!(value["stretching_sets"].as_array().map(Vec::len), Some(1));
+    assert_eq!(
+        value.to_string(),
+        cagecheck::report::json::planar_solution_text(&s)
+    );
+}
