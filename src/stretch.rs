@@ -3,7 +3,7 @@
 //!
 //! σ*(x) is the largest s such that some escape path from x keeps the
 //! separation f = ‖a − b‖ ≥ s throughout; x is stretch-caged when
-//! [x] > σ*(x). Escape is reaching a *target*: a finger on the wall of the
+//! \[x\] > σ*(x). Escape is reaching a *target*: a finger on the wall of the
 //! clip box while the other is in the unbounded free component (from there
 //! the finger on the wall moves straight out, which only widens the grasp,
 //! the other walks out, and the two leave the box's convex hull for good).
@@ -61,13 +61,13 @@ pub struct StretchingSet<const D: usize> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StretchAnswer {
     pub separation: f64,
-    /// σ*(x) = min([x], σ* of the refined node holding x); −∞ when a finger
+    /// σ*(x) = min(\[x\], σ* of the refined node holding x); −∞ when a finger
     /// is shut in a bounded free component.
     pub critical_distance: f64,
     /// σ* of the refined node holding x.
     pub node_critical_distance: f64,
-    /// [x] > σ*(x) by more than the tie tolerance: every motion keeping the
-    /// separation at least [x] keeps the object caged.
+    /// \[x\] > σ*(x) by more than the tie tolerance: every motion keeping the
+    /// separation at least \[x\] keeps the object caged.
     pub caged: bool,
     /// The stretching set holding x, when caged.
     pub stretching_set: Option<usize>,
@@ -833,7 +833,7 @@ impl<const D: usize> StretchMap<D> {
     /// the ascent in its node (linear in the node's vertex count) and a
     /// look-up.
     ///
-    /// A finger outside the box is already at a target: σ*(x) = [x] unless
+    /// A finger outside the box is already at a target: σ*(x) = \[x\] unless
     /// the other finger is shut in a bounded component (−∞).
     pub fn query<F: FreeSpace<D>>(
         &self,
