@@ -253,10 +253,18 @@ impl<'a, const D: usize> Skeleton<'a, D> {
 
     /// The refined nodes of the skeleton by a descending union–find.
     fn refine(&self) -> Local {
+        self.refine_with(&mut Scratch::default())
+    }
+
+    /// [`Self::refine`] with buffers from `scratch` (its `f` moves into the
+    /// answer: hand it back to reuse it).
+    fn refine_with(&self, scratch: &mut Scratch) -> Local {
         let n = self.len();
-        let f: Vec<f64> = (0..n).map(|v| self.f(v)).collect();
-        let mut maxima = Vec::new();
-        self.local_maxima(&f, &mut Vec::new(), &mut maxima);
+        let mut f = std::mem::take(&mut scratch.f);
+        f.clear();
+        f.extend((0..n).map(|v| self.f(v)));
+        self.local_maxima(&f, &mut scratch.has_up, &mut scratch.maxima);
+        let maxima = &scratch.maxima;
         if maxima.len() <= 1 {
             let top = maxima.first().copied().unwrap_or(0);
             return Local {
@@ -512,13 +520,17 @@ impl<const D: usize> StretchMap<D> {
         let facts: Vec<NodeFacts> = (0..m)
             .into_par_iter()
             .flat_map_iter(|hi| {
+                let mut scratch = Scratch::default();
                 (0..=hi).filter_map(move |lo| {
                     let s = Skeleton::of_node(space, lo, hi);
                     if s.len() == 0 {
                         return None;
                     }
-                    let local = s.refine();
+                    let mut local = s.refine_with(&mut scratch);
                     let t = targets(space, [lo, hi], walled, &s, &local);
+                    if local.births.len() == 1 {
+                        scratch.f = std::mem::take(&mut local.f);
+                    }
                     let split = (local.births.len() > 1).then(|| {
                         let peaks = local
                             .births
