@@ -635,3 +635,28 @@ fn json_text_matches_value_with_stretching_sets() {
         cagecheck::report::json::planar_solution_text(&s)
     );
 }
+
+/// Round fingers: the centres avoid the object grown by the radius, a
+/// larger obstacle, so every escape of the grown problem is one of the
+/// point-finger problem and σ* can only fall (note 12). At placements in
+/// the C's cavity shrunk by r, σ* for r = 0.05 is at most the point
+/// fingers' σ*, and the far-corner placements stay stretch-caged.
+#[test]
+fn round_fingers_never_raise_sigma() {
+    let rings = c_shape(-0.5, 0.5);
+    let (point, round) = (solve(&rings, 0.0), solve(&rings, 0.05));
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    for _ in 0..500 {
+        let a = random_in(&mut rng, [-1.4, -1.4], [1.4, 1.4]);
+        let b = random_in(&mut rng, [-1.4, -1.4], [1.4, 1.4]);
+        let (p, r) = (stretch_at(&point, a, b), stretch_at(&round, a, b));
+        assert!(
+            r.critical_distance <= p.critical_distance + 1e-9,
+            "round {} above point {} at {a:?} {b:?}",
+            r.critical_distance,
+            p.critical_distance
+        );
+    }
+    assert!(stretch_at(&round, [1.4, 1.4], [-1.4, -1.4]).caged);
+    assert!(!round.stretch.stretching_sets().is_empty());
+}
