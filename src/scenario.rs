@@ -10,7 +10,9 @@
 //! polygon = [[0, 0], [4, 0], [4, 1], [0, 1]]        # one simple ring
 //! # polygons = [[[...], ...], [[...], ...]]         # several rings, even-odd nesting
 //! # mesh = "meshes/part.obj"                        # OBJ, STL or OFF, relative to this file
+//! # mesh = ["hull-0.obj", "hull-1.stl"]             # several files: one rigid object
 //! # vertices = [[x, y, z], ...] with faces = [[0, 1, 2], ...]   # an inline mesh
+//! strict = false                  # meshes: true refuses any mesh that needs repair
 //!
 //! [fingers]
 //! radius = 0.0                    # finger radius r >= 0 (0: point fingers)
@@ -109,9 +111,33 @@ pub struct Scenario {
 pub struct ObjectSpec {
     pub polygon: Option<Vec<Coords<2>>>,
     pub polygons: Option<Vec<Vec<Coords<2>>>>,
-    pub mesh: Option<String>,
+    pub mesh: Option<MeshFiles>,
     pub vertices: Option<Vec<Coords<3>>>,
     pub faces: Option<Vec<Vec<usize>>>,
+    /// Meshes: refuse any mesh that needs repair
+    /// ([`PolyhedralObject::new`]) instead of repairing it
+    /// ([`PolyhedralObject::repaired`]).
+    #[serde(default)]
+    pub strict: bool,
+}
+
+/// `mesh = "file"` or `mesh = ["file", ...]`: the files of one rigid object
+/// (a convex decomposition written part by part, say).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum MeshFiles {
+    One(String),
+    Many(Vec<String>),
+}
+
+impl MeshFiles {
+    /// The file names, in order.
+    pub fn paths(&self) -> Vec<&str> {
+        match self {
+            MeshFiles::One(p) => vec![p.as_str()],
+            MeshFiles::Many(ps) => ps.iter().map(String::as_str).collect(),
+        }
+    }
 }
 
 /// A point written as an array of exactly `D` numbers.
@@ -234,12 +260,15 @@ impl Scenario {
         self.object.mesh.is_some() || self.object.vertices.is_some()
     }
 
-    /// The validated object. `read` loads the file named by `mesh` (the
+    /// The validated object. `read` loads each file named by `mesh` (the
     /// caller resolves it against the scenario's folder), so the library
-    /// does no I/O.
+    /// does no I/O. Several files are read in order into one mesh: faces
+    /// and vertices are numbered through them, as if in one file. A mesh is
+    /// repaired ([`PolyhedralObject::repaired`]) unless `[object].strict`
+    /// is set, when any defect refuses it ([`PolyhedralObject::new`]).
     pub fn object(
         &self,
-        read: impl FnOnce(&str) -> Result<Vec<u8>, String>,
+        mut read: impl FnMut(&str) -> Result<Vec<u8>, String>,
     ) -> Result<Object, ScenarioError> {
         let o = &self.object;
         if let Some(ring) = &o.polygon {
@@ -259,17 +288,32 @@ impl Scenario {
                     source,
                 });
         }
-        let (raw, key) = if let Some(path) = &o.mesh {
-            let bytes = read(path).map_err(|why| ScenarioError::MeshFile {
-                path: path.clone(),
-                why,
-            })?;
-            let raw =
-                parse_by_extension(path, &bytes).map_err(|source| ScenarioError::MeshFormat {
-                    path: path.clone(),
-                    source,
+        let (raw, key) = if let Some(files) = &o.mesh {
+            let mut raw = RawMesh::default();
+            for path in files.paths() {
+                let bytes = read(path).map_err(|why| ScenarioError::MeshFile {
+                    path: path.to_string(),
+                    why,
                 })?;
-            (raw, format!("mesh = {path:?}"))
+                let part = parse_by_extension(path, &bytes).map_err(|source| {
+                    ScenarioError::MeshFormat {
+                        path: path.to_string(),
+                        source,
+                    }
+                })?;
+                let base = raw.vertices.len();
+                raw.vertices.extend(part.vertices);
+                raw.faces.extend(
+                    part.faces
+                        .into_iter()
+                        .map(|f| f.into_iter().map(|v| v + base).collect()),
+                );
+            }
+            let key = match files {
+                MeshFiles::One(p) => format!("mesh = {p:?}"),
+                MeshFiles::Many(ps) => format!("mesh = {ps:?}"),
+            };
+            (raw, key)
         } else {
             let vertices = o.vertices.as_ref().map(|v| points(v)).unwrap_or_default();
             (
@@ -280,7 +324,12 @@ impl Scenario {
                 "vertices/faces".to_string(),
             )
         };
-        PolyhedralObject::new(&raw)
+        let checked = if o.strict {
+            PolyhedralObject::new(&raw)
+        } else {
+            PolyhedralObject::repaired(&raw)
+        };
+        checked
             .map(|(obj, notes)| Object::Spatial(obj, notes))
             .map_err(|source| ScenarioError::Mesh { key, source })
     }

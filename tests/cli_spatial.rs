@@ -98,14 +98,79 @@ fn mesh_scenario(dir: &TempDir, mesh_name: &str, bytes: &[u8]) -> PathBuf {
 /// the `mesh` key with the file's name, and every needle. Returns stderr.
 #[track_caller]
 fn assert_mesh_rejected(tag: &str, mesh_name: &str, bytes: &[u8], needles: &[&str]) -> String {
+    assert_mesh_rejected_with(tag, mesh_name, bytes, needles, &[])
+}
+
+/// [`assert_mesh_rejected`] under `--strict`, which refuses any mesh that
+/// needs repair.
+#[track_caller]
+fn assert_mesh_refused_strict(
+    tag: &str,
+    mesh_name: &str,
+    bytes: &[u8],
+    needles: &[&str],
+) -> String {
+    assert_mesh_rejected_with(tag, mesh_name, bytes, needles, &["--strict"])
+}
+
+#[track_caller]
+fn assert_mesh_rejected_with(
+    tag: &str,
+    mesh_name: &str,
+    bytes: &[u8],
+    needles: &[&str],
+    flags: &[&str],
+) -> String {
     let dir = TempDir::new(tag);
     let scenario = mesh_scenario(&dir, mesh_name, bytes);
-    let out = run(&["solve".as_ref(), scenario.as_os_str(), "--json".as_ref()]);
+    let mut args: Vec<&std::ffi::OsStr> =
+        vec!["solve".as_ref(), scenario.as_os_str(), "--json".as_ref()];
+    args.extend(flags.iter().map(std::ffi::OsStr::new));
+    let out = run(&args);
     let err = assert_rejected(&out, needles);
     assert!(err.contains("scenario.toml"), "names the scenario:\n{err}");
     let key = format!("[object].mesh = \"{mesh_name}\"");
     assert!(err.contains(&key), "names {key}:\n{err}");
     err
+}
+
+/// Solves the mesh file without `--strict`: it is repaired. Returns the
+/// JSON solution; its `repairs` name what strict mode refuses.
+#[track_caller]
+fn solve_repaired(tag: &str, mesh_name: &str, bytes: &[u8], strict_needle: &str) -> Value {
+    let dir = TempDir::new(tag);
+    let scenario = mesh_scenario(&dir, mesh_name, bytes);
+    let v = solve_json(&scenario);
+    let why = v["repairs"]["strict_error"]
+        .as_str()
+        .unwrap_or_else(|| panic!("no strict_error in the repairs: {}", v["repairs"]));
+    assert!(
+        why.contains(strict_needle),
+        "{why:?} lacks {strict_needle:?}"
+    );
+    let summary = run_ok(&["solve".as_ref(), scenario.as_os_str()]);
+    assert!(
+        summary.contains("repaired: not a clean closed surface"),
+        "the summary names the repair:\n{summary}"
+    );
+    v
+}
+
+/// The critical distances of a clean mesh, solved through the binary.
+fn clean_critical_distances(tag: &str, m: &RawMesh) -> Vec<f64> {
+    let dir = TempDir::new(tag);
+    let scenario = mesh_scenario(&dir, "clean.obj", to_obj(m).as_bytes());
+    let v = solve_json(&scenario);
+    assert_eq!(v["repairs"]["strict_error"], Value::Null, "clean: {v}");
+    critical_distances(&v)
+}
+
+#[track_caller]
+fn assert_same_distances(got: &[f64], want: &[f64]) {
+    assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
+    for (g, w) in got.iter().zip(want) {
+        assert_close(*g, *w);
+    }
 }
 
 /// Asserts that `cage solve` rejects the scenario text. Returns stderr.
@@ -148,13 +213,13 @@ fn open_mesh_counts_and_lists_its_boundary_edges() {
     let boundary = ["[4, 5]", "[4, 7]", "[5, 6]", "[6, 7]"];
     let mut needles = vec!["not closed", "4 edges belong to only one face"];
     needles.extend(boundary);
-    assert_mesh_rejected(
+    assert_mesh_refused_strict(
         "open-obj",
         "open.obj",
         to_obj(&open_cube()).as_bytes(),
         &needles,
     );
-    assert_mesh_rejected(
+    assert_mesh_refused_strict(
         "open-off",
         "open.off",
         to_off(&open_cube()).as_bytes(),
@@ -162,17 +227,35 @@ fn open_mesh_counts_and_lists_its_boundary_edges() {
     );
     // STL numbers vertices by first appearance: the edges are named
     // differently, but there are still 4.
-    assert_mesh_rejected(
+    assert_mesh_refused_strict(
         "open-stl",
         "open.stl",
         to_ascii_stl(&open_cube()).as_bytes(),
         &needles[..2],
     );
-    assert_mesh_rejected(
+    assert_mesh_refused_strict(
         "open-bstl",
         "open.stl",
         &to_binary_stl(&open_cube(), "binary STL from tests/cli_spatial.rs"),
         &needles[..2],
+    );
+
+    // Repaired: the winding number inside the topless cube is 1 less the
+    // solid angle of the missing unit square over 4π (5/6 at the centre),
+    // so the solid is the cube; the hole is the unit square at z = 1,
+    // whose bounding box has diagonal √2.
+    let v = solve_repaired(
+        "open-fix",
+        "open.obj",
+        to_obj(&open_cube()).as_bytes(),
+        "not closed",
+    );
+    assert_eq!(v["repairs"]["open_edges"], 4);
+    assert_close(num(&v["repairs"]["largest_gap"]), 2f64.sqrt());
+    assert_eq!(v["repairs"]["winding_solid"], true);
+    assert_same_distances(
+        &critical_distances(&v),
+        &clean_critical_distances("open-clean", &unit_cube()),
     );
 
     // A 5 × 5 grid of squares: 20 boundary edges, some of them listed.
@@ -188,7 +271,7 @@ fn open_mesh_counts_and_lists_its_boundary_edges() {
             })
             .collect(),
     };
-    let err = assert_mesh_rejected(
+    let err = assert_mesh_refused_strict(
         "open-grid",
         "grid.obj",
         to_obj(&grid).as_bytes(),
@@ -197,6 +280,14 @@ fn open_mesh_counts_and_lists_its_boundary_edges() {
             "20 edges belong to only one face",
             "among them",
         ],
+    );
+    // A flat sheet bounds nothing: its winding number stays below 1/2 in
+    // magnitude everywhere (the solid angle of a flat patch is under 2π).
+    assert_mesh_rejected(
+        "open-grid-fix",
+        "grid.obj",
+        to_obj(&grid).as_bytes(),
+        &["winding number of the faces never exceeds 1/2"],
     );
     let listed = numbers_after(&err, "among them");
     assert!(
@@ -224,12 +315,21 @@ fn non_manifold_edge() {
         .collect();
     assert_eq!(on_edge.len(), 4);
     let faces = format!("[{}]", on_edge.join(", "));
-    assert_mesh_rejected(
+    assert_mesh_refused_strict(
         "nm-edge",
         "edge.obj",
         to_obj(&m).as_bytes(),
         &["edge [2, 6]", "shared by 4 faces", &faces],
     );
+    // Repaired: the union of the two cubes, the edge counted once.
+    let v = solve_repaired(
+        "nm-edge-fix",
+        "edge.obj",
+        to_obj(&m).as_bytes(),
+        "shared by 4 faces",
+    );
+    assert_eq!(v["repairs"]["non_manifold_edges"], 1);
+    assert_eq!(v["repairs"]["winding_solid"], true);
 }
 
 #[test]
@@ -237,29 +337,48 @@ fn non_manifold_vertex() {
     // Two cubes sharing only the corner (1, 1, 1): the first's vertex 6.
     let mut m = merge(&[unit_cube(), box_tris([1.0; 3], [2.0; 3])]);
     remap(&mut m, &[(8, 6)]);
-    assert_mesh_rejected(
+    assert_mesh_refused_strict(
         "nm-vertex",
         "corner.obj",
         to_obj(&m).as_bytes(),
         &["vertex 6 is non-manifold", "2 separate fans"],
     );
-    assert_mesh_rejected(
+    assert_mesh_refused_strict(
         "nm-vertex-off",
         "corner.off",
         to_off(&m).as_bytes(),
         &["vertex 6 is non-manifold"],
     );
+    let v = solve_repaired(
+        "nm-vertex-fix",
+        "corner.obj",
+        to_obj(&m).as_bytes(),
+        "vertex 6 is non-manifold",
+    );
+    assert_eq!(v["repairs"]["winding_solid"], true);
+    assert_eq!(v["repairs"]["intersecting_faces"], 0);
 }
 
 #[test]
 fn inconsistent_orientation() {
     let mut m = unit_cube();
     m.faces[3].reverse();
-    let err = assert_mesh_rejected(
+    let err = assert_mesh_refused_strict(
         "flip-one",
         "flip.obj",
         to_obj(&m).as_bytes(),
         &["inconsistently oriented", "in the same direction"],
+    );
+    let v = solve_repaired(
+        "flip-one-fix",
+        "flip.obj",
+        to_obj(&m).as_bytes(),
+        "inconsistently",
+    );
+    assert_eq!(v["repairs"]["reoriented_faces"], 1);
+    assert_same_distances(
+        &critical_distances(&v),
+        &clean_critical_distances("flip-one-clean", &unit_cube()),
     );
     let faces = numbers_after(&err, "faces ");
     let (fa, fb) = (faces[0], faces[1]);
@@ -280,7 +399,15 @@ fn inconsistent_orientation() {
 fn self_intersecting_faces() {
     // Two overlapping cubes in one mesh, no vertex shared.
     let m = merge(&[unit_cube(), box_tris([0.5; 3], [1.5; 3])]);
-    let err = assert_mesh_rejected(
+    let v = solve_repaired(
+        "overlap-fix",
+        "overlap.obj",
+        to_obj(&m).as_bytes(),
+        "intersect",
+    );
+    assert_eq!(v["repairs"]["unioned_components"], 2);
+    assert!(num(&v["repairs"]["intersecting_faces"]) > 0.0);
+    let err = assert_mesh_refused_strict(
         "overlap",
         "overlap.obj",
         to_obj(&m).as_bytes(),
@@ -291,7 +418,7 @@ fn self_intersecting_faces() {
     );
     let faces = numbers_after(&err, "faces ");
     assert!(faces[0] < 12 && (12..24).contains(&faces[1]), "{err}");
-    assert_mesh_rejected(
+    assert_mesh_refused_strict(
         "overlap-stl",
         "overlap.stl",
         to_ascii_stl(&m).as_bytes(),
@@ -310,11 +437,24 @@ fn degenerate_face() {
     m.faces[4] = vec![0, 8, 5];
     m.faces.push(vec![8, 1, 5]);
     m.faces.push(vec![1, 8, 0]);
-    assert_mesh_rejected(
+    assert_mesh_refused_strict(
         "degenerate",
         "flat.obj",
         to_obj(&m).as_bytes(),
         &["face 13 has zero area", "collinear"],
+    );
+    // Repaired: face 13 dropped; the rest is the closed cube with a
+    // T-junction at 8, which bounds the unit cube as a winding-number solid.
+    let v = solve_repaired(
+        "degenerate-fix",
+        "flat.obj",
+        to_obj(&m).as_bytes(),
+        "face 13",
+    );
+    assert_eq!(v["repairs"]["degenerate_faces"], serde_json::json!([13]));
+    assert_same_distances(
+        &critical_distances(&v),
+        &clean_critical_distances("degenerate-clean", &unit_cube()),
     );
 }
 

@@ -24,6 +24,10 @@ use cli::{load_object, Failure};
 struct Args {
     #[command(subcommand)]
     command: Command,
+    /// Refuse a mesh that needs repair (open, non-manifold, self-intersecting,
+    /// degenerate faces...) instead of repairing it.
+    #[arg(long, global = true)]
+    strict: bool,
 }
 
 #[derive(Subcommand)]
@@ -70,8 +74,8 @@ enum Solved {
     Spatial(Box<SpatialSolution>),
 }
 
-fn solve(path: &Path) -> Result<(Solved, Vec<String>), Failure> {
-    let (scenario, object) = load_object(path)?;
+fn solve(path: &Path, strict: bool) -> Result<(Solved, Vec<String>), Failure> {
+    let (scenario, object) = load_object(path, strict)?;
     let bad = |e: cagecheck::solve::SolveError| Failure::input(format!("{}: {e}", path.display()));
     match object {
         Object::Planar(o) => Ok((
@@ -276,7 +280,7 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
             obj: mesh,
             verbose,
         } => {
-            let (s, notes) = solve(&scenario)?;
+            let (s, notes) = solve(&scenario, args.strict)?;
             if verbose {
                 for n in &notes {
                     eprintln!("note: {n}");
@@ -329,6 +333,9 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
                         );
                         write!(out, "{}", summary(&scenario, &object, &space, s))
                             .map_err(Failure::stdout)?;
+                        for line in s.object.repairs().lines() {
+                            writeln!(out, "repaired: {line}").map_err(Failure::stdout)?;
+                        }
                     }
                     if let Some(file) = mesh {
                         cli::write_atomic(&file, obj::spatial(s).as_bytes())?;
@@ -344,7 +351,7 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
             std::fs::metadata(&placements).map_err(|e| {
                 Failure::input(format!("{}: cannot read: {e}", placements.display()))
             })?;
-            match solve(&scenario)?.0 {
+            match solve(&scenario, args.strict)?.0 {
                 Solved::Planar(s) => query(&s, &placements, &mut out)?,
                 Solved::Spatial(s) => query(&s, &placements, &mut out)?,
             }
@@ -354,7 +361,7 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
             a,
             b,
             json: as_json,
-        } => match solve(&scenario)?.0 {
+        } => match solve(&scenario, args.strict)?.0 {
             Solved::Planar(s) => path(&s, &a, &b, as_json, &mut out)?,
             Solved::Spatial(s) => path(&s, &a, &b, as_json, &mut out)?,
         },

@@ -119,7 +119,7 @@ fn run_scenario(
     quick: bool,
     rec: &RecordTo,
 ) -> Result<Validation, Failure> {
-    let (scenario, object) = load_object(path)?;
+    let (scenario, object) = load_object(path, false)?;
     let name = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())

@@ -36,10 +36,16 @@ pub struct SpatialStats {
     pub reflex_edges: usize,
     /// Free-space components (1 + number of sealed cavities).
     pub components: usize,
+    /// Portals added across gaps the partition's rounding left between
+    /// cells (a sliver cell is never taken for a sealed cavity).
+    pub bridges: usize,
 }
 
 /// The decomposed spatial free space.
 pub struct SpatialFreeSpace {
+    /// The grown object, to tell points in the partition's gaps from
+    /// points in the obstacle.
+    obstacle: GrownPolyhedron,
     planes: Vec<Plane>,
     cells: Vec<Polytope>,
     cell_features: Vec<Features>,
@@ -76,11 +82,22 @@ impl SpatialFreeSpace {
         let leaves = free.len();
         let mut merged = merge_leaves(free, &planes, eps);
         let (cells, cell_of_leaf) = number_cells(merged.shapes, &mut merged.sets, &bounds, eps);
-        let (portals, portal_polygons) = cell_portals(&merged.portals, &cell_of_leaf, &planes, eps);
+        let (mut portals, mut portal_polygons) =
+            cell_portals(&merged.portals, &cell_of_leaf, &planes, eps);
         let on_box: Vec<bool> = cells
             .iter()
             .map(|c| c.faces.iter().any(|f| f.plane >= partition.facet_planes))
             .collect();
+        let tolerance = 1e-9 * ob.longest_side();
+        let bridges = bridge_gaps(
+            obstacle,
+            &cells,
+            &planes,
+            (&mut portals, &mut portal_polygons),
+            &on_box,
+            &bounds,
+            tolerance,
+        );
         let walls = walls(&cells, &portals, &portal_polygons, &planes, eps);
         let cell_features = cells
             .iter()
@@ -95,15 +112,17 @@ impl SpatialFreeSpace {
             portals,
             &on_box,
             bounds,
-            1e-9 * ob.longest_side(),
+            tolerance,
         );
         let stats = SpatialStats {
             planes: partition.facet_planes,
             leaves,
             reflex_edges: obstacle.reflex_edge_count(),
             components: table.components(),
+            bridges,
         };
         Ok(SpatialFreeSpace {
+            obstacle: obstacle.clone(),
             planes,
             cells,
             cell_features,
@@ -189,14 +208,140 @@ fn cell_portals(
     (portals, polygons)
 }
 
-/// The walls of each cell: its faces not wholly covered by portals.
-fn walls(
+/// How far, in multiples of the tolerance, a probe walks out of a cell
+/// looking for the free cell beyond a gap: 10⁰, 10¹, … 10⁶.
+const PROBE_STEPS: i32 = 7;
+
+/// Joins cells that the partition's rounding left apart, so that free-space
+/// components follow the obstacle, never the size of a cell. Returns the
+/// number of portals added.
+///
+/// Nearly parallel facet planes meet in ill-conditioned lines: a leaf's
+/// faces may then miss the faces of the leaf beyond by far more than the
+/// partition's tolerance, leaving a thin gap of free space that no cell
+/// covers, and a sliver cell with no portal on that side would be taken for
+/// a sealed cavity. A sealed cavity is bounded by the obstacle on every
+/// side; so each cell outside the component touching the box has its faces
+/// not covered by portals probed: from the centroid of each such face, and
+/// from points halfway between it and each corner, a probe walks straight
+/// out along the face's normal (at 1, 10, … 10⁶ times `tolerance`). A probe
+/// that enters the obstacle first shows that part of the face is a wall; one
+/// that reaches another cell through free space shows a gap, and the face
+/// becomes a portal to that cell (its polygon the face itself, which lies
+/// within the probe's walk of the other cell, so an edge weight across it
+/// is within that walk of the exact one). Cells of a real cavity keep their
+/// walls, since every probe from them enters the obstacle.
+fn bridge_gaps(
+    obstacle: &GrownPolyhedron,
+    cells: &[Polytope],
+    planes: &[Plane],
+    (portals, polygons): (&mut Vec<Portal>, &mut Vec<Vec<P3>>),
+    on_box: &[bool],
+    bounds: &Aabb<3>,
+    tolerance: f64,
+) -> usize {
+    let escapable = reachable_from_box(cells.len(), portals, on_box);
+    if escapable.iter().all(|&e| e) {
+        return 0;
+    }
+    let boxes: Vec<Aabb<3>> = cells.iter().map(Polytope::bounds).collect();
+    let mut pairs: std::collections::BTreeSet<(usize, usize)> = portals
+        .iter()
+        .map(|p| (p.cells[0].min(p.cells[1]), p.cells[0].max(p.cells[1])))
+        .collect();
+    let eps = 1e-10 * bounds.longest_side();
+    let covered = covered_area(cells, portals, polygons, planes, eps);
+    let mut added = 0;
+    for (c, cell) in cells.iter().enumerate() {
+        if escapable[c] {
+            continue;
+        }
+        for (f, face) in cell.faces.iter().enumerate() {
+            let a = area(&face.points);
+            if a - covered[c][f] <= 1e-9 * a {
+                continue;
+            }
+            let n = face.normal(planes);
+            let k = face.points.len() as f64;
+            let centroid: P3 =
+                std::array::from_fn(|i| face.points.iter().map(|p| p[i]).sum::<f64>() / k);
+            let samples = std::iter::once(centroid).chain(
+                face.points
+                    .iter()
+                    .map(|p| std::array::from_fn(|i| 0.5 * (p[i] + centroid[i]))),
+            );
+            let mut beyond: Vec<usize> = Vec::new();
+            for s in samples {
+                if let Some(d) = probe(obstacle, cells, &boxes, planes, c, s, n, bounds, tolerance)
+                {
+                    if !beyond.contains(&d) {
+                        beyond.push(d);
+                    }
+                }
+            }
+            for d in beyond {
+                if pairs.insert((c.min(d), c.max(d))) {
+                    portals.push(Portal { cells: [c, d] });
+                    polygons.push(face.points.clone());
+                    added += 1;
+                }
+            }
+        }
+    }
+    added
+}
+
+/// Walks from `start` on a face of cell `from` along its outward normal `n`:
+/// the first other cell reached through free space, or `None` when the walk
+/// enters the obstacle, leaves the box, or reaches no cell.
+#[allow(clippy::too_many_arguments)]
+fn probe(
+    obstacle: &GrownPolyhedron,
+    cells: &[Polytope],
+    boxes: &[Aabb<3>],
+    planes: &[Plane],
+    from: usize,
+    start: P3,
+    n: P3,
+    bounds: &Aabb<3>,
+    tolerance: f64,
+) -> Option<usize> {
+    for step in 0..PROBE_STEPS {
+        let h = tolerance * 10f64.powi(step);
+        let q: P3 = std::array::from_fn(|i| start[i] + h * n[i]);
+        if !bounds.contains(q) || obstacle.contains(q) {
+            return None;
+        }
+        let hit = (0..cells.len())
+            .find(|&d| d != from && boxes[d].contains(q) && cells[d].outside_by(q, planes) <= 0.0);
+        if hit.is_some() {
+            return hit;
+        }
+    }
+    None
+}
+
+/// Which cells a chain of portals joins to a cell touching the box.
+fn reachable_from_box(cells: usize, portals: &[Portal], on_box: &[bool]) -> Vec<bool> {
+    let mut sets = DisjointSets::new(cells + 1);
+    for p in portals {
+        sets.union(p.cells[0], p.cells[1]);
+    }
+    for (c, _) in on_box.iter().enumerate().filter(|(_, &b)| b) {
+        sets.union(c, cells);
+    }
+    let outside = sets.find(cells);
+    (0..cells).map(|c| sets.find(c) == outside).collect()
+}
+
+/// The area of each face of each cell covered by portals.
+fn covered_area(
     cells: &[Polytope],
     portals: &[Portal],
     portal_polygons: &[Vec<P3>],
     planes: &[Plane],
     eps: f64,
-) -> Vec<Vec<Features>> {
+) -> Vec<Vec<f64>> {
     let mut covered: Vec<Vec<f64>> = cells.iter().map(|c| vec![0.0; c.faces.len()]).collect();
     for (p, poly) in portals.iter().zip(portal_polygons) {
         let a = area(poly);
@@ -210,6 +355,18 @@ fn walls(
             }
         }
     }
+    covered
+}
+
+/// The walls of each cell: its faces not wholly covered by portals.
+fn walls(
+    cells: &[Polytope],
+    portals: &[Portal],
+    portal_polygons: &[Vec<P3>],
+    planes: &[Plane],
+    eps: f64,
+) -> Vec<Vec<Features>> {
+    let covered = covered_area(cells, portals, portal_polygons, planes, eps);
     cells
         .iter()
         .zip(&covered)
@@ -258,5 +415,21 @@ impl FreeSpace<3> for SpatialFreeSpace {
 
     fn outside_by(&self, cell: usize, p: Point<3>) -> f64 {
         self.cells[cell].outside_by(p, &self.planes)
+    }
+
+    /// As the trait's, but a point of the box outside the obstacle that no
+    /// cell holds (in a thin gap the partition's rounding left between
+    /// cells, see [`SpatialStats::bridges`]) belongs to the nearest cell.
+    fn locate(&self, p: Point<3>) -> Option<usize> {
+        self.table.locate(p, |c| self.outside_by(c, p)).or_else(|| {
+            (FreeSpace::<3>::bounds(self).contains(p) && !self.obstacle.contains(p))
+                .then(|| {
+                    (0..self.cells.len())
+                        .map(|c| (self.outside_by(c, p), c))
+                        .min_by(|x, y| x.0.total_cmp(&y.0))
+                        .map(|(_, c)| c)
+                })
+                .flatten()
+        })
     }
 }

@@ -7,6 +7,7 @@
 
 pub mod mesh_format;
 pub mod plane;
+pub mod repair;
 pub mod space;
 
 use plane::PolygonalObject;

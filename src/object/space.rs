@@ -22,6 +22,7 @@ use std::collections::HashMap;
 use rayon::prelude::*;
 
 use super::mesh_format::RawMesh;
+pub use super::repair::Repairs;
 use super::Fit;
 use crate::decompose::partition::convex_decomposition;
 use crate::decompose::polytope::{area, planar_hull, Face, Plane, Polytope, P3};
@@ -111,25 +112,36 @@ pub enum MeshError {
     SelfIntersection { face_a: usize, face_b: usize },
     #[error("finger radius {0} must be finite and at least 0")]
     BadRadius(f64),
+    #[error("no face is left after dropping {dropped} faces of zero area or repeated: the mesh bounds no solid")]
+    NoTriangles { dropped: usize },
+    #[error("the winding number of the faces never exceeds 1/2 ({triangles} triangles): they enclose no solid (a single open sheet, or faces that cancel)")]
+    NoSolid { triangles: usize },
 }
 
 /// A validated polyhedral object: a closed, manifold, consistently oriented,
-/// non-self-intersecting triangle mesh.
+/// non-self-intersecting triangle mesh ([`PolyhedralObject::new`]), or the
+/// solid a repaired mesh bounds: the points where the generalized winding
+/// number of its triangles exceeds 1/2 ([`PolyhedralObject::repaired`]).
 #[derive(Clone, Debug)]
 pub struct PolyhedralObject {
     /// The input vertices some face uses, in input order.
-    vertices: Vec<Point<3>>,
+    pub(super) vertices: Vec<Point<3>>,
     /// Input index of each kept vertex.
-    vertex_sources: Vec<usize>,
+    pub(super) vertex_sources: Vec<usize>,
     /// Counter-clockwise seen from outside the solid (so cavity boundaries
     /// face into their cavity).
-    triangles: Vec<[usize; 3]>,
+    pub(super) triangles: Vec<[usize; 3]>,
     /// Input face of each triangle.
-    triangle_sources: Vec<usize>,
-    components: usize,
-    cavities: usize,
-    volume: f64,
-    bounds: Aabb<3>,
+    pub(super) triangle_sources: Vec<usize>,
+    pub(super) components: usize,
+    pub(super) cavities: usize,
+    pub(super) volume: f64,
+    pub(super) bounds: Aabb<3>,
+    pub(super) repairs: Box<Repairs>,
+    /// Triangles closing each hole of an open surface (cones from the
+    /// centroid of its open edges): not part of the surface, but their
+    /// planes split space so that no partition leaf reaches through a hole.
+    pub(super) caps: Vec<[Point<3>; 3]>,
 }
 
 impl PolyhedralObject {
@@ -179,7 +191,7 @@ impl PolyhedralObject {
                 triangle_sources.push(f);
             } else {
                 polygons += 1;
-                for t in triangulate_polygon(f, face, points)? {
+                for t in triangulate_polygon(f, face, points, true)? {
                     triangles.push(t);
                     triangle_sources.push(f);
                 }
@@ -216,6 +228,7 @@ impl PolyhedralObject {
             &triangle_component,
             components,
             &face_component,
+            &(0..components).collect::<Vec<usize>>(),
         );
         notes.extend(oriented.notes);
         let bounds = Aabb::of_points(vertices.iter().copied()).unwrap_or(Aabb {
@@ -232,6 +245,11 @@ impl PolyhedralObject {
                 cavities: oriented.cavities,
                 volume: oriented.volume,
                 bounds,
+                repairs: Box::new(Repairs {
+                    flipped_components: oriented.flipped,
+                    ..Repairs::default()
+                }),
+                caps: Vec::new(),
             },
             notes,
         ))
@@ -278,6 +296,12 @@ impl PolyhedralObject {
     /// Volume of the solid, cavities subtracted.
     pub fn volume(&self) -> f64 {
         self.volume
+    }
+
+    /// What was repaired to make the input a solid (nothing for a mesh
+    /// [`Self::new`] accepts as it is).
+    pub fn repairs(&self) -> &Repairs {
+        &self.repairs
     }
 
     /// The generalized winding number of the surface around `p`: the sum of
@@ -465,12 +489,15 @@ impl PolyhedralObject {
         (pieces, planes, eps)
     }
 
-    /// The triangles as polygons.
+    /// The triangles as polygons, then the caps over holes: the facets
+    /// whose planes partition space into leaves of constant winding number
+    /// (nearly constant where the surface is open).
     fn triangle_polygons(&self) -> Vec<Vec<Point<3>>> {
         let v = &self.vertices;
         self.triangles
             .iter()
             .map(|t| vec![v[t[0]], v[t[1]], v[t[2]]])
+            .chain(self.caps.iter().map(|c| c.to_vec()))
             .collect()
     }
 }
@@ -705,7 +732,7 @@ fn norm(a: Point<3>) -> f64 {
 /// Exact: do triangles `t` and `u` of one mesh (non-degenerate, no two
 /// distinct vertices at one point) meet anywhere other than in the vertices
 /// and edge they share by index?
-fn triangles_conflict(points: &[Point<3>], t: [usize; 3], u: [usize; 3]) -> bool {
+pub(super) fn triangles_conflict(points: &[Point<3>], t: [usize; 3], u: [usize; 3]) -> bool {
     let p = |i: usize| points[i];
     let shared: Vec<usize> = t.iter().copied().filter(|i| u.contains(i)).collect();
     match shared[..] {
@@ -743,7 +770,7 @@ fn triangles_conflict(points: &[Point<3>], t: [usize; 3], u: [usize; 3]) -> bool
 /// The signed solid angle of triangle `a, b, c` seen from `p` (Van
 /// Oosterom–Strackee): positive when the triangle is counter-clockwise seen
 /// from `p`.
-fn solid_angle(p: Point<3>, a: Point<3>, b: Point<3>, c: Point<3>) -> f64 {
+pub(super) fn solid_angle(p: Point<3>, a: Point<3>, b: Point<3>, c: Point<3>) -> f64 {
     let (a, b, c) = (sub(a, p), sub(b, p), sub(c, p));
     let (la, lb, lc) = (norm(a), norm(b), norm(c));
     let num = dot(a, cross(b, c));
@@ -752,7 +779,7 @@ fn solid_angle(p: Point<3>, a: Point<3>, b: Point<3>, c: Point<3>) -> f64 {
 }
 
 /// Six times the signed volume of the tetrahedron `o, a, b, c`.
-fn tet6(o: Point<3>, a: Point<3>, b: Point<3>, c: Point<3>) -> f64 {
+pub(super) fn tet6(o: Point<3>, a: Point<3>, b: Point<3>, c: Point<3>) -> f64 {
     dot(sub(a, o), cross(sub(b, o), sub(c, o)))
 }
 
@@ -830,12 +857,14 @@ fn check_coincident(points: &[Point<3>], faces: &[Vec<usize>]) -> Result<(), Mes
 }
 
 /// Checks a polygon face (distinct vertices, more than 3) for degeneracy,
-/// planarity and simplicity, and triangulates it by ear clipping in its
-/// plane, keeping its orientation.
-fn triangulate_polygon(
+/// planarity (when `planar`) and simplicity, and triangulates it by ear
+/// clipping in its plane (for a non-planar face, the plane of Newell's
+/// normal), keeping its orientation.
+pub(super) fn triangulate_polygon(
     f: usize,
     face: &[usize],
     points: &[Point<3>],
+    planar: bool,
 ) -> Result<Vec<[usize; 3]>, MeshError> {
     let k = face.len();
     let pts: Vec<Point<3>> = face.iter().map(|&i| points[i]).collect();
@@ -863,7 +892,7 @@ fn triangulate_polygon(
         .iter()
         .map(|&p| dot(unit, sub(p, centroid)).abs())
         .fold(0.0, f64::max);
-    if off_plane > PLANARITY_TOLERANCE * size {
+    if planar && off_plane > PLANARITY_TOLERANCE * size {
         return Err(MeshError::NonPlanar {
             face: f,
             distance: off_plane,
@@ -1124,7 +1153,7 @@ fn find_self_intersection(
 
 /// Renumbers the used vertices in input order; returns the input index of
 /// each kept vertex.
-fn compact_vertices(count: usize, triangles: &mut [[usize; 3]]) -> Vec<usize> {
+pub(super) fn compact_vertices(count: usize, triangles: &mut [[usize; 3]]) -> Vec<usize> {
     let mut map = vec![usize::MAX; count];
     for t in triangles.iter() {
         for &v in t {
@@ -1144,20 +1173,23 @@ fn compact_vertices(count: usize, triangles: &mut [[usize; 3]]) -> Vec<usize> {
     used
 }
 
-struct Oriented {
-    volume: f64,
-    cavities: usize,
-    notes: Vec<String>,
+pub(super) struct Oriented {
+    pub(super) volume: f64,
+    pub(super) cavities: usize,
+    pub(super) flipped: usize,
+    pub(super) notes: Vec<String>,
 }
 
 /// Orients each component by the even-odd rule (flipping those that face
-/// the wrong way) and sums the solid's volume.
-fn orient_components(
+/// the wrong way) and sums the solid's volume. Components of one `group`
+/// (parts of a union) never count as nesting in each other.
+pub(super) fn orient_components(
     vertices: &[Point<3>],
     triangles: &mut [[usize; 3]],
     triangle_component: &[usize],
     components: usize,
     face_component: &[usize],
+    group: &[usize],
 ) -> Oriented {
     let mut members: Vec<Vec<usize>> = vec![Vec::new(); components];
     for (t, &c) in triangle_component.iter().enumerate() {
@@ -1192,16 +1224,18 @@ fn orient_components(
             let sample = vertices[triangles[members[inner][0]][0]];
             (0..components)
                 .filter(|&outer| {
-                    outer != inner && boxes[outer].is_some_and(|b| b.contains(sample)) && {
-                        let w: f64 = members[outer]
-                            .iter()
-                            .map(|&t| {
-                                let [a, b, c] = corners(t);
-                                solid_angle(sample, a, b, c)
-                            })
-                            .sum();
-                        w.abs() > 2.0 * std::f64::consts::PI
-                    }
+                    group[outer] != group[inner]
+                        && boxes[outer].is_some_and(|b| b.contains(sample))
+                        && {
+                            let w: f64 = members[outer]
+                                .iter()
+                                .map(|&t| {
+                                    let [a, b, c] = corners(t);
+                                    solid_angle(sample, a, b, c)
+                                })
+                                .sum();
+                            w.abs() > 2.0 * std::f64::consts::PI
+                        }
                 })
                 .count()
         })
@@ -1210,12 +1244,14 @@ fn orient_components(
     let mut notes = Vec::new();
     let mut volume = 0.0;
     let mut cavities = 0;
+    let mut flipped = 0;
     for c in 0..components {
         let cavity = depth[c] % 2 == 1;
         cavities += usize::from(cavity);
         let outward = signed[c] > 0.0;
         let flip = outward == cavity;
         if flip {
+            flipped += 1;
             for &t in &members[c] {
                 triangles[t].swap(1, 2);
             }
@@ -1246,6 +1282,7 @@ fn orient_components(
     Oriented {
         volume,
         cavities,
+        flipped,
         notes,
     }
 }
@@ -1320,7 +1357,7 @@ mod tests {
         for s in 0..6 {
             let mut f = face.clone();
             f.rotate_left(s);
-            let tris = triangulate_polygon(0, &f, &l).unwrap();
+            let tris = triangulate_polygon(0, &f, &l, true).unwrap();
             assert_eq!(tris.len(), 4);
             let mut area = 0.0;
             for t in tris {
@@ -1343,7 +1380,7 @@ mod tests {
             [1.0, 1e-12, 0.0],
             [0.0, 1e-12, 0.0],
         ];
-        let tris = triangulate_polygon(0, &[0, 1, 2, 3, 4], &pts).unwrap();
+        let tris = triangulate_polygon(0, &[0, 1, 2, 3, 4], &pts, true).unwrap();
         assert_eq!(tris.len(), 3);
         for t in tris {
             let n = cross(sub(pts[t[1]], pts[t[0]]), sub(pts[t[2]], pts[t[0]]));

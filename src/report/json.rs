@@ -5,6 +5,7 @@ use serde_json::{json, Map, Value};
 use crate::cage::{Answer, CageSet, EscapePath, Placement};
 use crate::free_space::FreeSpace;
 use crate::graph::Graph;
+use crate::object::repair::Repairs;
 use crate::solve::{Bracket, PlanarSolution, Solution, SpatialSolution, Timings};
 
 /// A distance as JSON: a number, or `"inf"`.
@@ -304,9 +305,30 @@ fn spatial_frame(s: &SpatialSolution) -> Value {
             "reflex_edges": stats.reflex_edges,
             "partition_leaves": stats.leaves,
             "components": stats.components,
+            "repairs": repairs(s.object.repairs()),
         }),
     );
     v
+}
+
+/// What was repaired in the input mesh (input face indices).
+fn repairs(r: &Repairs) -> Value {
+    json!({
+        "strict_error": r.strict_error,
+        "welded_vertices": r.welded_vertices,
+        "degenerate_faces": r.degenerate_faces,
+        "repeated_faces": r.repeated_faces,
+        "non_planar_faces": r.non_planar_faces,
+        "non_simple_faces": r.non_simple_faces,
+        "open_edges": r.open_edges,
+        "largest_gap": r.largest_gap,
+        "non_manifold_edges": r.non_manifold_edges,
+        "reoriented_faces": r.reoriented_faces,
+        "intersecting_faces": r.intersecting_faces,
+        "unioned_components": r.unioned_components,
+        "flipped_components": r.flipped_components,
+        "winding_solid": r.winding_solid,
+    })
 }
 
 /// One query answer.

@@ -73,10 +73,12 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, Failure> {
     Scenario::parse(&text).map_err(|e| Failure::input(format!("{}: {e}", path.display())))
 }
 
-/// Reads a scenario and its object; a mesh file is read relative to the
-/// scenario's folder.
-pub fn load_object(path: &Path) -> Result<(Scenario, Object), Failure> {
-    let scenario = load_scenario(path)?;
+/// Reads a scenario and its object; mesh files are read relative to the
+/// scenario's folder. `strict` refuses a mesh that needs repair, whatever
+/// the scenario says.
+pub fn load_object(path: &Path, strict: bool) -> Result<(Scenario, Object), Failure> {
+    let mut scenario = load_scenario(path)?;
+    scenario.object.strict |= strict;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let object = scenario
         .object(|name| {

@@ -1,0 +1,358 @@
+//! Meshes that are not clean closed surfaces, repaired into solids, and
+//! free-space components that follow the object, never the size of a cell.
+//!
+//! Soups are built from known solids: the sandwiched I-beam of the paper's
+//! Fig. 1(b) (flange width W = 4, web w = 1, flange thickness t = 0.5,
+//! height 3, length 2, end plates p = 0.3), whose critical distance
+//! δ* = sqrt(((W + w)/2)² + p²) is derived in `tests/cli_spatial.rs`, written
+//! as five overlapping boxes, with a face repeated, with a face missing;
+//! and a hollow cube written as a box with an inverted copy inside. Each
+//! must give the clean solid's answer: the closed form, the clean mesh's
+//! cage sets, the voxel oracle's bound, its volume.
+
+mod common;
+
+use cagecheck::cage::Placement;
+use cagecheck::decompose::space::SpatialFreeSpace;
+use cagecheck::free_space::FreeSpace;
+use cagecheck::geometry::Aabb;
+use cagecheck::object::mesh_format::{parse_obj, RawMesh};
+use cagecheck::object::space::{MeshError, PolyhedralObject};
+use cagecheck::solve::{solve_spatial, SpatialSolution};
+use common::solid::*;
+
+/// δ* of the sandwiched I-beam, derived by hand (see the file's comment).
+fn sandwich_critical() -> f64 {
+    (2.5f64 * 2.5 + 0.3 * 0.3).sqrt()
+}
+
+fn clean_sandwich() -> RawMesh {
+    sandwiched_i_beam(4.0, 1.0, 0.5, 3.0, 2.0, 0.3)
+}
+
+/// The sandwiched I-beam as five boxes, each overlapping its neighbours:
+/// the flanges and the web run through the plates' whole length, the
+/// plates cover the outline. Their union is exactly the clean solid.
+fn boxed_sandwich() -> RawMesh {
+    merge(&[
+        box_tris([-2.0, 1.0, -1.3], [2.0, 1.5, 1.3]),
+        box_tris([-2.0, -1.5, -1.3], [2.0, -1.0, 1.3]),
+        box_tris([-0.5, -1.5, -1.3], [0.5, 1.5, 1.3]),
+        box_tris([-2.0, -1.5, -1.3], [2.0, 1.5, -1.0]),
+        box_tris([-2.0, -1.5, 1.0], [2.0, 1.5, 1.3]),
+    ])
+}
+
+fn repaired(m: &RawMesh) -> PolyhedralObject {
+    PolyhedralObject::repaired(m)
+        .unwrap_or_else(|e| panic!("repairable: {e}"))
+        .0
+}
+
+fn solve(o: &PolyhedralObject) -> SpatialSolution {
+    solve_spatial(o, 0.0, &Default::default()).expect("solvable")
+}
+
+/// Sorted critical distances.
+fn distances(s: &SpatialSolution) -> Vec<f64> {
+    common::critical_distances(s)
+}
+
+#[track_caller]
+fn close(got: f64, want: f64) {
+    assert!(
+        (got - want).abs() <= 1e-9 * want.abs().max(1.0),
+        "{got} vs {want}"
+    );
+}
+
+/// The free space of a point-finger object in the solver's own box.
+fn free_space(o: &PolyhedralObject) -> SpatialFreeSpace {
+    let grown = o.grown(0.0, 0, cagecheck::object::Fit::Inscribed).unwrap();
+    let b = grown.bounds();
+    let bounds: Aabb<3> = b.expanded(0.5 * b.longest_side());
+    SpatialFreeSpace::new(&grown, bounds).expect("decomposes")
+}
+
+#[test]
+fn overlapping_boxes_give_their_union() {
+    let soup = boxed_sandwich();
+    assert!(PolyhedralObject::new(&soup).is_err(), "strict refuses it");
+    let o = repaired(&soup);
+    let r = o.repairs();
+    assert!(r.winding_solid);
+    assert_eq!(r.unioned_components, 5, "{r:?}");
+    assert!(r.intersecting_faces > 0);
+    // Volume of the union: the outline 4 × 3 less the two pockets
+    // 1.5 × 2 each, times the length 2, plus two plates 4 × 3 × 0.3.
+    close(o.volume(), (12.0 - 6.0) * 2.0 + 2.0 * 12.0 * 0.3);
+
+    let s = solve(&o);
+    let d = distances(&s);
+    assert!(!d.is_empty());
+    close(d[d.len() - 1], sandwich_critical());
+    let clean = common::solve3(&clean_sandwich());
+    let want = distances(&clean);
+    assert_eq!(d.len(), want.len(), "{d:?} vs {want:?}");
+    for (g, w) in d.iter().zip(&want) {
+        close(*g, *w);
+    }
+
+    // The voxel oracle of the clean solid bounds the soup's answer.
+    let h = 0.5;
+    let oracle = Oracle3::new(&clean_sandwich(), h, 0.6, 11);
+    for u in 0..oracle.len() {
+        for v in 0..oracle.len() {
+            let x = Placement {
+                a: oracle.points[u],
+                b: oracle.points[v],
+            };
+            let got = s.map.query(&x).expect("free").critical_distance;
+            let o = oracle.at(u, v);
+            assert!(got <= o * (1.0 + 1e-9) + 1e-12, "{got} above {o} at {x:?}");
+        }
+    }
+}
+
+#[test]
+fn moved_soups_have_no_sliver_components() {
+    // Rounded by a rigid motion, the boxes' coplanar faces become nearly
+    // parallel planes whose intersections are ill-conditioned, and the
+    // partition leaves thin gaps between cells. The union encloses no
+    // cavity, so its free space is one component, and δ* is unchanged.
+    for seed in 0..6 {
+        let moved = map_mesh(&boxed_sandwich(), random_rigid(seed));
+        let o = repaired(&moved);
+        let space = free_space(&o);
+        assert_eq!(
+            space.stats().components,
+            1,
+            "seed {seed}: {:?}",
+            space.stats()
+        );
+        assert!((0..space.cell_count()).all(|c| space.is_escapable(c)));
+        let d = distances(&solve(&o));
+        close(d[d.len() - 1], sandwich_critical());
+    }
+}
+
+#[test]
+fn an_inverted_copy_inside_is_a_cavity() {
+    // A 3-cube with an inverted unit cube at its centre: a hollow cube of
+    // volume 27 − 1, whose cavity is a free component of its own, however
+    // the mesh is moved.
+    let hollow = merge(&[
+        box_tris([0.0; 3], [3.0; 3]),
+        reversed(box_tris([1.0; 3], [2.0; 3])),
+    ]);
+    for seed in [None, Some(3), Some(4)] {
+        let m = match seed {
+            Some(s) => map_mesh(&hollow, random_rigid(s)),
+            None => hollow.clone(),
+        };
+        let o = repaired(&m);
+        assert_eq!(o.cavity_count(), 1);
+        close(o.volume(), 26.0);
+        let space = free_space(&o);
+        assert_eq!(space.stats().components, 2, "{seed:?}");
+        // Fingers in the cavity never escape: δ* = ∞ there.
+        let s = solve(&o);
+        let centre = m.vertices[8..].iter().fold([0.0; 3], |acc, p| {
+            std::array::from_fn(|k| acc[k] + p[k] / 8.0)
+        });
+        let near: [f64; 3] = std::array::from_fn(|k| centre[k] + 0.1 * (k as f64 - 1.0));
+        let a = s
+            .map
+            .query(&Placement { a: centre, b: near })
+            .expect("free");
+        assert!(a.caged && a.critical_distance.is_infinite(), "{a:?}");
+    }
+}
+
+#[test]
+fn a_repeated_face_is_dropped() {
+    let mut m = clean_sandwich();
+    let copy = m.faces[7].clone();
+    m.faces.push(copy);
+    let reversed_pair: Vec<usize> = m.faces[9].iter().rev().copied().collect();
+    m.faces.push(reversed_pair.clone());
+    m.faces.push(reversed_pair.iter().rev().copied().collect());
+    let n = m.faces.len();
+    let o = repaired(&m);
+    // The copy of face 7 goes; face 9, its reverse and face 9 again have
+    // net orientation +1: one of the two like face 9 stays.
+    let r = o.repairs();
+    assert_eq!(r.repeated_faces, vec![n - 3, n - 2, n - 1], "{r:?}");
+    assert!(!r.winding_solid, "the rest is the clean closed surface");
+    let d = distances(&solve(&o));
+    close(d[d.len() - 1], sandwich_critical());
+}
+
+#[test]
+fn a_small_hole_changes_nothing() {
+    // One triangle of the top flange's outer face (y = 1.5) removed: the
+    // winding number still exceeds 1/2 throughout the beam, except within
+    // the hole's reach.
+    let mut m = clean_sandwich();
+    let top = m
+        .faces
+        .iter()
+        .position(|f| f.iter().all(|&v| m.vertices[v][1] == 1.5))
+        .expect("a face on y = 1.5");
+    m.faces.remove(top);
+    let o = repaired(&m);
+    let r = o.repairs();
+    assert_eq!(r.open_edges, 3, "{r:?}");
+    assert!(r.winding_solid);
+    close(o.volume(), (12.0 - 6.0) * 2.0 + 2.0 * 12.0 * 0.3);
+    let d = distances(&solve(&o));
+    close(d[d.len() - 1], sandwich_critical());
+}
+
+#[test]
+fn near_duplicate_vertices_are_welded() {
+    // Every vertex of the clean mesh duplicated 5e-18 away, each face
+    // using one copy or the other: open in strict mode, closed once welded.
+    let m = clean_sandwich();
+    let k = m.vertices.len();
+    let mut moved = m.clone();
+    moved
+        .vertices
+        .extend(m.vertices.iter().map(|p| [p[0] + 5e-18, p[1], p[2]]));
+    for (f, face) in moved.faces.iter_mut().enumerate() {
+        if f % 2 == 1 {
+            for v in face.iter_mut() {
+                *v += k;
+            }
+        }
+    }
+    let o = repaired(&moved);
+    assert!(o.repairs().welded_vertices > 0);
+    assert!(!o.repairs().winding_solid);
+    let d = distances(&solve(&o));
+    close(d[d.len() - 1], sandwich_critical());
+}
+
+#[test]
+fn non_planar_quads_are_triangulated() {
+    // The cube's top face as a quad with one corner lifted by 1e-7: refused
+    // strictly, triangulated when repaired.
+    let mut m = box_quads([0.0; 3], [1.0; 3]);
+    let top = m.faces[1].clone();
+    let corner = top[0];
+    m.vertices[corner][2] += 1e-7;
+    assert!(matches!(
+        PolyhedralObject::new(&m),
+        Err(MeshError::NonPlanar { .. })
+    ));
+    let o = repaired(&m);
+    assert!(
+        o.repairs().non_planar_faces.contains(&1),
+        "{:?}",
+        o.repairs()
+    );
+    assert!((o.volume() - 1.0).abs() < 1e-6);
+}
+
+#[test]
+fn meshes_without_a_solid_are_refused() {
+    // A single triangle: its winding number stays below 1/2 everywhere.
+    let sheet = RawMesh {
+        vertices: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        faces: vec![vec![0, 1, 2]],
+    };
+    assert!(matches!(
+        PolyhedralObject::repaired(&sheet),
+        Err(MeshError::NoSolid { .. })
+    ));
+    // A closed cube and its reverse: the faces cancel.
+    let cancel = merge(&[unit_cube(), reversed(unit_cube())]);
+    assert!(matches!(
+        PolyhedralObject::repaired(&cancel),
+        Err(MeshError::NoTriangles { .. })
+    ));
+    // Faces that all collapse.
+    let flat = RawMesh {
+        vertices: vec![[0.0; 3], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]],
+        faces: vec![vec![0, 1, 2], vec![0, 0, 1]],
+    };
+    assert!(matches!(
+        PolyhedralObject::repaired(&flat),
+        Err(MeshError::NoTriangles { dropped: 2 })
+    ));
+}
+
+fn torus() -> RawMesh {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/meshes/torus_textured.obj"
+    );
+    parse_obj(&std::fs::read_to_string(path).expect("the torus is in tests/data")).unwrap()
+}
+
+#[test]
+fn the_torus_has_one_free_component() {
+    // A torus encloses no cavity. Its nearly coplanar neighbouring facets
+    // once left a sliver cell (volume 7.5e-11) without portals, taken for a
+    // sealed cavity; now the gap beyond it is bridged.
+    let (o, notes) = PolyhedralObject::repaired(&torus()).expect("a clean closed mesh");
+    assert!(notes.is_empty() && o.repairs().is_empty(), "{notes:?}");
+    let space = free_space(&o);
+    assert_eq!(space.stats().components, 1, "{:?}", space.stats());
+    assert!((0..space.cell_count()).all(|c| space.is_escapable(c)));
+}
+
+#[test]
+fn beside_the_torus_a_straight_way_out_is_free() {
+    // The torus lies in the x–z plane, its tube about a circle round the y
+    // axis. At a vertex v of the outer half the surface is convex, and
+    // along its normal n (the sum of its triangles' outward normals),
+    // pointing away from the axis, the ray v + s n never meets the torus
+    // again: fingers at (v + 1e-7 n, v + (1e-7 + 0.0015) n) move out along
+    // n at constant separation, so they are not caged.
+    let o = repaired(&torus());
+    let s = solve(&o);
+    assert!(s
+        .map
+        .cage_sets()
+        .iter()
+        .all(|c| c.critical_distance.is_finite()));
+    let vs = o.vertices();
+    let mut normal = vec![[0.0f64; 3]; vs.len()];
+    for t in o.triangles() {
+        let [a, b, c] = t.map(|i| vs[i]);
+        let (u, w) = (
+            [b[0] - a[0], b[1] - a[1], b[2] - a[2]],
+            [c[0] - a[0], c[1] - a[1], c[2] - a[2]],
+        );
+        let n = [
+            u[1] * w[2] - u[2] * w[1],
+            u[2] * w[0] - u[0] * w[2],
+            u[0] * w[1] - u[1] * w[0],
+        ];
+        for &i in t {
+            for k in 0..3 {
+                normal[i][k] += n[k];
+            }
+        }
+    }
+    let mut tried = 0;
+    for (v, n) in vs.iter().zip(&normal).step_by(5) {
+        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        let n = n.map(|c| c / len);
+        let radial = (v[0] * v[0] + v[2] * v[2]).sqrt();
+        // Outward from the axis, more than 60° from the tube's top.
+        if (n[0] * v[0] + n[2] * v[2]) / radial < 0.5 {
+            continue;
+        }
+        tried += 1;
+        let at = |t: f64| -> [f64; 3] { std::array::from_fn(|k| v[k] + t * n[k]) };
+        let x = Placement {
+            a: at(1e-7),
+            b: at(1e-7 + 0.0015),
+        };
+        let a = s.map.query(&x).expect("beside the surface is free");
+        assert!(!a.caged, "{x:?}: {a:?}");
+    }
+    assert!(tried > 20, "{tried} placements");
+}
