@@ -52,6 +52,12 @@ pub enum ScenarioError {
     MeshFormat { path: String, source: FormatError },
     #[error("[object].{key}: {source}")]
     Mesh { key: String, source: MeshError },
+    #[error("[object].{key}: {source} (strict; without it: {})", defects.join("; "))]
+    Strict {
+        key: String,
+        source: MeshError,
+        defects: Vec<String>,
+    },
     #[error("[fingers].radius = {0}: the radius must be finite and at least 0")]
     Radius(f64),
     #[cfg(feature = "harness")]
@@ -324,14 +330,30 @@ impl Scenario {
                 "vertices/faces".to_string(),
             )
         };
-        let checked = if o.strict {
-            PolyhedralObject::new(&raw)
-        } else {
-            PolyhedralObject::repaired(&raw)
-        };
-        checked
+        if !o.strict {
+            return PolyhedralObject::repaired(&raw)
+                .map(|(obj, notes)| Object::Spatial(obj, notes))
+                .map_err(|source| ScenarioError::Mesh { key, source });
+        }
+        // Strict: the first defect refuses the mesh; the message also says
+        // what repairing would do, so every defect is named at once.
+        PolyhedralObject::new(&raw)
             .map(|(obj, notes)| Object::Spatial(obj, notes))
-            .map_err(|source| ScenarioError::Mesh { key, source })
+            .map_err(|source| match PolyhedralObject::repaired(&raw) {
+                Ok((fixed, _)) => {
+                    let defects = fixed.repairs().changes();
+                    if defects.is_empty() {
+                        ScenarioError::Mesh { key, source }
+                    } else {
+                        ScenarioError::Strict {
+                            key,
+                            source,
+                            defects,
+                        }
+                    }
+                }
+                Err(_) => ScenarioError::Mesh { key, source },
+            })
     }
 
     /// The validated polygonal object; an error for a polyhedral scenario.

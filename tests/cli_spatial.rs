@@ -1159,3 +1159,126 @@ fn query_huge_finite_coordinates() {
     let p = path_json(&s, "-1e200,0,0", "1e200,0,0");
     assert!(p["max_separation"].is_number(), "{p}");
 }
+
+// ---------------------------------------------------------------------------
+// Strictness and objects in several parts.
+
+/// The unit cube of quads with corner (0, 0, 1) lifted by 1e-7, making the
+/// top quad non-planar (the two side quads through it stay in their
+/// planes), and its right face (x = 1) missing:
+/// four open edges, a hole whose bounding box has diagonal √2.
+fn lifted_open_cube() -> RawMesh {
+    let mut m = common::solid::box_quads([0.0; 3], [1.0; 3]);
+    for p in m.vertices.iter_mut().filter(|p| **p == [0.0, 0.0, 1.0]) {
+        p[2] += 1e-7;
+    }
+    m.faces.remove(4);
+    m
+}
+
+#[test]
+fn strict_refusal_names_every_defect() {
+    let m = lifted_open_cube();
+    let err = assert_mesh_refused_strict(
+        "strict-all",
+        "mug.obj",
+        to_obj(&m).as_bytes(),
+        &[
+            "is not planar",
+            "strict; without it",
+            "triangulated 1 non-planar faces: 1;",
+            "4 open edges",
+        ],
+    );
+    assert!(!err.contains("not a clean closed surface"), "{err}");
+    // The scenario key does the same as the flag.
+    let dir = TempDir::new("strict-key");
+    std::fs::write(dir.path("mug.obj"), to_obj(&m)).unwrap();
+    let scenario = dir.write(
+        "scenario.toml",
+        "[object]\nmesh = \"mug.obj\"\nstrict = true\n",
+    );
+    assert_rejected(
+        &run(&["solve".as_ref(), scenario.as_os_str()]),
+        &["is not planar", "4 open edges"],
+    );
+    // Without strictness it solves, as the unit cube.
+    let v = solve_repaired("strict-off", "mug.obj", to_obj(&m).as_bytes(), "not planar");
+    assert_eq!(v["repairs"]["non_planar_faces"], serde_json::json!([1]));
+    assert_eq!(v["repairs"]["open_edges"], 4);
+    assert_close(num(&v["repairs"]["largest_gap"]), 2f64.sqrt());
+}
+
+/// The sandwiched I-beam as five overlapping boxes (flanges and web through
+/// the plates, plates over the outline): their union is the beam.
+fn sandwich_parts() -> Vec<RawMesh> {
+    vec![
+        box_tris([-2.0, 1.0, -1.3], [2.0, 1.5, 1.3]),
+        box_tris([-2.0, -1.5, -1.3], [2.0, -1.0, 1.3]),
+        box_tris([-0.5, -1.5, -1.3], [0.5, 1.5, 1.3]),
+        box_tris([-2.0, -1.5, -1.3], [2.0, 1.5, -1.0]),
+        box_tris([-2.0, -1.5, 1.0], [2.0, 1.5, 1.3]),
+    ]
+}
+
+#[test]
+fn several_files_are_one_object() {
+    let dir = TempDir::new("parts");
+    let mut names = Vec::new();
+    for (i, part) in sandwich_parts().iter().enumerate() {
+        let name = if i % 2 == 0 {
+            format!("part-{i}.obj")
+        } else {
+            format!("part-{i}.stl")
+        };
+        let bytes = if i % 2 == 0 {
+            to_obj(part).into_bytes()
+        } else {
+            to_ascii_stl(part).into_bytes()
+        };
+        std::fs::write(dir.path(&name), bytes).unwrap();
+        names.push(format!("{name:?}"));
+    }
+    let scenario = dir.write(
+        "scenario.toml",
+        &format!("[object]\nmesh = [{}]\n", names.join(", ")),
+    );
+    let v = solve_json(&scenario);
+    assert_eq!(v["repairs"]["unioned_components"], 5);
+    let d = critical_distances(&v);
+    assert_close(d.iter().copied().fold(0.0, f64::max), sandwich_critical());
+    // A missing part names its file.
+    let broken = dir.write(
+        "broken.toml",
+        "[object]\nmesh = [\"part-0.obj\", \"gone.obj\"]\n",
+    );
+    assert_rejected(
+        &run(&["solve".as_ref(), broken.as_os_str()]),
+        &["broken.toml", "gone.obj", "cannot read"],
+    );
+}
+
+#[test]
+fn obj_groups_are_one_object() {
+    // The parts as named groups of one OBJ file (indices count through the
+    // whole file).
+    let mut text = String::new();
+    let mut base = 0;
+    for (i, part) in sandwich_parts().iter().enumerate() {
+        text.push_str(&format!("g part_{i}\n"));
+        for p in &part.vertices {
+            text.push_str(&format!("v {} {} {}\n", p[0], p[1], p[2]));
+        }
+        for f in &part.faces {
+            let idx: Vec<String> = f.iter().map(|v| (v + base + 1).to_string()).collect();
+            text.push_str(&format!("f {}\n", idx.join(" ")));
+        }
+        base += part.vertices.len();
+    }
+    let dir = TempDir::new("groups");
+    let scenario = mesh_scenario(&dir, "groups.obj", text.as_bytes());
+    let v = solve_json(&scenario);
+    assert_eq!(v["repairs"]["unioned_components"], 5);
+    let d = critical_distances(&v);
+    assert_close(d.iter().copied().fold(0.0, f64::max), sandwich_critical());
+}

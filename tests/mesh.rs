@@ -132,6 +132,10 @@ fn valid(m: &RawMesh) -> (PolyhedralObject, Vec<String>) {
     }
 }
 
+/// The strict refusal of `m` ([`PolyhedralObject::new`]). Repairing it
+/// instead either keeps the refusal (nothing to repair: no vertices or
+/// faces, a non-finite coordinate, an index out of range), or finds no
+/// solid, or gives a solid whose repairs name the refusal.
 #[track_caller]
 fn rejected(m: &RawMesh) -> MeshError {
     match PolyhedralObject::new(m) {
@@ -139,6 +143,18 @@ fn rejected(m: &RawMesh) -> MeshError {
         Err(e) => {
             // Every message names something; none is empty.
             assert!(!e.to_string().is_empty());
+            match PolyhedralObject::repaired(m) {
+                Ok((o, notes)) => {
+                    assert_eq!(o.repairs().strict_error, Some(e.to_string()));
+                    assert!(notes.iter().any(|n| n.contains(&e.to_string())));
+                    assert!(o.volume() > 0.0, "{e}: a solid of volume {}", o.volume());
+                }
+                Err(r) => assert!(
+                    r.to_string() == e.to_string()
+                        || matches!(r, MeshError::NoSolid { .. } | MeshError::NoTriangles { .. }),
+                    "{e}: repaired gives {r}"
+                ),
+            }
             e
         }
     }

@@ -16,7 +16,7 @@ use cagecheck::cage::Placement;
 use cagecheck::decompose::space::SpatialFreeSpace;
 use cagecheck::free_space::FreeSpace;
 use cagecheck::geometry::Aabb;
-use cagecheck::object::mesh_format::{parse_obj, RawMesh};
+use cagecheck::object::mesh_format::{parse_by_extension, parse_obj, RawMesh};
 use cagecheck::object::space::{MeshError, PolyhedralObject};
 use cagecheck::solve::{solve_spatial, SpatialSolution};
 use common::solid::*;
@@ -291,15 +291,35 @@ fn torus() -> RawMesh {
 }
 
 #[test]
-fn the_torus_has_one_free_component() {
-    // A torus encloses no cavity. Its nearly coplanar neighbouring facets
-    // once left a sliver cell (volume 7.5e-11) without portals, taken for a
-    // sealed cavity; now the gap beyond it is bridged.
-    let (o, notes) = PolyhedralObject::repaired(&torus()).expect("a clean closed mesh");
-    assert!(notes.is_empty() && o.repairs().is_empty(), "{notes:?}");
-    let space = free_space(&o);
-    assert_eq!(space.stats().components, 1, "{:?}", space.stats());
-    assert!((0..space.cell_count()).all(|c| space.is_escapable(c)));
+fn every_corpus_mesh_has_the_free_components_of_its_topology() {
+    // Each real mesh in tests/data/meshes loads, and its free space has one
+    // component outside plus one per cavity, whatever slivers the
+    // partition makes. The torus encloses no cavity; its nearly coplanar
+    // neighbouring facets once left a sliver cell (volume 7.5e-11) without
+    // portals, taken for a sealed cavity.
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/meshes");
+    let mut meshes = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.to_string_lossy().into_owned();
+        if !["obj", "off", "stl"].iter().any(|e| name.ends_with(e)) {
+            continue;
+        }
+        meshes += 1;
+        let raw = parse_by_extension(&name, &std::fs::read(&path).unwrap()).unwrap();
+        let (o, _) = PolyhedralObject::repaired(&raw).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let space = free_space(&o);
+        assert_eq!(
+            space.stats().components,
+            1 + o.cavity_count(),
+            "{name}: {:?}",
+            space.stats()
+        );
+    }
+    assert!(meshes > 0);
+    let (torus, notes) = PolyhedralObject::repaired(&torus()).unwrap();
+    assert!(notes.is_empty() && torus.repairs().is_empty(), "{notes:?}");
+    assert_eq!(torus.cavity_count(), 0);
 }
 
 #[test]
@@ -355,4 +375,20 @@ fn beside_the_torus_a_straight_way_out_is_free() {
         assert!(!a.caged, "{x:?}: {a:?}");
     }
     assert!(tried > 20, "{tried} placements");
+}
+
+#[test]
+fn round_fingers_grow_the_repaired_solid() {
+    // The grown object is built from the solid's convex pieces (its solid
+    // leaves), so the union of boxes grows exactly as the clean beam.
+    let r = 0.05;
+    let soup = solve_spatial(&repaired(&boxed_sandwich()), r, &Default::default()).unwrap();
+    let (clean, _) = PolyhedralObject::new(&clean_sandwich()).unwrap();
+    let clean = solve_spatial(&clean, r, &Default::default()).unwrap();
+    let (got, want) = (distances(&soup), distances(&clean));
+    assert!(!want.is_empty());
+    assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
+    for (g, w) in got.iter().zip(&want) {
+        close(*g, *w);
+    }
 }

@@ -2,10 +2,12 @@
 //! and binary). Pure parsers: text or bytes in, no file access.
 //!
 //! The parsers check syntax only. Whether the faces bound a closed solid is
-//! decided by [`super::space::PolyhedralObject::new`], which names faces and
-//! vertices by their 0-based index in the [`RawMesh`]: the order of `f`
-//! lines (OBJ), of face lines (OFF) or of facets (STL), and the order of `v`
-//! lines, vertex lines or, for STL, of first appearance after welding.
+//! decided by [`super::space::PolyhedralObject::new`] (and what solid they
+//! bound otherwise by [`super::space::PolyhedralObject::repaired`]), which
+//! name faces and vertices by their 0-based index in the [`RawMesh`]: the
+//! order of `f` lines (OBJ), of face lines (OFF) or of facets (STL), and
+//! the order of `v` lines, vertex lines or, for STL, of first appearance
+//! after welding.
 //!
 //! Line numbers in errors count from 1, and blank and comment lines count.
 

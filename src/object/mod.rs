@@ -1,7 +1,8 @@
 //! The object, validated and grown by the finger radius.
 //!
 //! [`plane`] holds polygonal objects (rings); [`space`] holds polyhedral
-//! objects (closed meshes), read from OBJ, OFF and STL by [`mesh_format`].
+//! objects (closed meshes, or meshes [`repair`]ed into the solid their
+//! winding number bounds), read from OBJ, OFF and STL by [`mesh_format`].
 //! Both grow by a polygonal (polyhedral) stand-in for the finger's disc
 //! (ball) that [`Fit`]s it from inside or outside.
 
@@ -18,8 +19,8 @@ use space::PolyhedralObject;
 pub enum Object {
     /// Rings in the plane.
     Planar(PolygonalObject),
-    /// A closed mesh, with notes on what was repaired (such as a flipped
-    /// orientation).
+    /// A polyhedron, with notes on what was repaired (such as a flipped
+    /// orientation, or the repairs of a triangle soup).
     Spatial(PolyhedralObject, Vec<String>),
 }
 

@@ -91,17 +91,24 @@ impl Repairs {
         *self == Repairs::default()
     }
 
-    /// One sentence per repair, for people.
+    /// One sentence per repair, for people: why strict mode refuses the
+    /// mesh, then [`Self::changes`].
     pub fn lines(&self) -> Vec<String> {
+        self.strict_error
+            .iter()
+            .map(|e| format!("not a clean closed surface ({e})"))
+            .chain(self.changes())
+            .collect()
+    }
+
+    /// One sentence per change made or defect found.
+    pub fn changes(&self) -> Vec<String> {
         let list = |faces: &[usize]| {
             let shown: Vec<String> = faces.iter().take(LISTED).map(|f| f.to_string()).collect();
             let more = if faces.len() > LISTED { ", …" } else { "" };
             format!("{}{more}", shown.join(", "))
         };
         let mut out = Vec::new();
-        if let Some(e) = &self.strict_error {
-            out.push(format!("not a clean closed surface ({e})"));
-        }
         if self.welded_vertices > 0 {
             out.push(format!(
                 "welded {} vertices onto others within {WELD_TOLERANCE:e} of the object's size",

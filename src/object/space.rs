@@ -1,5 +1,7 @@
 //! Polyhedral objects: closed surface meshes checked, triangulated and
-//! oriented for the 3-D solver; grown by a finger radius.
+//! oriented for the 3-D solver; grown by a finger radius. Meshes that fail
+//! the checks are repaired into winding-number solids by
+//! [`super::repair`].
 //!
 //! The surface may have several connected components. They follow the
 //! even-odd rule, like the rings of a polygonal object: a component inside
