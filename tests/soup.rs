@@ -119,7 +119,9 @@ fn moved_soups_have_no_sliver_components() {
     // Rounded by a rigid motion, the boxes' coplanar faces become nearly
     // parallel planes whose intersections are ill-conditioned, and the
     // partition leaves thin gaps between cells. The union encloses no
-    // cavity, so its free space is one component, and δ* is unchanged.
+    // cavity, so its free space is one component, and every critical
+    // distance is that of the clean beam at rest.
+    let want = distances(&common::solve3(&clean_sandwich()));
     for seed in 0..6 {
         let moved = map_mesh(&boxed_sandwich(), random_rigid(seed));
         let o = repaired(&moved);
@@ -132,8 +134,45 @@ fn moved_soups_have_no_sliver_components() {
         );
         assert!((0..space.cell_count()).all(|c| space.is_escapable(c)));
         let d = distances(&solve(&o));
-        close(d[d.len() - 1], sandwich_critical());
+        assert_eq!(d.len(), want.len(), "seed {seed}: {d:?} vs {want:?}");
+        for (g, w) in d.iter().zip(&want) {
+            assert!((g - w).abs() <= 1e-9 * w, "seed {seed}: {d:?} vs {want:?}");
+        }
     }
+}
+
+#[test]
+fn boxes_with_nearly_coincident_faces_leave_no_sliver_component() {
+    // Three overlapping boxes whose faces lie a few 1e-9 apart: more than
+    // the partition's tolerance (1e-10 of the box), so they are distinct
+    // planes, and the partition cuts slivers between them (one of volume
+    // about 5e-24) that meet their neighbours only along faces thinner
+    // than the tolerance. The union encloses nothing: one free component.
+    let soup = merge(&[
+        box_tris(
+            [1.0 + 1.7e-9, 0.5 + 6.1e-9, 1.0 + 7.0e-9],
+            [2.0 + 3.1e-9, 1.5 + 1.46e-8, 1.5 + 8.8e-9],
+        ),
+        box_tris(
+            [1.0 + 2.5e-9, 0.5 + 4.2e-9, 1.0 + 2.2e-9],
+            [2.0 + 9.2e-9, 2.0 + 1.33e-8, 1.5 + 5.7e-9],
+        ),
+        box_tris(
+            [1.0 + 9.5e-9, 0.5 + 2.7e-9, 0.5 + 5.4e-9],
+            [2.0 + 1.79e-8, 1.5 + 7.4e-9, 1.5 + 6.0e-9],
+        ),
+    ]);
+    let o = repaired(&soup);
+    assert_eq!(o.cavity_count(), 0);
+    let space = free_space(&o);
+    assert_eq!(space.stats().components, 1, "{:?}", space.stats());
+    assert!((0..space.cell_count()).all(|c| space.is_escapable(c)));
+    let s = solve(&o);
+    assert!(s
+        .map
+        .cage_sets()
+        .iter()
+        .all(|c| c.critical_distance.is_finite()));
 }
 
 #[test]

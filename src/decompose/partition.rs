@@ -298,6 +298,50 @@ fn find_portals(leaves: &[Polytope], planes: &[Plane], eps: f64) -> Vec<LeafPort
     out
 }
 
+/// For each face of each of `shapes`, the area of it that faces of
+/// `others` cover from the other side (opposite faces on the same plane).
+pub fn covered_by(
+    shapes: &[Polytope],
+    others: &[Polytope],
+    planes: &[Plane],
+    eps: f64,
+) -> Vec<Vec<f64>> {
+    let mut by_plane: Vec<Vec<(Aabb<3>, &Face)>> = vec![Vec::new(); planes.len()];
+    for o in others {
+        for f in &o.faces {
+            let b = Aabb::of_points(f.points.iter().copied())
+                .expect("face has points")
+                .expanded(eps);
+            by_plane[f.plane].push((b, f));
+        }
+    }
+    shapes
+        .iter()
+        .map(|s| {
+            s.faces
+                .iter()
+                .map(|f| {
+                    let b = Aabb::of_points(f.points.iter().copied())
+                        .expect("face has points")
+                        .expanded(eps);
+                    by_plane[f.plane]
+                        .iter()
+                        .filter(|(ob, g)| g.outward != f.outward && ob.distance(&b) <= 0.0)
+                        .map(|(_, g)| {
+                            area(&intersect_coplanar(
+                                &f.points,
+                                &g.points,
+                                g.normal(planes),
+                                eps,
+                            ))
+                        })
+                        .sum()
+                })
+                .collect()
+        })
+        .collect()
+}
+
 /// The union of two convex leaves (or merged shapes) meeting across
 /// `plane`, if it is convex.
 fn merged(

@@ -9,7 +9,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::decompose::partition::{autopartition, merge_leaves, LeafPortal};
+use crate::decompose::partition::{autopartition, covered_by, merge_leaves, LeafPortal};
 use crate::decompose::polytope::{
     area, closest_features, planar_hull, polygon_normal, Features, Plane, Polytope, P3,
 };
@@ -73,12 +73,9 @@ impl SpatialFreeSpace {
         let eps = 1e-10 * bounds.longest_side();
         let partition = autopartition(obstacle.facets(), &|p| obstacle.contains(p), &bounds, eps);
         let planes = partition.planes;
-        let free: Vec<Polytope> = partition
-            .leaves
-            .into_iter()
-            .filter(|l| l.1)
-            .map(|l| l.0)
-            .collect();
+        let (free, solid): (Vec<_>, Vec<_>) = partition.leaves.into_iter().partition(|l| l.1);
+        let free: Vec<Polytope> = free.into_iter().map(|l| l.0).collect();
+        let solid: Vec<Polytope> = solid.into_iter().map(|l| l.0).collect();
         let leaves = free.len();
         let mut merged = merge_leaves(free, &planes, eps);
         let (cells, cell_of_leaf) = number_cells(merged.shapes, &mut merged.sets, &bounds, eps);
@@ -89,12 +86,12 @@ impl SpatialFreeSpace {
             .map(|c| c.faces.iter().any(|f| f.plane >= partition.facet_planes))
             .collect();
         let tolerance = 1e-9 * ob.longest_side();
+        let on_obstacle = covered_by(&cells, &solid, &planes, eps);
         let bridges = bridge_gaps(
             obstacle,
-            &cells,
+            (&cells, &on_obstacle, partition.facet_planes),
             &planes,
             (&mut portals, &mut portal_polygons),
-            &on_box,
             &bounds,
             tolerance,
         );
@@ -209,41 +206,38 @@ fn cell_portals(
 }
 
 /// How far, in multiples of the tolerance, a probe walks out of a cell
-/// looking for the free cell beyond a gap: 10⁰, 10¹, … 10⁶.
-const PROBE_STEPS: i32 = 7;
+/// looking for the free cell beyond a gap: 10⁰, 10¹, … 10⁴ (so at most
+/// 1e-5 of the object's size).
+const PROBE_STEPS: i32 = 5;
 
 /// Joins cells that the partition's rounding left apart, so that free-space
-/// components follow the obstacle, never the size of a cell. Returns the
-/// number of portals added.
+/// components (and the paths through them) follow the obstacle, never the
+/// size of a cell. Returns the number of portals added.
 ///
 /// Nearly parallel facet planes meet in ill-conditioned lines: a leaf's
-/// faces may then miss the faces of the leaf beyond by far more than the
-/// partition's tolerance, leaving a thin gap of free space that no cell
-/// covers, and a sliver cell with no portal on that side would be taken for
-/// a sealed cavity. A sealed cavity is bounded by the obstacle on every
-/// side; so each cell outside the component touching the box has its faces
-/// not covered by portals probed: from the centroid of each such face, and
-/// from points halfway between it and each corner, a probe walks straight
-/// out along the face's normal (at 1, 10, … 10⁶ times `tolerance`). A probe
-/// that enters the obstacle first shows that part of the face is a wall; one
-/// that reaches another cell through free space shows a gap, and the face
-/// becomes a portal to that cell (its polygon the face itself, which lies
-/// within the probe's walk of the other cell, so an edge weight across it
-/// is within that walk of the exact one). Cells of a real cavity keep their
-/// walls, since every probe from them enters the obstacle.
+/// faces may then miss the faces of the leaves beyond by far more than the
+/// partition's tolerance, leaving thin gaps of free space that no cell
+/// covers; a sliver cell with no portal on that side would be taken for a
+/// sealed cavity, and a missing portal lengthens escapes. So every face of
+/// every cell that neither portals nor the solid leaves beyond it
+/// (`on_obstacle`, its area covered by them) wholly cover, and that is not
+/// on the box, is probed: from its centroid and from points halfway between
+/// it and each corner, a probe walks straight out along the face's normal,
+/// 1, 10, … 10⁴ times `tolerance`, checking the obstacle at each step and
+/// halfway to it. A probe that enters the obstacle shows a wall; one that
+/// reaches another cell through free space shows a gap, and the face
+/// becomes a portal to that cell (its polygon the face itself, within the
+/// walk of the other cell, so an edge weight across it is within that walk
+/// of the exact one). A sealed cavity keeps its walls, since every probe
+/// from it enters the obstacle (walls thinner than the walk's steps aside).
 fn bridge_gaps(
     obstacle: &GrownPolyhedron,
-    cells: &[Polytope],
+    (cells, on_obstacle, facet_planes): (&[Polytope], &[Vec<f64>], usize),
     planes: &[Plane],
     (portals, polygons): (&mut Vec<Portal>, &mut Vec<Vec<P3>>),
-    on_box: &[bool],
     bounds: &Aabb<3>,
     tolerance: f64,
 ) -> usize {
-    let escapable = reachable_from_box(cells.len(), portals, on_box);
-    if escapable.iter().all(|&e| e) {
-        return 0;
-    }
     let boxes: Vec<Aabb<3>> = cells.iter().map(Polytope::bounds).collect();
     let mut pairs: std::collections::BTreeSet<(usize, usize)> = portals
         .iter()
@@ -253,12 +247,9 @@ fn bridge_gaps(
     let covered = covered_area(cells, portals, polygons, planes, eps);
     let mut added = 0;
     for (c, cell) in cells.iter().enumerate() {
-        if escapable[c] {
-            continue;
-        }
         for (f, face) in cell.faces.iter().enumerate() {
             let a = area(&face.points);
-            if a - covered[c][f] <= 1e-9 * a {
+            if face.plane >= facet_planes || a - covered[c][f] - on_obstacle[c][f] <= 1e-9 * a {
                 continue;
             }
             let n = face.normal(planes);
@@ -306,12 +297,15 @@ fn probe(
     bounds: &Aabb<3>,
     tolerance: f64,
 ) -> Option<usize> {
+    let mut last = 0.0;
     for step in 0..PROBE_STEPS {
         let h = tolerance * 10f64.powi(step);
-        let q: P3 = std::array::from_fn(|i| start[i] + h * n[i]);
-        if !bounds.contains(q) || obstacle.contains(q) {
+        let at = |t: f64| -> P3 { std::array::from_fn(|i| start[i] + t * n[i]) };
+        let q = at(h);
+        if !bounds.contains(q) || obstacle.contains(q) || obstacle.contains(at(0.5 * (last + h))) {
             return None;
         }
+        last = h;
         let hit = (0..cells.len())
             .find(|&d| d != from && boxes[d].contains(q) && cells[d].outside_by(q, planes) <= 0.0);
         if hit.is_some() {
@@ -319,19 +313,6 @@ fn probe(
         }
     }
     None
-}
-
-/// Which cells a chain of portals joins to a cell touching the box.
-fn reachable_from_box(cells: usize, portals: &[Portal], on_box: &[bool]) -> Vec<bool> {
-    let mut sets = DisjointSets::new(cells + 1);
-    for p in portals {
-        sets.union(p.cells[0], p.cells[1]);
-    }
-    for (c, _) in on_box.iter().enumerate().filter(|(_, &b)| b) {
-        sets.union(c, cells);
-    }
-    let outside = sets.find(cells);
-    (0..cells).map(|c| sets.find(c) == outside).collect()
 }
 
 /// The area of each face of each cell covered by portals.
