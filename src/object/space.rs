@@ -335,7 +335,9 @@ impl PolyhedralObject {
     /// The number of reflex (concave) edges: edges whose dihedral angle,
     /// measured inside the solid, exceeds π by more than
     /// [`FLAT_ANGLE_TOLERANCE`]. Diagonals added when triangulating a
-    /// polygon face, and edges between coplanar faces, are not reflex.
+    /// polygon face, and edges between coplanar faces, are not reflex. For
+    /// a winding-number solid only edges of two triangles count, so the
+    /// curves where overlapping parts meet are not counted.
     pub fn reflex_edge_count(&self) -> usize {
         let mut across: HashMap<(usize, usize), (usize, usize)> =
             HashMap::with_capacity(3 * self.triangles.len());
