@@ -29,6 +29,10 @@ use cli::{load_object, Failure};
 struct Args {
     #[command(subcommand)]
     command: Command,
+    /// Refuse a mesh that needs repair (open, non-manifold, self-intersecting,
+    /// degenerate faces...) instead of repairing it.
+    #[arg(long, global = true)]
+    strict: bool,
 }
 
 #[derive(Subcommand)]
@@ -203,8 +207,8 @@ enum Solved {
 }
 
 /// Solves a scenario, showing progress on a terminal.
-fn solve(path: &Path) -> Result<(Solved, Vec<String>), Failure> {
-    let (scenario, object) = load_object(path)?;
+fn solve(path: &Path, strict: bool) -> Result<(Solved, Vec<String>), Failure> {
+    let (scenario, object) = load_object(path, strict)?;
     let bad = |e: cagecheck::solve::SolveError| Failure::input(format!("{}: {e}", path.display()));
     let progress = SolveProgress::new();
     let hook = |p| progress.show(p);
@@ -508,7 +512,7 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
             min_depth,
         } => {
             let listing = listing(sort, min_depth.as_deref())?;
-            let (s, notes) = solve(&scenario)?;
+            let (s, notes) = solve(&scenario, args.strict)?;
             if verbose {
                 for n in &notes {
                     eprintln!("note: {n}");
@@ -571,6 +575,9 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
                             summary(&scenario, &object, &space, s, &listing, size)
                         )
                         .map_err(Failure::stdout)?;
+                        for line in s.object.repairs().lines() {
+                            writeln!(out, "repaired: {line}").map_err(Failure::stdout)?;
+                        }
                     }
                     if let Some(file) = mesh {
                         cli::write_atomic(&file, obj::spatial(s, &listing).as_bytes())?;
@@ -586,7 +593,7 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
             std::fs::metadata(&placements).map_err(|e| {
                 Failure::input(format!("{}: cannot read: {e}", placements.display()))
             })?;
-            match solve(&scenario)?.0 {
+            match solve(&scenario, args.strict)?.0 {
                 Solved::Planar(s) => query(&s, &placements, &mut out)?,
                 Solved::Spatial(s) => query(&s, &placements, &mut out)?,
             }
@@ -597,7 +604,7 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
             b,
             json: as_json,
             stretch,
-        } => match (solve(&scenario)?.0, stretch) {
+        } => match (solve(&scenario, args.strict)?.0, stretch) {
             (Solved::Planar(s), false) => path(&s, &a, &b, as_json, &mut out)?,
             (Solved::Spatial(s), false) => path(&s, &a, &b, as_json, &mut out)?,
             (Solved::Planar(s), true) => stretch_path(&s, &a, &b, as_json, &mut out)?,

@@ -9,7 +9,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::decompose::partition::{autopartition, merge_leaves, LeafPortal};
+use crate::decompose::partition::{autopartition, covered_by, merge_leaves, LeafPortal};
 use crate::decompose::polytope::{
     area, closest_features, planar_hull, polygon_normal, Features, Plane, Polytope, P3,
 };
@@ -36,10 +36,16 @@ pub struct SpatialStats {
     pub reflex_edges: usize,
     /// Free-space components (1 + number of sealed cavities).
     pub components: usize,
+    /// Portals added across gaps the partition's rounding left between
+    /// cells (a sliver cell is never taken for a sealed cavity).
+    pub bridges: usize,
 }
 
 /// The decomposed spatial free space.
 pub struct SpatialFreeSpace {
+    /// The grown object, to tell points in the partition's gaps from
+    /// points in the obstacle.
+    obstacle: GrownPolyhedron,
     planes: Vec<Plane>,
     cells: Vec<Polytope>,
     cell_features: Vec<Features>,
@@ -69,20 +75,28 @@ impl SpatialFreeSpace {
         let eps = 1e-10 * bounds.longest_side();
         let partition = autopartition(obstacle.facets(), &|p| obstacle.contains(p), &bounds, eps);
         let planes = partition.planes;
-        let free: Vec<Polytope> = partition
-            .leaves
-            .into_iter()
-            .filter(|l| l.1)
-            .map(|l| l.0)
-            .collect();
+        let (free, solid): (Vec<_>, Vec<_>) = partition.leaves.into_iter().partition(|l| l.1);
+        let free: Vec<Polytope> = free.into_iter().map(|l| l.0).collect();
+        let solid: Vec<Polytope> = solid.into_iter().map(|l| l.0).collect();
         let leaves = free.len();
         let mut merged = merge_leaves(free, &planes, eps);
         let (cells, cell_of_leaf) = number_cells(merged.shapes, &mut merged.sets, &bounds, eps);
-        let (portals, portal_polygons) = cell_portals(&merged.portals, &cell_of_leaf, &planes, eps);
+        let (mut portals, mut portal_polygons) =
+            cell_portals(&merged.portals, &cell_of_leaf, &planes, eps);
         let on_box: Vec<bool> = cells
             .iter()
             .map(|c| c.faces.iter().any(|f| f.plane >= partition.facet_planes))
             .collect();
+        let tolerance = 1e-9 * ob.longest_side();
+        let on_obstacle = covered_by(&cells, &solid, &planes, eps);
+        let bridges = bridge_gaps(
+            obstacle,
+            (&cells, &on_obstacle, partition.facet_planes),
+            &planes,
+            (&mut portals, &mut portal_polygons),
+            &bounds,
+            tolerance,
+        );
         let walls = walls(&cells, &portals, &portal_polygons, &planes, eps);
         let cell_features: Vec<Features> = cells
             .iter()
@@ -98,15 +112,17 @@ impl SpatialFreeSpace {
             portals,
             &on_box,
             bounds,
-            1e-9 * ob.longest_side(),
+            tolerance,
         );
         let stats = SpatialStats {
             planes: partition.facet_planes,
             leaves,
             reflex_edges: obstacle.reflex_edge_count(),
             components: table.components(),
+            bridges,
         };
         Ok(SpatialFreeSpace {
+            obstacle: obstacle.clone(),
             planes,
             cells,
             cell_features,
@@ -193,14 +209,124 @@ fn cell_portals(
     (portals, polygons)
 }
 
-/// The walls of each cell: its faces not wholly covered by portals.
-fn walls(
+/// How far, in multiples of the tolerance, a probe walks out of a cell
+/// looking for the free cell beyond a gap: 10⁰, 10¹, … 10⁴ (so at most
+/// 1e-5 of the object's size).
+const PROBE_STEPS: i32 = 5;
+
+/// Joins cells that the partition's rounding left apart, so that free-space
+/// components (and the paths through them) follow the obstacle, never the
+/// size of a cell. Returns the number of portals added.
+///
+/// Nearly parallel facet planes meet in ill-conditioned lines: a leaf's
+/// faces may then miss the faces of the leaves beyond by far more than the
+/// partition's tolerance, leaving thin gaps of free space that no cell
+/// covers; a sliver cell with no portal on that side would be taken for a
+/// sealed cavity, and a missing portal lengthens escapes. So every face of
+/// every cell that neither portals nor the solid leaves beyond it
+/// (`on_obstacle`, its area covered by them) wholly cover, and that is not
+/// on the box, is probed: from its centroid and from points halfway between
+/// it and each corner, a probe walks straight out along the face's normal,
+/// 1, 10, … 10⁴ times `tolerance`, checking the obstacle at each step and
+/// halfway to it. A probe that enters the obstacle shows a wall; one that
+/// reaches another cell through free space shows a gap, and the face
+/// becomes a portal to that cell (its polygon the face itself, within the
+/// walk of the other cell, so an edge weight across it is within that walk
+/// of the exact one). A sealed cavity keeps its walls, since every probe
+/// from it enters the obstacle (walls thinner than the walk's steps aside).
+fn bridge_gaps(
+    obstacle: &GrownPolyhedron,
+    (cells, on_obstacle, facet_planes): (&[Polytope], &[Vec<f64>], usize),
+    planes: &[Plane],
+    (portals, polygons): (&mut Vec<Portal>, &mut Vec<Vec<P3>>),
+    bounds: &Aabb<3>,
+    tolerance: f64,
+) -> usize {
+    let boxes: Vec<Aabb<3>> = cells.iter().map(Polytope::bounds).collect();
+    let mut pairs: std::collections::BTreeSet<(usize, usize)> = portals
+        .iter()
+        .map(|p| (p.cells[0].min(p.cells[1]), p.cells[0].max(p.cells[1])))
+        .collect();
+    let eps = 1e-10 * bounds.longest_side();
+    let covered = covered_area(cells, portals, polygons, planes, eps);
+    let mut added = 0;
+    for (c, cell) in cells.iter().enumerate() {
+        for (f, face) in cell.faces.iter().enumerate() {
+            let a = area(&face.points);
+            if face.plane >= facet_planes || a - covered[c][f] - on_obstacle[c][f] <= 1e-9 * a {
+                continue;
+            }
+            let n = face.normal(planes);
+            let k = face.points.len() as f64;
+            let centroid: P3 =
+                std::array::from_fn(|i| face.points.iter().map(|p| p[i]).sum::<f64>() / k);
+            let samples = std::iter::once(centroid).chain(
+                face.points
+                    .iter()
+                    .map(|p| std::array::from_fn(|i| 0.5 * (p[i] + centroid[i]))),
+            );
+            let mut beyond: Vec<usize> = Vec::new();
+            for s in samples {
+                if let Some(d) = probe(obstacle, cells, &boxes, planes, c, s, n, bounds, tolerance)
+                {
+                    if !beyond.contains(&d) {
+                        beyond.push(d);
+                    }
+                }
+            }
+            for d in beyond {
+                if pairs.insert((c.min(d), c.max(d))) {
+                    portals.push(Portal { cells: [c, d] });
+                    polygons.push(face.points.clone());
+                    added += 1;
+                }
+            }
+        }
+    }
+    added
+}
+
+/// Walks from `start` on a face of cell `from` along its outward normal `n`:
+/// the first other cell reached through free space, or `None` when the walk
+/// enters the obstacle, leaves the box, or reaches no cell.
+#[allow(clippy::too_many_arguments)]
+fn probe(
+    obstacle: &GrownPolyhedron,
+    cells: &[Polytope],
+    boxes: &[Aabb<3>],
+    planes: &[Plane],
+    from: usize,
+    start: P3,
+    n: P3,
+    bounds: &Aabb<3>,
+    tolerance: f64,
+) -> Option<usize> {
+    let mut last = 0.0;
+    for step in 0..PROBE_STEPS {
+        let h = tolerance * 10f64.powi(step);
+        let at = |t: f64| -> P3 { std::array::from_fn(|i| start[i] + t * n[i]) };
+        let q = at(h);
+        if !bounds.contains(q) || obstacle.contains(q) || obstacle.contains(at(0.5 * (last + h))) {
+            return None;
+        }
+        last = h;
+        let hit = (0..cells.len())
+            .find(|&d| d != from && boxes[d].contains(q) && cells[d].outside_by(q, planes) <= 0.0);
+        if hit.is_some() {
+            return hit;
+        }
+    }
+    None
+}
+
+/// The area of each face of each cell covered by portals.
+fn covered_area(
     cells: &[Polytope],
     portals: &[Portal],
     portal_polygons: &[Vec<P3>],
     planes: &[Plane],
     eps: f64,
-) -> Vec<Vec<Features>> {
+) -> Vec<Vec<f64>> {
     let mut covered: Vec<Vec<f64>> = cells.iter().map(|c| vec![0.0; c.faces.len()]).collect();
     for (p, poly) in portals.iter().zip(portal_polygons) {
         let a = area(poly);
@@ -214,6 +340,18 @@ fn walls(
             }
         }
     }
+    covered
+}
+
+/// The walls of each cell: its faces not wholly covered by portals.
+fn walls(
+    cells: &[Polytope],
+    portals: &[Portal],
+    portal_polygons: &[Vec<P3>],
+    planes: &[Plane],
+    eps: f64,
+) -> Vec<Vec<Features>> {
+    let covered = covered_area(cells, portals, portal_polygons, planes, eps);
     cells
         .iter()
         .zip(&covered)
@@ -292,5 +430,21 @@ impl FreeSpace<3> for SpatialFreeSpace {
 
     fn portal_vertices(&self, portal: usize) -> &[Point<3>] {
         &self.portal_polygons[portal]
+    }
+
+    /// As the trait's, but a point of the box outside the obstacle that no
+    /// cell holds (in a thin gap the partition's rounding left between
+    /// cells, see [`SpatialStats::bridges`]) belongs to the nearest cell.
+    fn locate(&self, p: Point<3>) -> Option<usize> {
+        self.table.locate(p, |c| self.outside_by(c, p)).or_else(|| {
+            (FreeSpace::<3>::bounds(self).contains(p) && !self.obstacle.contains(p))
+                .then(|| {
+                    (0..self.cells.len())
+                        .map(|c| (self.outside_by(c, p), c))
+                        .min_by(|x, y| x.0.total_cmp(&y.0))
+                        .map(|(_, c)| c)
+                })
+                .flatten()
+        })
     }
 }
