@@ -32,6 +32,33 @@ pub fn classify(separation: f64, critical_distance: f64, tau: f64) -> Class {
     }
 }
 
+/// Classifies a separation against a stretching critical distance σ* of
+/// the placement's refined node with band `tau`: the mirror of
+/// [`classify`]. Stretch-caged when the separation exceeds σ* (every motion
+/// that keeps the fingers at least that far apart keeps the object);
+/// σ* = −∞ (a finger shut in) is caged at every separation.
+pub fn classify_stretch(separation: f64, stretch_critical_distance: f64, tau: f64) -> Class {
+    if separation > stretch_critical_distance + tau {
+        Class::ClearlyCaged
+    } else if separation < stretch_critical_distance - tau {
+        Class::ClearlyFree
+    } else {
+        Class::Borderline
+    }
+}
+
+/// The class of a fixed-finger placement: for two fingers a fixed
+/// formation is a cage exactly when it is a squeezing or a stretching cage
+/// (Vahedi & van der Stappen 2008; Rodriguez, Mason & Ferry 2012). Clearly
+/// caged when either says so clearly, clearly free when both do.
+pub fn classify_fixed(squeezing: Class, stretching: Class) -> Class {
+    match (squeezing, stretching) {
+        (Class::ClearlyCaged, _) | (_, Class::ClearlyCaged) => Class::ClearlyCaged,
+        (Class::ClearlyFree, Class::ClearlyFree) => Class::ClearlyFree,
+        _ => Class::Borderline,
+    }
+}
+
 /// One simulated trial with its prediction: what a report keeps, and what
 /// shard reports are merged from.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -55,6 +82,13 @@ pub struct TrialRecord {
     pub cage_set: Option<usize>,
     /// Cage set the placement was swept from, if any.
     pub swept_from: Option<usize>,
+    /// σ* of the placement's refined node (caged by stretching when the
+    /// separation exceeds it); `None` stands for −∞ (a finger shut in), or
+    /// for no stretching prediction (the trial is then judged by δ* alone).
+    #[serde(default)]
+    pub stretch_critical_distance: Option<f64>,
+    /// The class the trial is judged by: against δ* for squeezing fingers;
+    /// for fixed fingers, against both δ* and σ* ([`classify_fixed`]).
     pub class: Class,
     #[serde(flatten)]
     pub result: TrialResult,

@@ -808,6 +808,18 @@ impl<const D: usize> StretchMap<D> {
             .collect();
     }
 
+    /// Multiplies every σ* (of the refined nodes and of the sets) by
+    /// `factor`: a deliberately wrong answer, with which a validation must
+    /// find violations (`tests/wrong_answers.rs`).
+    pub fn scale_critical_distances(&mut self, factor: f64) {
+        for s in &mut self.sigma {
+            *s *= factor;
+        }
+        for set in &mut self.sets {
+            set.critical_distance *= factor;
+        }
+    }
+
     /// Every stretching set.
     pub fn stretching_sets(&self) -> &[StretchingSet<D>] {
         &self.sets

@@ -12,14 +12,15 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::compare::{
-    classify, summarize, Class, Expectations, ReplayRecord, Summary, TrialRecord,
+    classify, classify_fixed, classify_stretch, summarize, Class, Expectations, ReplayRecord,
+    Summary, TrialRecord,
 };
 use crate::decompose::{plane, space};
 use crate::free_space::FreeSpace;
 use crate::object::Object;
 use crate::record::{Scene, TrialTrace};
 use crate::sim::plan::{plan, PlanError, Selection, Shard, Source, TrialOptions};
-use crate::sim::{lift3, replay, run_trial, Engine, PhysicsParams};
+use crate::sim::{lift3, replay, run_trial, Engine, Mode, PhysicsParams};
 use crate::sim::{plane as sim2, space as sim3};
 use crate::solve::{solve_planar, solve_spatial, Solution, SolveError, SolverOptions};
 
@@ -248,6 +249,17 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
         trials: chosen.len(),
     });
     let guide = |x: &crate::cage::Placement<D>| escape_guide(solution, x);
+    // σ* of each placement's refined node (−∞ for a finger shut in; NaN
+    // when the stretching query cannot place it, judged by δ* alone).
+    let stretch: Vec<f64> = placements
+        .par_iter()
+        .map(|p| {
+            solution
+                .stretch
+                .query(solution.map.space(), &p.placement)
+                .map_or(f64::NAN, |a| a.node_critical_distance)
+        })
+        .collect();
     let clock = Instant::now();
     let records: Vec<TrialRecord> = chosen
         .par_iter()
@@ -256,6 +268,16 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
             progress(Progress::TrialDone);
             let p = &placements[t.placement];
             let d = p.predicted.node_critical_distance;
+            let sigma = stretch[t.placement];
+            let squeezing = classify(p.predicted.separation, d, tau);
+            let class = if t.spec.mode == Mode::Fixed && !sigma.is_nan() {
+                classify_fixed(
+                    squeezing,
+                    classify_stretch(p.predicted.separation, sigma, tau),
+                )
+            } else {
+                squeezing
+            };
             TrialRecord {
                 trial: t.index,
                 placement: t.placement,
@@ -270,7 +292,8 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
                     Source::Sweep { cage_set } => Some(cage_set),
                     _ => None,
                 },
-                class: classify(p.predicted.separation, d, tau),
+                stretch_critical_distance: sigma.is_finite().then_some(sigma),
+                class,
                 result,
             }
         })
