@@ -208,6 +208,7 @@ fn recording(engine: &cagecheck::sim::plane::RapierEngine, p: &PhysicsParams) {
         critical_distance: Some(2.6),
         cage_set: Some(0),
         swept_from: None,
+        stretch_swept_from: None,
         stretch_critical_distance: None,
         class: Class::ClearlyCaged,
         result: cagecheck::sim::TrialResult {

@@ -82,6 +82,10 @@ pub struct TrialRecord {
     pub cage_set: Option<usize>,
     /// Cage set the placement was swept from, if any.
     pub swept_from: Option<usize>,
+    /// Stretching set the placement was swept from (fixed fingers, from
+    /// the set's widest grasp inwards), if any.
+    #[serde(default)]
+    pub stretch_swept_from: Option<usize>,
     /// σ* of the placement's refined node (caged by stretching when the
     /// separation exceeds it); `None` stands for −∞ (a finger shut in), or
     /// for no stretching prediction (the trial is then judged by δ* alone).
@@ -164,6 +168,19 @@ pub struct RatePoint {
     pub trials: usize,
 }
 
+/// Per stretching set: its σ* against what the sweep of fixed fingers (from
+/// the widest grasp inwards) saw. Caged above σ*: the widest separation
+/// that escaped should be below σ* and the narrowest that held above it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StretchSetSummary {
+    pub id: usize,
+    /// `None` stands for −∞ (a finger shut in).
+    pub critical_distance: Option<f64>,
+    pub trials: usize,
+    pub max_escaped_ratio: Option<f64>,
+    pub min_held_ratio: Option<f64>,
+}
+
 /// What a validation found.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
@@ -187,14 +204,17 @@ pub struct Summary {
     /// Deepest replayed penetration, in finger radii.
     pub replay_max_penetration: f64,
     pub cage_sets: Vec<CageSetSummary>,
+    #[serde(default)]
+    pub stretching_sets: Vec<StretchSetSummary>,
 }
 
 /// Summarises trial and replay records. `sets` gives each cage set's id and
-/// critical distance.
+/// critical distance, `stretching` each swept stretching set's id and σ*.
 pub fn summarize(
     records: &[TrialRecord],
     replays: &[ReplayRecord],
     sets: &[(usize, f64)],
+    stretching: &[(usize, f64)],
 ) -> Summary {
     let invalid = records
         .iter()
@@ -274,7 +294,37 @@ pub fn summarize(
         .filter(|r| r.class == Class::ClearlyFree && escaped_of(r))
         .count();
     let confirmed_by_replay = replays.iter().filter(|r| r.confirmed).count();
+    let stretching_sets = stretching
+        .iter()
+        .map(|&(id, sigma)| {
+            let swept: Vec<&TrialRecord> = records
+                .iter()
+                .filter(|r| {
+                    r.stretch_swept_from == Some(id)
+                        && !matches!(r.result.outcome, Outcome::Invalid { .. })
+                })
+                .collect();
+            let finite = sigma.is_finite().then_some(sigma);
+            let ratio = |pick: &dyn Fn(&TrialRecord) -> bool, max: bool| {
+                finite.and_then(|d| {
+                    swept
+                        .iter()
+                        .filter(|r| pick(r))
+                        .map(|r| r.separation / d)
+                        .reduce(if max { f64::max } else { f64::min })
+                })
+            };
+            StretchSetSummary {
+                id,
+                critical_distance: finite,
+                trials: swept.len(),
+                max_escaped_ratio: ratio(&|r| escaped_of(r), true),
+                min_held_ratio: ratio(&|r| held_of(r), false),
+            }
+        })
+        .collect();
     Summary {
+        stretching_sets,
         confirmed: confirmed_by_escape + confirmed_by_replay,
         trials: records.len(),
         valid: records.len() - invalid,

@@ -362,6 +362,16 @@ fn screen(v: &Validation, dir: &Path) -> String {
     if sets.len() > 4 {
         out += &format!("\n  … and {} more cage sets in the report", sets.len() - 4);
     }
+    for t in s.stretching_sets.iter().filter(|t| t.trials > 0).take(2) {
+        out += &format!(
+            "\n  stretch s{:<3} σ* {:>8}  fixed fingers escape up to {} σ*, hold down to {} σ*",
+            t.id,
+            t.critical_distance
+                .map_or("-∞".into(), |d| format!("{d:.4}")),
+            r(t.max_escaped_ratio),
+            r(t.min_held_ratio)
+        );
+    }
     for f in &v.failures {
         out += &format!("\n  FAIL: {f}");
     }

@@ -82,9 +82,18 @@ impl Default for TrialOptions {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
 pub enum Source {
-    Explicit { index: usize },
+    Explicit {
+        index: usize,
+    },
     Uniform,
-    Sweep { cage_set: usize },
+    Sweep {
+        cage_set: usize,
+    },
+    /// Fixed fingers from a stretching set's widest grasp inwards.
+    #[serde(rename = "stretch_sweep")]
+    StretchSweep {
+        stretching_set: usize,
+    },
 }
 
 /// A placement to test, with the solver's prediction for it.
@@ -162,9 +171,11 @@ fn mix(seed: u64, k: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// Builds the plan for a solved scenario.
+/// Builds the plan for a solved scenario. `stretching` lists the
+/// stretching sets to sweep with fixed fingers: (id, σ*, widest grasp).
 pub fn plan<const D: usize, F: FreeSpace<D>>(
     map: &CageMap<D, F>,
+    stretching: &[(usize, f64, Placement<D>)],
     options: &TrialOptions,
 ) -> Result<(Vec<Planned<D>>, Vec<PlannedTrial<D>>), PlanError> {
     let mut placements: Vec<Planned<D>> = Vec::new();
@@ -247,16 +258,43 @@ pub fn plan<const D: usize, F: FreeSpace<D>>(
             }
         }
     }
+    // Stretching sets: fixed fingers from the widest grasp inwards to
+    // 0.7 σ*, shrunk about the grasp's midpoint (a finite σ* only).
+    for &(id, sigma, widest) in stretching.iter().take(options.sweep_sets) {
+        let w = widest.separation();
+        if !(sigma.is_finite() && sigma > 0.0 && w > 0.0) {
+            continue;
+        }
+        let low = 0.7 * sigma;
+        let n = options.sweep.max(2);
+        let m: Point<D> = std::array::from_fn(|i| 0.5 * (widest.a[i] + widest.b[i]));
+        for k in 0..n {
+            let s = w - (w - low) * k as f64 / (n - 1) as f64;
+            let f = s / w;
+            let x = Placement {
+                a: std::array::from_fn(|i| m[i] + f * (widest.a[i] - m[i])),
+                b: std::array::from_fn(|i| m[i] + f * (widest.b[i] - m[i])),
+            };
+            // Fingers pushed into the object by the sweep are skipped.
+            let _ = add(
+                x,
+                Source::StretchSweep { stretching_set: id },
+                &mut placements,
+            );
+        }
+    }
     // Random-push trials first, then the escape search: adding or removing
     // `guided` leaves the other trials' indices, and so their seeds, as
     // they were.
     let mut trials = Vec::new();
     for guided in [false, true] {
         for (pi, planned) in placements.iter().enumerate() {
+            // A stretching sweep is for fixed fingers only.
+            let stretch = matches!(planned.source, Source::StretchSweep { .. });
             for &mode in options
                 .modes
                 .iter()
-                .filter(|&&m| (m == Mode::Guided) == guided)
+                .filter(|&&m| (m == Mode::Guided) == guided && (!stretch || m == Mode::Fixed))
             {
                 for _ in 0..options.per_placement {
                     let index = trials.len();

@@ -239,7 +239,13 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
         &settings.expect,
         settings.shard,
     );
-    let (placements, trials) = plan(&solution.map, options)?;
+    let stretching: Vec<(usize, f64, crate::cage::Placement<D>)> = solution
+        .stretch
+        .stretching_sets()
+        .iter()
+        .map(|t| (t.id, t.critical_distance, t.widest))
+        .collect();
+    let (placements, trials) = plan(&solution.map, &stretching, options)?;
     let tau = band(solution, physics, engine.size());
     let chosen: Vec<_> = trials
         .iter()
@@ -292,6 +298,10 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
                     Source::Sweep { cage_set } => Some(cage_set),
                     _ => None,
                 },
+                stretch_swept_from: match p.source {
+                    Source::StretchSweep { stretching_set } => Some(stretching_set),
+                    _ => None,
+                },
                 stretch_critical_distance: sigma.is_finite().then_some(sigma),
                 class,
                 result,
@@ -334,7 +344,12 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
         .iter()
         .map(|c| (c.id, c.critical_distance))
         .collect();
-    let summary = summarize(&records, &replays, &sets);
+    let stretch_sets: Vec<(usize, f64)> = stretching
+        .iter()
+        .take(options.sweep_sets)
+        .map(|&(id, sigma, _)| (id, sigma))
+        .collect();
+    let summary = summarize(&records, &replays, &sets, &stretch_sets);
     let failures = expect.failures(&summary);
     Ok(Validation {
         scenario: name.to_string(),
@@ -460,7 +475,13 @@ pub fn merge(parts: Vec<Validation>) -> Result<Validation, MergeError> {
         .iter()
         .map(|&(i, d)| (i, d.unwrap_or(f64::INFINITY)))
         .collect();
-    out.summary = summarize(&out.records, &out.replays, &sets);
+    let stretch_sets: Vec<(usize, f64)> = out
+        .summary
+        .stretching_sets
+        .iter()
+        .map(|t| (t.id, t.critical_distance.unwrap_or(f64::NEG_INFINITY)))
+        .collect();
+    out.summary = summarize(&out.records, &out.replays, &sets, &stretch_sets);
     out.failures = out.expect.failures(&out.summary);
     out.shard = None;
     out.timings.trials_per_second = if out.timings.trials_s > 0.0 {

@@ -88,6 +88,21 @@ pub fn markdown(v: &Validation, links: &[(&str, &str)]) -> String {
             ratio(c.max_held_ratio)
         );
     }
+    if s.stretching_sets.iter().any(|t| t.trials > 0) {
+        let _ = writeln!(out, "\n## Stretching sets\n\nFixed fingers swept from each set's widest grasp inwards to 0.7 σ*: caged above σ* (a stretching cage), so escapes should stay below σ* and holds above it (a hold below σ* may be a squeezing cage).\n\n| set | σ* | swept trials | widest escaped, in σ* | narrowest held, in σ* |\n|---:|---:|---:|---:|---:|");
+        for t in s.stretching_sets.iter().filter(|t| t.trials > 0) {
+            let _ = writeln!(
+                out,
+                "| s{} | {} | {} | {} | {} |",
+                t.id,
+                t.critical_distance
+                    .map_or("−∞".into(), |d| format!("{d:.4}")),
+                t.trials,
+                ratio(t.max_escaped_ratio),
+                ratio(t.min_held_ratio)
+            );
+        }
+    }
     if !s.violations.is_empty() {
         let _ = writeln!(out, "\n## Violations\n\n| trial | mode | seed | a | b | d | δ* |\n|---:|---|---:|---|---|---:|---:|");
         for r in &s.violations {
