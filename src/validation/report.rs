@@ -124,9 +124,9 @@ pub fn markdown(v: &Validation, links: &[(&str, &str)]) -> String {
 
 /// Colours of the finger modes in the plots.
 const MODE_COLOURS: [(Mode, &str, &str); 3] = [
-    (Mode::Fixed, "#1f77b4", "fixed"),
-    (Mode::Squeeze, "#ff7f0e", "squeeze"),
-    (Mode::Guided, "#9467bd", "guided"),
+    (Mode::Fixed, "#1f77b4", "fixed fingers"),
+    (Mode::Squeeze, "#ff7f0e", "squeeze fingers"),
+    (Mode::Guided, "#9467bd", "guided (escape search)"),
 ];
 
 /// An SVG marker of shape `k` (circle, square, triangle, diamond, …)
@@ -347,7 +347,7 @@ pub fn escape_rate_svg(v: &Validation) -> String {
         ly - 18.0
     };
     for (mi, (_, colour, name)) in MODE_COLOURS.iter().enumerate() {
-        let at = line(&mut out, &format!("{name} fingers"));
+        let at = line(&mut out, name);
         out += &marker(mi, lx + 6.0, at - 4.0, colour);
     }
     let at = line(&mut out, "95% Wilson interval");
