@@ -442,6 +442,17 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
             waypoints.push(cur);
             node = from;
         }
+        if ca != cb && cur.a != cur.b {
+            // A source of two cells at most the tolerance apart: both
+            // fingers at once to their closest pair (a straight move inside
+            // the node never widens past its ends), then together.
+            let c = self.space.cell_to_cell(ca, cb);
+            cur = Placement {
+                a: c.on_first,
+                b: c.on_second,
+            };
+            waypoints.push(cur);
+        }
         if cur.a != cur.b {
             waypoints.push(Placement { a: cur.a, b: cur.a });
         }

@@ -2,9 +2,11 @@
 //! one Kruskal sweep over the edges in ascending weight.
 //!
 //! δ*_ν = min over node paths from an escapable node to ν of the largest
-//! edge weight on the path. The escapable nodes are the diagonal nodes
-//! W_k × W_k of cells in the unbounded free component (both fingers at one
-//! point); they start at 0. Nodes never reached keep δ* = ∞: one finger is
+//! edge weight on the path. The escapable nodes hold a placement with both
+//! fingers at one point in the unbounded free component: the diagonal nodes
+//! W_k × W_k, and the nodes of two cells at most the tolerance apart
+//! ([`FreeSpace::coincident_pairs`]), with or without a portal between
+//! them; they start at 0. Nodes never reached keep δ* = ∞: one finger is
 //! shut in a bounded component (inside a hole or cavity).
 //!
 //! A minimax path lies on a minimum spanning forest, so δ*_ν is the weight
@@ -468,8 +470,8 @@ impl Sweep<'_> {
 }
 
 impl CriticalDistances {
-    /// Runs the sweep over `graph` from the escapable diagonal nodes of
-    /// `space`.
+    /// Runs the sweep over `graph` from the escapable nodes of `space`
+    /// (diagonal nodes and [`FreeSpace::coincident_pairs`]).
     ///
     /// Guarantees: `delta(ν)` is the least, over node paths from an
     /// escapable node, of the largest edge weight (∞ when there is no such
@@ -502,6 +504,9 @@ impl CriticalDistances {
                 let v = node_index(k, k) as u32;
                 sweep.freeze(v, 0.0);
             }
+        }
+        for (i, j) in space.coincident_pairs() {
+            sweep.freeze(node_index(i, j) as u32, 0.0);
         }
         sweep.run();
         let (nodes, groups) = sweep.finish();

@@ -5,7 +5,9 @@
 //! convex *cells* W_k. Two cells whose intersection has positive measure in
 //! the common boundary (an edge in 2-D, a polygon in 3-D) meet in a *portal*
 //! W_i ∩ W_j. Cells that touch only at a vertex (or an edge in 3-D) need no
-//! portal: the cells around that feature connect them at no extra separation.
+//! portal: their node holds placements with both fingers at one point, so it
+//! is a source of the search like a diagonal node
+//! ([`FreeSpace::coincident_pairs`]).
 //!
 //! The graph, the bottleneck search, the cage sets and the queries
 //! ([`crate::graph`], [`crate::critical`], [`crate::cage`]) see nothing else.
@@ -16,6 +18,7 @@
 //! [`ZOrder`] numbering of cells. A decomposition builds its cells, numbers
 //! them, and keeps only their geometry.
 
+use rayon::prelude::*;
 use rstar::{RTree, RTreeObject, AABB};
 
 use crate::geometry::{Aabb, Closest, Point};
@@ -113,14 +116,30 @@ pub trait FreeSpace<const D: usize>: Sync {
     fn cell_vertices(&self, cell: usize) -> &[Point<D>];
 
     /// The edges of a cell as index pairs into [`Self::cell_vertices`]:
-    /// their union is the cell's 1-skeleton (an edge may be split at a
-    /// vertex lying on it).
+    /// their union holds the cell's 1-skeleton (an edge may be split at a
+    /// vertex lying on it) and may add chords (segments inside the cell,
+    /// such as those joining copies of one rounded vertex); the graph they
+    /// make is connected.
     fn cell_edges(&self, cell: usize) -> &[[u32; 2]];
 
     /// The vertices of a portal in order round it (two in 2-D): each side
     /// of the ring is an edge of the portal, and its convex hull is the
     /// portal.
     fn portal_vertices(&self, portal: usize) -> &[Point<D>];
+
+    /// The pairs `(i, j)`, `i < j`, of escapable cells at most the tolerance
+    /// apart: their nodes hold placements with both fingers at one point
+    /// (up to a tie), so they are escapable like the diagonal nodes, whether
+    /// or not a portal joins the cells (cells meeting only at a vertex or an
+    /// edge, or across a gap the decomposition's rounding left).
+    fn coincident_pairs(&self) -> Vec<(usize, usize)> {
+        let tol = self.tolerance();
+        self.cell_table()
+            .escapable_pairs_within(tol, |i, j| self.cell_gap_lower_bound(i, j))
+            .into_par_iter()
+            .filter(|&(i, j)| self.cell_to_cell(i, j).distance <= tol)
+            .collect()
+    }
 
     /// True when `p` lies on the wall of the box (within the tolerance).
     fn on_box_wall(&self, p: Point<D>) -> bool {
@@ -236,6 +255,35 @@ impl<const D: usize> CellTable<D> {
     /// Number of free components (1 + the enclosed free regions).
     pub fn components(&self) -> usize {
         self.components
+    }
+
+    /// The pairs `(i, j)`, `i < j`, of escapable cells whose boxes are at
+    /// most `reach` apart and for which `lower_bound` (a lower bound on
+    /// their distance) is at most `reach`: the candidates for cells within
+    /// `reach` of each other.
+    pub fn escapable_pairs_within(
+        &self,
+        reach: f64,
+        lower_bound: impl Fn(usize, usize) -> f64 + Sync,
+    ) -> Vec<(usize, usize)> {
+        (0..self.cell_count())
+            .into_par_iter()
+            .filter(|&i| self.escapable[i])
+            .flat_map_iter(|i| {
+                let g = self.cell_bounds[i].expanded(reach);
+                self.index
+                    .locate_in_envelope_intersecting(&AABB::from_corners(g.min, g.max))
+                    .map(|c| c.cell)
+                    .filter(|&j| {
+                        j > i
+                            && self.escapable[j]
+                            && self.cell_bounds[i].distance(&self.cell_bounds[j]) <= reach
+                            && lower_bound(i, j) <= reach
+                    })
+                    .map(|j| (i, j))
+                    .collect::<Vec<_>>()
+            })
+            .collect()
     }
 
     /// Point location: among the cells whose grown boxes hold `p`, the first

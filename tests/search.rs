@@ -1,6 +1,7 @@
 //! The Kruskal sweep against a plain reference written here over the
-//! graph's public API: a bottleneck Dijkstra from the escapable diagonal
-//! nodes for every δ*, cage sets by flood fill over edges lighter than the
+//! graph's public API: a bottleneck Dijkstra from the escapable nodes with
+//! both fingers at one point (diagonal nodes, and touching cells) for every
+//! δ*, cage sets by flood fill over edges lighter than the
 //! common δ* (all edges for unreached nodes), least separations by the
 //! exact cell-to-cell distance of every node. Shapes with symmetries (so
 //! many equal weights) and with holes (unreached nodes).
@@ -37,6 +38,16 @@ struct Reference {
     sets: Vec<(f64, Vec<usize>, f64)>,
 }
 
+/// The nodes holding a placement with both fingers at one point (up to the
+/// tolerance): escapable cells that touch, or one escapable cell twice.
+fn is_source(s: &PlanarSolution, v: usize) -> bool {
+    let space = s.map.space();
+    let (i, j) = node_cells(v);
+    space.is_escapable(i)
+        && space.is_escapable(j)
+        && (i == j || space.cell_to_cell(i, j).distance <= space.tolerance())
+}
+
 fn reference(s: &PlanarSolution) -> Reference {
     let space = s.map.space();
     let graph = s.map.graph();
@@ -49,10 +60,10 @@ fn reference(s: &PlanarSolution) -> Reference {
     }
     let mut delta = vec![f64::INFINITY; n];
     let mut heap = BinaryHeap::new();
-    for k in 0..graph.cell_count() {
-        if space.is_escapable(k) {
-            delta[node_index(k, k)] = 0.0;
-            heap.push(Reverse((D(0.0), node_index(k, k))));
+    for (v, d) in delta.iter_mut().enumerate() {
+        if is_source(s, v) {
+            *d = 0.0;
+            heap.push(Reverse((D(0.0), v)));
         }
     }
     while let Some(Reverse((D(d), u))) = heap.pop() {
@@ -169,11 +180,10 @@ fn check(name: &str, s: &PlanarSolution) {
             hops += 1;
             assert!(hops <= n, "{name}: steps from node {v} loop");
         }
-        let (i, j) = node_cells(at);
         assert!(
-            i == j && s.map.space().is_escapable(i),
+            is_source(s, at),
             "{name}: node {v}'s steps end at {:?}",
-            (i, j)
+            node_cells(at)
         );
         assert_eq!(heaviest.to_bits(), d.to_bits(), "{name}: node {v}");
     }

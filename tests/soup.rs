@@ -20,6 +20,7 @@ use cagecheck::object::mesh_format::{parse_by_extension, parse_obj, RawMesh};
 use cagecheck::object::space::{MeshError, PolyhedralObject};
 use cagecheck::solve::{solve_spatial, SpatialSolution};
 use common::solid::*;
+use std::sync::OnceLock;
 
 /// δ* of the sandwiched I-beam, derived by hand (see the file's comment).
 fn sandwich_critical() -> f64 {
@@ -361,6 +362,81 @@ fn every_corpus_mesh_has_the_free_components_of_its_topology() {
     assert_eq!(torus.cavity_count(), 0);
 }
 
+/// The torus, solved once for the tests that read it.
+fn solved_torus() -> &'static SpatialSolution {
+    static TORUS: OnceLock<SpatialSolution> = OnceLock::new();
+    TORUS.get_or_init(|| solve(&repaired(&torus())))
+}
+
+#[test]
+fn the_torus_shuts_no_finger_in_for_stretching() {
+    // The torus's free space is one component, so every placement escapes
+    // with the separation never below 0 (at level 0 the whole free space
+    // is connected to the box wall): σ* ≥ 0 everywhere, never −∞. Cells
+    // whose faces carry copies of a rounded vertex once had a disconnected
+    // skeleton, and thousands of refined nodes that never reached a target.
+    let s = solved_torus();
+    let space = s.map.space();
+    assert_eq!(space.stats().components, 1);
+    let sets = s.stretch.stretching_sets();
+    assert!(!sets.is_empty());
+    for set in sets {
+        assert!(
+            set.critical_distance >= 0.0,
+            "set {}: {}",
+            set.id,
+            set.critical_distance
+        );
+    }
+    // Every vertex of every cell (pulled a hundredth towards the cell's
+    // centre, so inside it) against the centre of another cell.
+    let m = space.cell_count();
+    let mut queries = 0;
+    for c in 0..m {
+        let v = space.cell_vertices(c);
+        let centre = |c: usize| -> [f64; 3] {
+            let v = space.cell_vertices(c);
+            std::array::from_fn(|i| v.iter().map(|p| p[i]).sum::<f64>() / v.len() as f64)
+        };
+        let (own, other) = (centre(c), centre((c * 7919 + 13) % m));
+        for p in v {
+            let a: [f64; 3] = std::array::from_fn(|i| p[i] + 0.01 * (own[i] - p[i]));
+            for x in [Placement { a, b: other }, Placement { a: other, b: a }] {
+                let answer = s.stretch.query(space, &x).expect("inside a free cell");
+                assert!(answer.node_critical_distance >= 0.0, "{x:?}: {answer:?}");
+                queries += 1;
+            }
+        }
+    }
+    assert!(queries > 10 * m, "{queries} queries");
+}
+
+#[test]
+fn the_torus_has_no_cage_closing_on_coincident_fingers() {
+    // Two fingers at one point cage nothing, and a node whose two cells
+    // touch holds such a placement, so no cage set may hold that node or
+    // close on a coincident grasp. Cells touching (or a rounding gap
+    // apart) with no portal and no chain of cells round the contact once
+    // gave such sets, as deep as 0.033.
+    let s = solved_torus();
+    let space = s.map.space();
+    let tie = space.tolerance();
+    assert!(space.stats().bridges > 0, "the partition leaves gaps here");
+    for set in s.map.cage_sets() {
+        assert!(
+            set.tightest.separation() > tie,
+            "set {}: {:?}",
+            set.id,
+            set.tightest
+        );
+        assert!(set.depth() > tie, "set {}: depth {}", set.id, set.depth());
+        for &(i, j) in &set.nodes {
+            let d = space.cell_to_cell(i, j).distance;
+            assert!(d > tie, "set {}: cells {i} and {j} are {d} apart", set.id);
+        }
+    }
+}
+
 #[test]
 fn beside_the_torus_a_straight_way_out_is_free() {
     // The torus lies in the x–z plane, its tube about a circle round the y
@@ -369,8 +445,8 @@ fn beside_the_torus_a_straight_way_out_is_free() {
     // pointing away from the axis, the ray v + s n never meets the torus
     // again: fingers at (v + 1e-7 n, v + (1e-7 + 0.0015) n) move out along
     // n at constant separation, so they are not caged.
-    let o = repaired(&torus());
-    let s = solve(&o);
+    let s = solved_torus();
+    let o = &s.object;
     assert!(s
         .map
         .cage_sets()

@@ -102,7 +102,11 @@ impl SpatialFreeSpace {
             .iter()
             .map(|c| Features::of_polytope(c, &planes, eps))
             .collect();
-        let cell_edges = cell_features.iter().map(edge_indices).collect();
+        let weld = gap_width(tolerance);
+        let cell_edges = cell_features
+            .iter()
+            .map(|f| edge_indices(&f.vertices, &f.edges, weld))
+            .collect();
         let portal_features = portal_polygons
             .iter()
             .map(|p| Features::of_polygon(p, polygon_normal(p)))
@@ -213,6 +217,13 @@ fn cell_portals(
 /// looking for the free cell beyond a gap: 10⁰, 10¹, … 10⁴ (so at most
 /// 1e-5 of the object's size).
 const PROBE_STEPS: i32 = 5;
+
+/// The widest gap between cells (or between copies of a cell's vertex)
+/// the partition's rounding is taken to leave: the probe's last step,
+/// 1e-5 of the object's size.
+fn gap_width(tolerance: f64) -> f64 {
+    tolerance * 10f64.powi(PROBE_STEPS - 1)
+}
 
 /// Joins cells that the partition's rounding left apart, so that free-space
 /// components (and the paths through them) follow the obstacle, never the
@@ -366,22 +377,42 @@ fn walls(
         .collect()
 }
 
-/// A polytope's edges as index pairs into its vertices: each end is the
-/// nearest vertex (the features' edges join their vertices).
-fn edge_indices(f: &Features) -> Vec<[u32; 2]> {
+/// A polytope's edges as index pairs into its vertices (each end the
+/// nearest vertex), and a chord between every two vertices within `weld` of
+/// each other.
+///
+/// Faces meeting in ill-conditioned lines (nearly parallel facet planes)
+/// hold copies of one vertex far more than the partition's tolerance apart,
+/// each copy on the edges of its own face only: the face edges alone may
+/// then leave the 1-skeleton disconnected, or joined only through a detour
+/// far from the vertex. The chords join the copies. Every chord is a
+/// segment between two points of the convex cell, so it is a motion inside
+/// the cell: it joins nothing that is not joined.
+fn edge_indices(vertices: &[P3], edges: &[[P3; 2]], weld: f64) -> Vec<[u32; 2]> {
     let nearest = |p: P3| {
-        (0..f.vertices.len())
+        (0..vertices.len())
             .min_by(|&i, &j| {
-                crate::geometry::distance(p, f.vertices[i])
-                    .total_cmp(&crate::geometry::distance(p, f.vertices[j]))
+                crate::geometry::distance(p, vertices[i])
+                    .total_cmp(&crate::geometry::distance(p, vertices[j]))
             })
             .map_or(0, |i| i as u32)
     };
-    f.edges
+    let mut out: Vec<[u32; 2]> = edges
         .iter()
         .map(|e| [nearest(e[0]), nearest(e[1])])
         .filter(|[a, b]| a != b)
-        .collect()
+        .map(|[a, b]| [a.min(b), a.max(b)])
+        .collect();
+    for i in 0..vertices.len() {
+        for j in i + 1..vertices.len() {
+            if crate::geometry::distance(vertices[i], vertices[j]) <= weld {
+                out.push([i as u32, j as u32]);
+            }
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
 }
 
 /// The object's interior as convex polytopes, each given by its vertices.
@@ -446,5 +477,51 @@ impl FreeSpace<3> for SpatialFreeSpace {
                 })
                 .flatten()
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::union_find::DisjointSets;
+
+    fn components(n: usize, edges: &[[u32; 2]]) -> usize {
+        let mut sets = DisjointSets::new(n);
+        for &[a, b] in edges {
+            sets.union(a as usize, b as usize);
+        }
+        (0..n).filter(|&v| sets.find(v) == v).count()
+    }
+
+    /// A tetrahedron whose fourth face carries its own copies of three
+    /// vertices, 1e-7 off (as faces meeting in ill-conditioned lines do):
+    /// its face edges alone make two components, a triangle of copies
+    /// apart from the rest. The chords join each copy to its vertex and
+    /// nothing else.
+    #[test]
+    fn chords_join_the_copies_of_a_rounded_vertex() {
+        let v = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
+        let copy = |p: P3| -> P3 { [p[0] + 1e-7, p[1] - 1e-7, p[2] + 2e-7] };
+        let mut vertices = v.to_vec();
+        vertices.extend([copy(v[1]), copy(v[2]), copy(v[3])]);
+        let tri = |a: P3, b: P3, c: P3| [[a, b], [b, c], [c, a]];
+        let mut edges = Vec::new();
+        edges.extend(tri(v[0], v[1], v[2]));
+        edges.extend(tri(v[0], v[2], v[3]));
+        edges.extend(tri(v[0], v[3], v[1]));
+        edges.extend(tri(copy(v[1]), copy(v[3]), copy(v[2])));
+        assert_eq!(components(7, &edge_indices(&vertices, &edges, 0.0)), 2);
+        let welded = edge_indices(&vertices, &edges, 1e-5);
+        assert_eq!(components(7, &welded), 1);
+        for k in 1..4 {
+            assert!(welded.contains(&[k, k + 3]), "{welded:?}");
+        }
+        // Six tetrahedron edges, three copy-triangle edges, three chords.
+        assert_eq!(welded.len(), 12, "{welded:?}");
     }
 }
