@@ -78,6 +78,12 @@ def main():
     w(f"more than τ: of {fixed_free:,} such valid fixed trials {fixed_held:,} held "
       f"({100 * fixed_held / max(1, fixed_free):.1f}%): the escape exists in theory at the fixed")
     w("separation, and random pushes did not find it.\n")
+    by_mode = {}
+    for r in reports:
+        for mode, n in r.get("unconfirmed_by_mode", {}).items():
+            by_mode[mode] = by_mode.get(mode, 0) + n
+    w("Unconfirmed trials by cause (the mode they ran in): "
+      + ", ".join(f"{n:,} {m}" for m, n in sorted(by_mode.items())) + ".\n")
     w("## Escape thresholds\n")
     w("For each swept cage set: the smallest separation that escaped, over all modes and per")
     w("mode (random pushes `fixed` and `squeeze`, the escape search `guided`), and the largest")

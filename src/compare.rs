@@ -199,8 +199,14 @@ pub struct Summary {
     pub confirmed_by_escape: usize,
     /// Clearly free placements whose escape path replayed clear.
     pub confirmed_by_replay: usize,
-    /// Clearly free, yet held (in fixed mode possibly a stretching cage).
+    /// Clearly free, yet held.
     pub unconfirmed: usize,
+    /// The unconfirmed trials by cause: the mode they ran in (`fixed`: no
+    /// escape found at the fixed separation; `squeeze`: random pushes did
+    /// not find the squeezing escape; `guided`: the escape search did not
+    /// follow it out).
+    #[serde(default)]
+    pub unconfirmed_by_mode: std::collections::BTreeMap<Mode, usize>,
     /// Deepest replayed penetration, in finger radii.
     pub replay_max_penetration: f64,
     pub cage_sets: Vec<CageSetSummary>,
@@ -350,6 +356,13 @@ pub fn summarize(
             .iter()
             .filter(|r| r.class == Class::ClearlyFree && held_of(r))
             .count(),
+        unconfirmed_by_mode: records
+            .iter()
+            .filter(|r| r.class == Class::ClearlyFree && held_of(r))
+            .fold(std::collections::BTreeMap::new(), |mut m, r| {
+                *m.entry(r.mode).or_insert(0) += 1;
+                m
+            }),
         replay_max_penetration: replays
             .iter()
             .map(|r| r.max_penetration)

@@ -54,7 +54,12 @@ pub fn markdown(v: &Validation, links: &[(&str, &str)]) -> String {
         "- **violations** (clearly caged yet escaped): {}",
         s.violations.len()
     );
-    let _ = writeln!(out, "- confirmed: {} clearly free trials escaped; {} escape paths replayed clear (deepest penetration {:.3} radii); {} clearly free trials held", s.confirmed_by_escape, s.confirmed_by_replay, s.replay_max_penetration, s.unconfirmed);
+    let by_mode: Vec<String> = s
+        .unconfirmed_by_mode
+        .iter()
+        .map(|(m, n)| format!("{n} {m}"))
+        .collect();
+    let _ = writeln!(out, "- confirmed: {} clearly free trials escaped; {} escape paths replayed clear (deepest penetration {:.3} radii); {} clearly free trials held ({})", s.confirmed_by_escape, s.confirmed_by_replay, s.replay_max_penetration, s.unconfirmed, if by_mode.is_empty() { "none".to_string() } else { by_mode.join(", ") });
     let _ = writeln!(
         out,
         "- {:.1} trials/s on {} threads; solve {:.3} s, trials {:.2} s, replays {:.2} s",
