@@ -132,11 +132,26 @@ pub mod seed_text {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ReplayRecord {
     pub placement: usize,
+    /// Which escape path was replayed: the squeezing one (of a placement
+    /// clearly free by δ*) or the stretching one (clearly free by σ*,
+    /// the fingers only moving apart).
+    #[serde(default)]
+    pub kind: ReplayKind,
     pub separation: f64,
+    /// δ* for a squeezing replay, σ* for a stretching one.
     pub critical_distance: f64,
     /// Deepest penetration along the path, in finger radii.
     pub max_penetration: f64,
     pub confirmed: bool,
+}
+
+/// The kind of a replayed escape path.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ReplayKind {
+    #[default]
+    Squeezing,
+    Stretching,
 }
 
 /// Per cage set: the predicted critical distance against what the sweep saw.

@@ -472,16 +472,19 @@ pub fn lift3<const D: usize>(p: Point<D>) -> [f64; 3] {
     std::array::from_fn(|i| if i < D { p[i] } else { 0.0 })
 }
 
-/// Replays an escape path: the object held still, the fingers driven along
-/// the waypoints in steps of at most 5% of the finger radius. Returns the
+/// Replays an escape path (a squeezing or a stretching one: its
+/// waypoints): the object held still, the fingers driven along the
+/// waypoints in steps of at most 5% of the finger radius. Returns the
 /// deepest penetration into the object (in finger radii; 0 when the path
-/// keeps clear).
-pub fn replay<const D: usize, E: Engine<D>>(engine: &E, path: &EscapePath<D>) -> f64 {
-    let first = path.waypoints[0];
+/// keeps clear, or has no waypoint).
+pub fn replay<const D: usize, E: Engine<D>>(engine: &E, waypoints: &[Placement<D>]) -> f64 {
+    let Some(&first) = waypoints.first() else {
+        return 0.0;
+    };
     let mut world = engine.world(&first, Mode::Fixed, true);
     let r = engine.radius();
     let mut deepest: f64 = 0.0;
-    for w in path.waypoints.windows(2) {
+    for w in waypoints.windows(2) {
         let len = distance(w[0].a, w[1].a).max(distance(w[0].b, w[1].b));
         let n = ((len / (0.05 * r)).ceil() as usize).clamp(1, 2_000);
         for k in 1..=n {

@@ -12,8 +12,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::compare::{
-    classify, classify_fixed, classify_stretch, summarize, Class, Expectations, ReplayRecord,
-    Summary, TrialRecord,
+    classify, classify_fixed, classify_stretch, summarize, Class, Expectations, ReplayKind,
+    ReplayRecord, Summary, TrialRecord,
 };
 use crate::decompose::{plane, space};
 use crate::free_space::FreeSpace;
@@ -324,15 +324,43 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
             })
             .filter_map(|(i, p)| {
                 let path = solution.map.escape_path(&p.placement).ok()?;
-                let pen = replay(engine, &path);
+                let pen = replay(engine, &path.waypoints);
                 Some(ReplayRecord {
                     placement: i,
+                    kind: ReplayKind::Squeezing,
                     separation: p.predicted.separation,
                     critical_distance: p.predicted.critical_distance,
                     max_penetration: pen,
                     confirmed: pen <= physics.penetration_tolerance,
                 })
             })
+            .chain(
+                // The stretching escape of placements clearly free by σ*,
+                // when fixed fingers are tested.
+                placements
+                    .par_iter()
+                    .enumerate()
+                    .filter(|(i, p)| {
+                        options.modes.contains(&Mode::Fixed)
+                            && classify_stretch(p.predicted.separation, stretch[*i], tau)
+                                == Class::ClearlyFree
+                    })
+                    .filter_map(|(i, p)| {
+                        let path = solution
+                            .stretch
+                            .escape_path(solution.map.space(), &p.placement)
+                            .ok()?;
+                        let pen = replay(engine, &path.waypoints);
+                        Some(ReplayRecord {
+                            placement: i,
+                            kind: ReplayKind::Stretching,
+                            separation: p.predicted.separation,
+                            critical_distance: stretch[i],
+                            max_penetration: pen,
+                            confirmed: pen <= physics.penetration_tolerance,
+                        })
+                    }),
+            )
             .collect()
     } else {
         Vec::new()
@@ -405,7 +433,7 @@ pub fn record_traces<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
             let path = v
                 .replays
                 .iter()
-                .any(|p| p.placement == r.placement)
+                .any(|p| p.placement == r.placement && p.kind == ReplayKind::Squeezing)
                 .then(|| {
                     let x = crate::cage::Placement {
                         a: std::array::from_fn(|k| r.a[k]),
@@ -468,8 +496,8 @@ pub fn merge(parts: Vec<Validation>) -> Result<Validation, MergeError> {
     }
     out.records.sort_by_key(|r| r.trial);
     out.records.dedup_by_key(|r| r.trial);
-    out.replays.sort_by_key(|r| r.placement);
-    out.replays.dedup_by_key(|r| r.placement);
+    out.replays.sort_by_key(|r| (r.placement, r.kind));
+    out.replays.dedup_by_key(|r| (r.placement, r.kind));
     let sets: Vec<(usize, f64)> = out
         .predicted_sets
         .iter()
