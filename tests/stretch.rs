@@ -287,59 +287,20 @@ fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
 
 impl StretchOracle {
     fn new(rings: &Rings, h: f64, margin: f64, seed: u64) -> Self {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for p in rings.iter().flatten() {
-            for k in 0..2 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
         assert!(
             margin > 0.2 * h,
             "border points must lie outside the bounds"
         );
-        let nx = ((hi[0] - lo[0] + 2.0 * margin) / h).ceil() as usize + 1;
-        let ny = ((hi[1] - lo[1] + 2.0 * margin) / h).ceil() as usize + 1;
-        let mut id = vec![usize::MAX; nx * ny];
-        let (mut points, mut border) = (Vec::new(), Vec::new());
-        for j in 0..ny {
-            for i in 0..nx {
-                let mut jit = || (rng.random::<f64>() - 0.5) * 0.4 * h;
-                let p = [
-                    lo[0] - margin + i as f64 * h + jit(),
-                    lo[1] - margin + j as f64 * h + jit(),
-                ];
-                if !inside(rings, p) {
-                    id[j * nx + i] = points.len();
-                    if i == 0 || j == 0 || i + 1 == nx || j + 1 == ny {
-                        border.push(points.len());
-                    }
-                    points.push(p);
-                }
-            }
-        }
+        let FreeGrid {
+            points,
+            adj,
+            border,
+        } = FreeGrid::new(rings, h, margin, seed);
         let g = points.len();
-        let mut adj: Vec<Vec<usize>> = vec![Vec::new(); g];
-        for j in 0..ny {
-            for i in 0..nx {
-                let u = id[j * nx + i];
-                if u == usize::MAX {
-                    continue;
-                }
-                for (di, dj) in [(1i64, 0i64), (0, 1), (1, 1), (1, -1)] {
-                    let (ii, jj) = (i as i64 + di, j as i64 + dj);
-                    if ii < 0 || jj < 0 || ii >= nx as i64 || jj >= ny as i64 {
-                        continue;
-                    }
-                    let v = id[jj as usize * nx + ii as usize];
-                    if v != usize::MAX && segment_clear(rings, points[u], points[v], 1e-9 * h) {
-                        adj[u].push(v);
-                        adj[v].push(u);
-                    }
-                }
-            }
-        }
+        let adj: Vec<Vec<usize>> = adj
+            .into_iter()
+            .map(|n| n.into_iter().map(|v| v as usize).collect())
+            .collect();
         let mut outer = vec![false; g];
         let mut stack = border.clone();
         for &b in &border {

@@ -441,7 +441,12 @@ fn path<const D: usize, O, F: FreeSpace<D>>(
         p.max_separation
     )
     .map_err(Failure::stdout)?;
-    for (k, w) in p.waypoints.iter().enumerate() {
+    waypoints(&p.waypoints, out)
+}
+
+/// Prints an escape path's waypoints, one per line.
+fn waypoints<const D: usize>(w: &[Placement<D>], out: &mut impl Write) -> Result<(), Failure> {
+    for (k, w) in w.iter().enumerate() {
         writeln!(
             out,
             "  {k:>3}  a={}  b={}  separation {:.6}",
@@ -481,17 +486,7 @@ fn stretch_path<const D: usize, O, F: FreeSpace<D>>(
         p.min_separation
     )
     .map_err(Failure::stdout)?;
-    for (k, w) in p.waypoints.iter().enumerate() {
-        writeln!(
-            out,
-            "  {k:>3}  a={}  b={}  separation {:.6}",
-            fmt_point(w.a),
-            fmt_point(w.b),
-            w.separation()
-        )
-        .map_err(Failure::stdout)?;
-    }
-    Ok(())
+    waypoints(&p.waypoints, out)
 }
 
 fn main() -> ExitCode {

@@ -237,9 +237,18 @@ pub struct Oracle {
     pub spacing: f64,
 }
 
-impl Oracle {
-    /// Grid of spacing `h` over the object's bounds grown by `margin`,
-    /// jittered by up to `0.2 h` (seeded).
+/// Free grid points over the object's bounds grown by `margin`, jittered
+/// by up to `0.2 h` (seeded), joined to their 8 neighbours by the edges
+/// that clear the object, and the points on the grid's border: the graph
+/// both brute-force oracles (squeezing and stretching) search.
+pub struct FreeGrid {
+    pub points: Vec<[f64; 2]>,
+    pub adj: Vec<Vec<u32>>,
+    pub border: Vec<usize>,
+}
+
+impl FreeGrid {
+    /// Grid of spacing `h` over the object's bounds grown by `margin`.
     pub fn new(rings: &Rings, h: f64, margin: f64, seed: u64) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
@@ -292,6 +301,23 @@ impl Oracle {
                 }
             }
         }
+        FreeGrid {
+            points,
+            adj,
+            border,
+        }
+    }
+}
+
+impl Oracle {
+    /// Grid of spacing `h` over the object's bounds grown by `margin`,
+    /// jittered by up to `0.2 h` (seeded).
+    pub fn new(rings: &Rings, h: f64, margin: f64, seed: u64) -> Self {
+        let FreeGrid {
+            points,
+            adj,
+            border,
+        } = FreeGrid::new(rings, h, margin, seed);
         let sep = |u: usize, v: usize| {
             let (p, q) = (points[u], points[v]);
             ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
