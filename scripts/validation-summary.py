@@ -58,32 +58,47 @@ def main():
     w(f"**{violations} violations in {total:,} trials.** A violation is a clearly caged placement")
     w("that escaped: by squeezing (d < δ* − τ) in any mode, or, for fixed fingers, by stretching")
     w("(d > σ* + τ).\n")
-    w("| scenario | D | finger radius | trials | violations | confirmed (escape) | confirmed (replay) | unconfirmed | borderline | invalid | deepest replay penetration (radii) | trials/s | [expect] |")
-    w("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    w("| scenario | D | finger radius | trials | violations | confirmed (escape) | confirmed (replay) | held though clearly free | unconfirmed | borderline | invalid | deepest replay penetration (radii) | trials/s | [expect] |")
+    w("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     fixed_free = fixed_held = 0
     for r in reports:
         ok = "ok" if not r["failures"] else "FAILED"
         w(f"| {r['scenario']} | {r['dimension']} | {r['finger_radius']:.4g} | {r['trials']} | "
           f"{len(r['violations'])} | {r['confirmed_by_escape']} | {r['confirmed_by_replay']} | "
-          f"{r['unconfirmed']} | {r['borderline']} | {100 * r['invalid_share']:.1f}% | "
+          f"{r.get('held_free', r['unconfirmed'])} | {r['unconfirmed']} | {r['borderline']} | {100 * r['invalid_share']:.1f}% | "
           f"{r['replay_max_penetration']:.3f} | {r['timings']['trials_per_second']:.0f} | {ok} |")
         for t in r["records"]:
             if t["mode"] == "fixed" and t["class"] == "clearly_free" and t["outcome"] != "invalid":
                 fixed_free += 1
                 fixed_held += t["outcome"] == "held"
+    fixed_replays = [p for r in reports for p in r["replays"] if p.get("kind") == "fixed"]
+    fixed_clear = sum(p["confirmed"] for p in fixed_replays)
+    fixed_deepest = max((p["max_penetration"] for p in fixed_replays), default=0.0)
+    fixed_placements = sum(
+        len({t["placement"] for t in r["records"]
+             if t["mode"] == "fixed" and t["class"] == "clearly_free"})
+        for r in reports)
     w("")
-    w("\"Confirmed (escape)\": clearly free and escaped. \"Confirmed (replay)\": clearly free and")
-    w("the escape path replayed clear. \"Unconfirmed\": clearly free yet held. With fixed fingers")
-    w("a placement is clearly free only when it is neither a squeezing nor a stretching cage, by")
+    w("\"Confirmed (escape)\": clearly free trials that escaped. \"Confirmed (replay)\": clearly")
+    w("free placements whose escape path replayed clear (squeezing, stretching and")
+    w("fixed-separation paths). \"Held though clearly free\": physics did not find the escape.")
+    w("\"Unconfirmed\": held, and the placement's escape of the trial's kind (fixed-separation for")
+    w("fixed fingers, squeezing otherwise) did not replay clear either. With fixed fingers a")
+    w("placement is clearly free only when it is neither a squeezing nor a stretching cage, by")
     w(f"more than τ: of {fixed_free:,} such valid fixed trials {fixed_held:,} held "
       f"({100 * fixed_held / max(1, fixed_free):.1f}%): the escape exists in theory at the fixed")
-    w("separation, and random pushes did not find it.\n")
-    by_mode = {}
-    for r in reports:
-        for mode, n in r.get("unconfirmed_by_mode", {}).items():
-            by_mode[mode] = by_mode.get(mode, 0) + n
-    w("Unconfirmed trials by cause (the mode they ran in): "
-      + ", ".join(f"{n:,} {m}" for m, n in sorted(by_mode.items())) + ".\n")
+    w("separation, and random pushes did not find it. Of the "
+      f"{fixed_placements:,} clearly free fixed placements, {len(fixed_replays):,} got a")
+    w(f"fixed-separation escape path from the planner and {fixed_clear:,} of those replayed clear")
+    w(f"(deepest penetration {fixed_deepest:.3f} finger radii).\n")
+    for key, title in (("held_free_by_mode", "Held clearly free trials"),
+                       ("unconfirmed_by_mode", "Unconfirmed trials")):
+        by_mode = {}
+        for r in reports:
+            for mode, n in r.get(key, {}).items():
+                by_mode[mode] = by_mode.get(mode, 0) + n
+        w(f"{title} by cause (the mode they ran in): "
+          + (", ".join(f"{n:,} {m}" for m, n in sorted(by_mode.items())) or "none") + ".\n")
     w("## Escape thresholds\n")
     w("For each swept cage set: the smallest separation that escaped, over all modes and per")
     w("mode (random pushes `fixed` and `squeeze`, the escape search `guided`), and the largest")

@@ -6,7 +6,10 @@
 //! tolerance) it is *clearly caged* when d < δ* − τ, *clearly free* when
 //! d > δ* + τ, and *borderline* otherwise. A clearly caged placement that
 //! escaped, in any mode, is a *violation*; a clearly free one that escaped,
-//! or whose escape path replayed without penetrating, is *confirmed*.
+//! or whose escape path replayed without penetrating, is *confirmed*. A
+//! clearly free trial that held is *unconfirmed* unless its placement's
+//! escape of the trial's kind replayed clear: the fixed-separation path for
+//! fixed fingers, the squeezing path otherwise.
 
 use serde::{Deserialize, Serialize};
 
@@ -133,12 +136,14 @@ pub mod seed_text {
 pub struct ReplayRecord {
     pub placement: usize,
     /// Which escape path was replayed: the squeezing one (of a placement
-    /// clearly free by δ*) or the stretching one (clearly free by σ*,
-    /// the fingers only moving apart).
+    /// clearly free by δ*), the stretching one (clearly free by σ*, the
+    /// fingers only moving apart) or the fixed-separation one (clearly free
+    /// by both).
     #[serde(default)]
     pub kind: ReplayKind,
     pub separation: f64,
-    /// δ* for a squeezing replay, σ* for a stretching one.
+    /// δ* for a squeezing replay, σ* for a stretching one; for a
+    /// fixed-separation one the separation it keeps.
     pub critical_distance: f64,
     /// Deepest penetration along the path, in finger radii.
     pub max_penetration: f64,
@@ -152,6 +157,7 @@ pub enum ReplayKind {
     #[default]
     Squeezing,
     Stretching,
+    Fixed,
 }
 
 /// Per cage set: the predicted critical distance against what the sweep saw.
@@ -214,7 +220,15 @@ pub struct Summary {
     pub confirmed_by_escape: usize,
     /// Clearly free placements whose escape path replayed clear.
     pub confirmed_by_replay: usize,
-    /// Clearly free, yet held.
+    /// Clearly free, yet held: physics did not find the escape.
+    #[serde(default)]
+    pub held_free: usize,
+    /// The held clearly free trials by the mode they ran in.
+    #[serde(default)]
+    pub held_free_by_mode: std::collections::BTreeMap<Mode, usize>,
+    /// Clearly free, held, and no replay of the placement's escape of the
+    /// trial's kind (fixed-separation for fixed fingers, squeezing
+    /// otherwise) came out clear: a prediction nothing confirmed.
     pub unconfirmed: usize,
     /// The unconfirmed trials by cause: the mode they ran in (`fixed`: no
     /// escape found at the fixed separation; `squeeze`: random pushes did
@@ -315,6 +329,33 @@ pub fn summarize(
         .filter(|r| r.class == Class::ClearlyFree && escaped_of(r))
         .count();
     let confirmed_by_replay = replays.iter().filter(|r| r.confirmed).count();
+    let held_free: Vec<&TrialRecord> = records
+        .iter()
+        .filter(|r| r.class == Class::ClearlyFree && held_of(r))
+        .collect();
+    let replayed: std::collections::BTreeSet<(usize, ReplayKind)> = replays
+        .iter()
+        .filter(|r| r.confirmed)
+        .map(|r| (r.placement, r.kind))
+        .collect();
+    let unconfirmed: Vec<&TrialRecord> = held_free
+        .iter()
+        .copied()
+        .filter(|r| {
+            let kind = match r.mode {
+                Mode::Fixed => ReplayKind::Fixed,
+                _ => ReplayKind::Squeezing,
+            };
+            !replayed.contains(&(r.placement, kind))
+        })
+        .collect();
+    let by_mode = |rs: &[&TrialRecord]| {
+        rs.iter()
+            .fold(std::collections::BTreeMap::new(), |mut m, r| {
+                *m.entry(r.mode).or_insert(0) += 1;
+                m
+            })
+    };
     let stretching_sets = stretching
         .iter()
         .map(|&(id, sigma)| {
@@ -367,17 +408,10 @@ pub fn summarize(
             .filter(|r| r.class == Class::ClearlyFree && escaped_of(r))
             .count(),
         confirmed_by_replay: replays.iter().filter(|r| r.confirmed).count(),
-        unconfirmed: records
-            .iter()
-            .filter(|r| r.class == Class::ClearlyFree && held_of(r))
-            .count(),
-        unconfirmed_by_mode: records
-            .iter()
-            .filter(|r| r.class == Class::ClearlyFree && held_of(r))
-            .fold(std::collections::BTreeMap::new(), |mut m, r| {
-                *m.entry(r.mode).or_insert(0) += 1;
-                m
-            }),
+        held_free: held_free.len(),
+        held_free_by_mode: by_mode(&held_free),
+        unconfirmed: unconfirmed.len(),
+        unconfirmed_by_mode: by_mode(&unconfirmed),
         replay_max_penetration: replays
             .iter()
             .map(|r| r.max_penetration)
@@ -466,5 +500,64 @@ mod tests {
         assert_eq!(classify(0.97, 1.0, 0.05), Class::Borderline);
         assert_eq!(classify(1.06, 1.0, 0.05), Class::ClearlyFree);
         assert_eq!(classify(5.0, f64::INFINITY, 0.05), Class::ClearlyCaged);
+    }
+
+    fn held(placement: usize, mode: Mode) -> TrialRecord {
+        TrialRecord {
+            trial: placement,
+            placement,
+            a: vec![0.0, 0.0],
+            b: vec![1.0, 0.0],
+            mode,
+            seed: 0,
+            separation: 1.0,
+            critical_distance: Some(0.5),
+            cage_set: None,
+            swept_from: None,
+            stretch_swept_from: None,
+            stretch_critical_distance: Some(2.0),
+            class: Class::ClearlyFree,
+            result: TrialResult {
+                outcome: Outcome::Held,
+                max_penetration: 0.0,
+                steps: 1,
+            },
+        }
+    }
+
+    fn replayed(placement: usize, kind: ReplayKind, confirmed: bool) -> ReplayRecord {
+        ReplayRecord {
+            placement,
+            kind,
+            separation: 1.0,
+            critical_distance: 0.5,
+            max_penetration: if confirmed { 0.0 } else { 1.0 },
+            confirmed,
+        }
+    }
+
+    #[test]
+    fn a_held_free_trial_is_unconfirmed_unless_its_own_kind_of_escape_replayed_clear() {
+        // Placement 0: its fixed-separation path replayed clear. Placement
+        // 1: only its squeezing path did, which says nothing of fixed
+        // fingers. Placement 2: its fixed path hit the object.
+        let records = [
+            held(0, Mode::Fixed),
+            held(1, Mode::Fixed),
+            held(1, Mode::Squeeze),
+            held(2, Mode::Fixed),
+        ];
+        let replays = [
+            replayed(0, ReplayKind::Fixed, true),
+            replayed(1, ReplayKind::Squeezing, true),
+            replayed(2, ReplayKind::Fixed, false),
+        ];
+        let s = summarize(&records, &replays, &[], &[]);
+        assert_eq!(s.held_free, 4);
+        assert_eq!(s.held_free_by_mode[&Mode::Fixed], 3);
+        assert_eq!(s.unconfirmed, 2);
+        assert_eq!(s.unconfirmed_by_mode[&Mode::Fixed], 2);
+        assert!(!s.unconfirmed_by_mode.contains_key(&Mode::Squeeze));
+        assert_eq!(s.confirmed_by_replay, 2);
     }
 }

@@ -22,7 +22,8 @@
 //! free space: stretching cages (separation kept at least d), their
 //! critical distances σ*, sets, queries and escape paths; with both, a
 //! fixed formation of two fingers is caged exactly when it is a squeezing
-//! or a stretching cage.
+//! or a stretching cage, and [`fixed`] finds a motion at the fixed
+//! separation that frees an uncaged one.
 //!
 //! The graph, search, cage sets and queries never mention a dimension: they
 //! are generic over [`free_space::FreeSpace`], which only geometry implements.
@@ -38,6 +39,7 @@
 pub mod cage;
 pub mod critical;
 pub mod decompose;
+pub mod fixed;
 pub mod free_space;
 pub mod geometry;
 pub mod graph;

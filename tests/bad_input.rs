@@ -616,17 +616,6 @@ fn query_with_bad_scenario() {
     assert_rejected(&out, &["s.toml", "ring 0 intersects itself"]);
 }
 
-fn path(scenario: &Path, a: &str, b: &str) -> Output {
-    run(&[
-        "path".as_ref(),
-        scenario.as_os_str(),
-        "--a".as_ref(),
-        a.as_ref(),
-        "--b".as_ref(),
-        b.as_ref(),
-    ])
-}
-
 #[test]
 fn path_malformed_point() {
     let dir = TempDir::new("path-malformed");
@@ -638,11 +627,11 @@ fn path_malformed_point() {
         ("", "1,0", "--a", "expected 2 numbers, found 0"),
         ("-1,0", "1;0,0", "--b", "`1;0` is not a number"),
     ] {
-        let out = path(&scenario, a, b);
+        let out = path(&scenario, a, b, &[]);
         assert_rejected(&out, &[&format!("{flag} "), why]);
     }
     // A finger inside the object.
-    let out = path(&scenario, "0,0", "1,0");
+    let out = path(&scenario, "0,0", "1,0", &[]);
     assert_rejected(&out, &["finger a", "inside the object"]);
 }
 

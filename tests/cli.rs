@@ -546,21 +546,7 @@ fn path_shut_in_has_no_escape() {
         (&hole, "1.5,2", "2.5,2", vec!["a", "b"]),
         (&two, "2,2", "5,2", vec!["a", "b"]),
     ] {
-        let args = |json: bool| {
-            let mut v: Vec<&std::ffi::OsStr> = vec![
-                "path".as_ref(),
-                scenario.as_os_str(),
-                "--a".as_ref(),
-                a.as_ref(),
-                "--b".as_ref(),
-                b.as_ref(),
-            ];
-            if json {
-                v.push("--json".as_ref());
-            }
-            v
-        };
-        let out = run(&args(true));
+        let out = path(scenario, a, b, &["--json"]);
         let text = assert_ok(&out);
         assert!(out.stderr.is_empty(), "{}", stderr(&out));
         let v: Value = serde_json::from_str(text.trim()).expect("one JSON object");
@@ -572,7 +558,7 @@ fn path_shut_in_has_no_escape() {
             reason.contains("no escape") && reason.contains("infinite"),
             "{reason}"
         );
-        let text = assert_ok(&run(&args(false)));
+        let text = assert_ok(&path(scenario, a, b, &[]));
         assert!(text.starts_with("no escape path: "), "{text}");
         let who = if shut.len() == 2 {
             "both fingers are shut".to_string()

@@ -14,25 +14,6 @@ use common::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// A square C: outer [-2, 2]², cavity [-1.5, 1.5]², a mouth through the
-/// right wall (x from 1.5 to 2) for y in [y0, y1].
-fn c_shape(y0: f64, y1: f64) -> Rings {
-    vec![vec![
-        [-2.0, -2.0],
-        [2.0, -2.0],
-        [2.0, y0],
-        [1.5, y0],
-        [1.5, -1.5],
-        [-1.5, -1.5],
-        [-1.5, 1.5],
-        [1.5, 1.5],
-        [1.5, y1],
-        [2.0, y1],
-        [2.0, 2.0],
-        [-2.0, 2.0],
-    ]]
-}
-
 /// A bottle: cavity [-w, w] × [0, h] inside walls of thickness t, with a
 /// neck [-n, n] through the top wall.
 fn bottle(w: f64, h: f64, n: f64, t: f64) -> Rings {

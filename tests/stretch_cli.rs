@@ -1,6 +1,6 @@
 //! The `cage` binary's stretching outputs: `stretching_sets` in
 //! `solve --json`, the stretching fields of `query`, `path --stretch`, and
-//! the widest grasps in the SVG.
+//! the widest grasps in the SVG; `path --fixed`.
 //!
 //! `scenarios/two-components.toml`: two U's facing each other, the lower
 //! with cavity K1 = [-0.5, 0.5] × [0.3, 1.5] open at y = 1.5, the upper
@@ -91,19 +91,12 @@ fn query_reports_stretching_and_fixed_cages() {
 }
 
 fn stretch_path(scenario: &Path, a: &str, b: &str, json: bool) -> std::process::Output {
-    let mut args: Vec<&std::ffi::OsStr> = vec![
-        "path".as_ref(),
-        scenario.as_os_str(),
-        "--a".as_ref(),
-        a.as_ref(),
-        "--b".as_ref(),
-        b.as_ref(),
-        "--stretch".as_ref(),
-    ];
-    if json {
-        args.push("--json".as_ref());
-    }
-    run(&args)
+    let extra: &[&str] = if json {
+        &["--stretch", "--json"]
+    } else {
+        &["--stretch"]
+    };
+    path(scenario, a, b, extra)
 }
 
 #[test]
@@ -142,4 +135,73 @@ fn svg_draws_widest_grasps() {
     let svg = std::fs::read_to_string(&file).expect("svg written");
     assert_eq!(svg.matches(r#"class="stretching-set""#).count(), 1);
     assert!(svg.contains("σ*=1.8439"), "{svg}");
+}
+
+fn fixed_path(scenario: &Path, a: &str, b: &str, extra: &[&str]) -> std::process::Output {
+    let flags: Vec<&str> = std::iter::once("--fixed")
+        .chain(extra.iter().copied())
+        .collect();
+    path(scenario, a, b, &flags)
+}
+
+#[test]
+fn path_fixed_keeps_the_separation_out_of_both_cavities() {
+    // Both fingers in the lower cavity K1, 0.4 apart: neither cage (they
+    // may close, and one may leave through the mouth while the other
+    // stays). Held 0.4 apart they rise out of K1 and slide out sideways
+    // through the 0.2 gap between the U's, lying level.
+    let file = scenario("two-components.toml");
+    let out = fixed_path(&file, "-0.2,0.5", "0.2,0.5", &["--json"]);
+    let v: Value = serde_json::from_str(assert_ok(&out).trim()).expect("JSON");
+    assert_eq!(v["fixed_caged"], false, "{v}");
+    assert_close(num(&v["separation"]), 0.4);
+    let points = v["waypoints"].as_array().expect("waypoints");
+    assert_close(num(&points[0]["a"][0]), -0.2);
+    for p in points {
+        assert!((num(&p["separation"]) - 0.4).abs() <= 1e-9, "{p}");
+    }
+    // The object's bounds are [-1, 1.2] × [0, 3.2]: the path ends with
+    // both fingers beyond them.
+    let last = points.last().expect("a waypoint");
+    for f in ["a", "b"] {
+        let (x, y) = (num(&last[f][0]), num(&last[f][1]));
+        assert!(
+            !((-1.0..=1.2).contains(&x) && (0.0..=3.2).contains(&y)),
+            "{last}"
+        );
+    }
+    let text = assert_ok(&fixed_path(&file, "-0.2,0.5", "0.2,0.5", &[]));
+    assert!(text.starts_with("fixed-separation escape path:"), "{text}");
+}
+
+#[test]
+fn path_fixed_names_the_cage_that_holds() {
+    let file = scenario("two-components.toml");
+    // Pinching the upper U's top wall (thickness 0.3) 0.4 apart, below its
+    // δ*: a squeezing cage, so caged when fixed. An answer: exit 0.
+    let out = fixed_path(&file, "0.6,2.85", "0.6,3.25", &[]);
+    let text = assert_ok(&out);
+    assert!(text.contains("a squeezing cage"), "{text}");
+    // The far corners of the two cavities, wider than σ* = √3.4.
+    let out = fixed_path(&file, "-0.45,0.35", "0.65,2.85", &["--json"]);
+    let v: Value = serde_json::from_str(assert_ok(&out).trim()).expect("JSON");
+    assert_eq!(v["fixed_caged"], true, "{v}");
+    assert_eq!(v["stretch_caged"], true, "{v}");
+    assert_eq!(v["squeeze_caged"], false, "{v}");
+    assert!(v["escape_path"].is_null());
+    assert_close(num(&v["stretch_critical_distance"]), 3.4f64.sqrt());
+    // A search that gives up is not bad input: exit 1, saying so.
+    let out = fixed_path(&file, "-0.2,0.5", "0.2,0.5", &["--samples", "1"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("no fixed-separation escape path found in 1 samples"));
+    // --samples belongs to --fixed.
+    let out = run(&[
+        "path".as_ref(),
+        file.as_os_str(),
+        "--a=0,0".as_ref(),
+        "--b=1,1".as_ref(),
+        "--samples".as_ref(),
+        "5".as_ref(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
 }

@@ -11,6 +11,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use cagecheck::cage::{CageOrder, PathError, Placement};
+use cagecheck::fixed::{self, FixedPathError, FixedPathOptions};
 use cagecheck::free_space::FreeSpace;
 use cagecheck::object::Object;
 use cagecheck::report::{json, obj, svg, Listing};
@@ -81,8 +82,16 @@ enum Command {
         json: bool,
         /// A stretching escape path instead: separation never below the
         /// placement's stretching critical distance.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "fixed")]
         stretch: bool,
+        /// A fixed-separation escape path instead (fingers held at their
+        /// separation), searched for by a sampling planner when the
+        /// placement is neither a squeezing nor a stretching cage.
+        #[arg(long)]
+        fixed: bool,
+        /// With --fixed: the most samples the planner draws.
+        #[arg(long, value_name = "N", default_value_t = FixedPathOptions::default().max_samples, requires = "fixed")]
+        samples: usize,
     },
 }
 
@@ -315,11 +324,7 @@ fn stretch_summary<const D: usize, O, F: FreeSpace<D>>(s: &Solution<D, O, F>) ->
     );
     for set in sets {
         let w = &set.widest;
-        let sigma = if set.critical_distance.is_finite() {
-            format!("{:.6}", set.critical_distance)
-        } else {
-            "-inf".into()
-        };
+        let sigma = fmt_stretch(set.critical_distance);
         out += &format!(
             "  s{:<3} stretching critical distance {sigma}  widest a={} b={} separation {:.6}  {} nodes\n",
             set.id,
@@ -400,6 +405,14 @@ fn query<const D: usize, O, F: FreeSpace<D>>(
     Ok(())
 }
 
+/// The placement of `--a` and `--b`.
+fn placement<const D: usize>(a: &str, b: &str) -> Result<Placement<D>, Failure> {
+    Ok(Placement {
+        a: point::<D>(a, "a")?,
+        b: point::<D>(b, "b")?,
+    })
+}
+
 fn path<const D: usize, O, F: FreeSpace<D>>(
     s: &Solution<D, O, F>,
     a: &str,
@@ -407,10 +420,7 @@ fn path<const D: usize, O, F: FreeSpace<D>>(
     as_json: bool,
     out: &mut impl Write,
 ) -> Result<(), Failure> {
-    let x = Placement {
-        a: point::<D>(a, "a")?,
-        b: point::<D>(b, "b")?,
-    };
+    let x = placement::<D>(a, b)?;
     let p = match s.map.escape_path(&x) {
         Ok(p) => p,
         Err(PathError::ShutIn { fingers }) => {
@@ -430,18 +440,33 @@ fn path<const D: usize, O, F: FreeSpace<D>>(
             return Err(Failure::input(format!("placement a=({a}) b=({b}): {e}")));
         }
     };
-    if as_json {
-        writeln!(out, "{}", json::escape_path(&p)).map_err(Failure::stdout)?;
-        return Ok(());
-    }
-    writeln!(
-        out,
+    let header = format!(
         "escape path: {} waypoints, largest separation {:.6}",
         p.waypoints.len(),
         p.max_separation
+    );
+    print_path(
+        as_json.then(|| json::escape_path(&p)),
+        &header,
+        &p.waypoints,
+        out,
     )
-    .map_err(Failure::stdout)?;
-    waypoints(&p.waypoints, out)
+}
+
+/// Prints a path: its JSON when given, else its header line and waypoints.
+fn print_path<const D: usize>(
+    as_json: Option<serde_json::Value>,
+    header: &str,
+    w: &[Placement<D>],
+    out: &mut impl Write,
+) -> Result<(), Failure> {
+    match as_json {
+        Some(v) => writeln!(out, "{v}").map_err(Failure::stdout),
+        None => {
+            writeln!(out, "{header}").map_err(Failure::stdout)?;
+            waypoints(w, out)
+        }
+    }
 }
 
 /// Prints an escape path's waypoints, one per line.
@@ -467,26 +492,91 @@ fn stretch_path<const D: usize, O, F: FreeSpace<D>>(
     as_json: bool,
     out: &mut impl Write,
 ) -> Result<(), Failure> {
-    let x = Placement {
-        a: point::<D>(a, "a")?,
-        b: point::<D>(b, "b")?,
-    };
+    let x = placement::<D>(a, b)?;
     let p = s
         .stretch
         .escape_path(s.map.space(), &x)
         .map_err(|e| Failure::input(format!("placement a=({a}) b=({b}): {e}")))?;
-    if as_json {
-        writeln!(out, "{}", json::stretch_path(&p)).map_err(Failure::stdout)?;
-        return Ok(());
-    }
-    writeln!(
-        out,
+    let header = format!(
         "stretching escape path: {} waypoints, least separation {:.6}",
         p.waypoints.len(),
         p.min_separation
+    );
+    print_path(
+        as_json.then(|| json::stretch_path(&p)),
+        &header,
+        &p.waypoints,
+        out,
     )
-    .map_err(Failure::stdout)?;
-    waypoints(&p.waypoints, out)
+}
+
+/// Prints a fixed-separation escape path of one placement, or why there is
+/// none: a squeezing or stretching cage (an answer, exit 0), or a search
+/// that found nothing in its samples (exit 1).
+fn fixed_path<const D: usize, O, F: FreeSpace<D>>(
+    s: &Solution<D, O, F>,
+    a: &str,
+    b: &str,
+    samples: usize,
+    as_json: bool,
+    out: &mut impl Write,
+) -> Result<(), Failure> {
+    let x = placement::<D>(a, b)?;
+    let bad = |e: &dyn std::fmt::Display| Failure::input(format!("placement a=({a}) b=({b}): {e}"));
+    let squeeze = s.map.query(&x).map_err(|e| bad(&e))?;
+    let stretch = s.stretch.query(s.map.space(), &x).map_err(|e| bad(&e))?;
+    if squeeze.caged || stretch.caged {
+        let text = if as_json {
+            json::fixed_caged(&squeeze, &stretch).to_string()
+        } else if squeeze.caged {
+            format!(
+                "no fixed-separation escape: a squeezing cage (separation {:.6} < δ* {:.6}), so caged at the fixed separation",
+                squeeze.separation, squeeze.node_critical_distance
+            )
+        } else {
+            format!(
+                "no fixed-separation escape: a stretching cage (separation {:.6} > σ* {}), so caged at the fixed separation",
+                stretch.separation,
+                fmt_stretch(stretch.node_critical_distance)
+            )
+        };
+        writeln!(out, "{text}").map_err(Failure::stdout)?;
+        return Ok(());
+    }
+    let options = FixedPathOptions {
+        max_samples: samples,
+        ..FixedPathOptions::default()
+    };
+    let p = match fixed::guided_escape_path(&s.map, &s.stretch, &x, &options) {
+        Ok(p) => p,
+        Err(e @ FixedPathError::NotFound { .. }) => {
+            return Err(Failure::output(format!(
+                "placement a=({a}) b=({b}) is neither a squeezing nor a stretching cage, so a fixed-separation escape exists, but {e}; try more --samples"
+            )));
+        }
+        Err(e) => return Err(bad(&e)),
+    };
+    let header = format!(
+        "fixed-separation escape path: {} waypoints, separation {:.6} ({} samples)",
+        p.waypoints.len(),
+        p.separation,
+        p.samples
+    );
+    print_path(
+        as_json.then(|| json::fixed_path(&p)),
+        &header,
+        &p.waypoints,
+        out,
+    )
+}
+
+/// σ* as printed: a number, or `-inf` for a finger shut in.
+fn fmt_stretch(sigma: f64) -> String {
+    if sigma.is_finite() {
+        format!("{sigma:.6}")
+    } else {
+        "-inf".into()
+    }
 }
 
 fn main() -> ExitCode {
@@ -599,11 +689,17 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
             b,
             json: as_json,
             stretch,
-        } => match (solve(&scenario, args.strict)?.0, stretch) {
-            (Solved::Planar(s), false) => path(&s, &a, &b, as_json, &mut out)?,
-            (Solved::Spatial(s), false) => path(&s, &a, &b, as_json, &mut out)?,
-            (Solved::Planar(s), true) => stretch_path(&s, &a, &b, as_json, &mut out)?,
-            (Solved::Spatial(s), true) => stretch_path(&s, &a, &b, as_json, &mut out)?,
+            fixed,
+            samples,
+        } => match (solve(&scenario, args.strict)?.0, stretch, fixed) {
+            (Solved::Planar(s), false, false) => path(&s, &a, &b, as_json, &mut out)?,
+            (Solved::Spatial(s), false, false) => path(&s, &a, &b, as_json, &mut out)?,
+            (Solved::Planar(s), true, _) => stretch_path(&s, &a, &b, as_json, &mut out)?,
+            (Solved::Spatial(s), true, _) => stretch_path(&s, &a, &b, as_json, &mut out)?,
+            (Solved::Planar(s), false, true) => fixed_path(&s, &a, &b, samples, as_json, &mut out)?,
+            (Solved::Spatial(s), false, true) => {
+                fixed_path(&s, &a, &b, samples, as_json, &mut out)?
+            }
         },
     }
     Ok(ExitCode::SUCCESS)

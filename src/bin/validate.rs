@@ -327,10 +327,11 @@ fn screen(v: &Validation, dir: &Path) -> String {
         v.scenario,
         if v.failures.is_empty() { "ok" } else { "FAILED" },
         format_args!(
-            "({} trials, {} violations, {} confirmed, {} unconfirmed, {:.1}% invalid, {:.0} trials/s)",
+            "({} trials, {} violations, {}+{} confirmed, {} unconfirmed, {:.1}% invalid, {:.0} trials/s)",
             s.trials,
             s.violations.len(),
-            s.confirmed_by_escape + s.confirmed_by_replay,
+            s.confirmed_by_escape,
+            s.confirmed_by_replay,
             s.unconfirmed,
             100.0 * s.invalid_share,
             v.timings.trials_per_second,

@@ -4,6 +4,7 @@ use serde_json::{json, Map, Value};
 
 use super::Listing;
 use crate::cage::{Answer, CageSet, EscapePath, Finger, PathError, Placement};
+use crate::fixed::FixedPath;
 use crate::free_space::FreeSpace;
 use crate::graph::Graph;
 use crate::object::repair::Repairs;
@@ -490,6 +491,30 @@ pub fn stretch_path<const D: usize>(p: &StretchPath<D>) -> Value {
         "stretch_critical_distance": stretch_distance(p.min_separation),
         "min_separation": stretch_distance(p.min_separation),
         "waypoints": p.waypoints.iter().map(placement).collect::<Vec<_>>(),
+    })
+}
+
+/// A fixed-separation escape path.
+pub fn fixed_path<const D: usize>(p: &FixedPath<D>) -> Value {
+    json!({
+        "fixed_caged": false,
+        "separation": p.separation,
+        "samples": p.samples,
+        "waypoints": p.waypoints.iter().map(placement).collect::<Vec<_>>(),
+    })
+}
+
+/// A placement caged at its fixed separation (a squeezing or a stretching
+/// cage): no escape path, and which cage it is.
+pub fn fixed_caged(squeeze: &Answer, stretch: &StretchAnswer) -> Value {
+    json!({
+        "fixed_caged": true,
+        "squeeze_caged": squeeze.caged,
+        "stretch_caged": stretch.caged,
+        "separation": squeeze.separation,
+        "critical_distance": distance(squeeze.node_critical_distance),
+        "stretch_critical_distance": stretch_distance(stretch.node_critical_distance),
+        "escape_path": null,
     })
 }
 

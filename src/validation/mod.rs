@@ -16,6 +16,7 @@ use crate::compare::{
     ReplayRecord, Summary, TrialRecord,
 };
 use crate::decompose::{plane, space};
+use crate::fixed::{self, FixedPathOptions};
 use crate::free_space::FreeSpace;
 use crate::object::Object;
 use crate::record::{Scene, TrialTrace};
@@ -312,55 +313,64 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
     let clock = Instant::now();
     // Replays belong to the first shard so that merged shards hold each once.
     let replays: Vec<ReplayRecord> = if options.replay && shard.is_none_or(|s| s.index == 1) {
+        let fixed_tested = options.modes.contains(&Mode::Fixed);
+        let replayed =
+            |i: usize, kind, critical_distance, waypoints: &[crate::cage::Placement<D>]| {
+                let pen = replay(engine, waypoints);
+                ReplayRecord {
+                    placement: i,
+                    kind,
+                    separation: placements[i].predicted.separation,
+                    critical_distance,
+                    max_penetration: pen,
+                    confirmed: pen <= physics.penetration_tolerance,
+                }
+            };
+        // Per placement: the squeezing escape if clearly free by δ*; with
+        // fixed fingers tested, the stretching escape if clearly free by
+        // σ*, and a fixed-separation escape if clearly free by both.
         placements
             .par_iter()
             .enumerate()
-            .filter(|(_, p)| {
-                classify(
-                    p.predicted.separation,
-                    p.predicted.node_critical_distance,
-                    tau,
-                ) == Class::ClearlyFree
+            .flat_map_iter(|(i, p)| {
+                let (x, d) = (&p.placement, p.predicted.separation);
+                let squeezing = classify(d, p.predicted.node_critical_distance, tau);
+                let stretching = classify_stretch(d, stretch[i], tau);
+                let mut out = Vec::new();
+                if squeezing == Class::ClearlyFree {
+                    if let Ok(path) = solution.map.escape_path(x) {
+                        let critical = p.predicted.critical_distance;
+                        out.push(replayed(
+                            i,
+                            ReplayKind::Squeezing,
+                            critical,
+                            &path.waypoints,
+                        ));
+                    }
+                }
+                if fixed_tested && stretching == Class::ClearlyFree {
+                    if let Ok(path) = solution.stretch.escape_path(solution.map.space(), x) {
+                        out.push(replayed(
+                            i,
+                            ReplayKind::Stretching,
+                            stretch[i],
+                            &path.waypoints,
+                        ));
+                    }
+                }
+                if fixed_tested && classify_fixed(squeezing, stretching) == Class::ClearlyFree {
+                    let plan = FixedPathOptions {
+                        seed: options.seed ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15),
+                        ..FixedPathOptions::default()
+                    };
+                    let path =
+                        fixed::guided_escape_path(&solution.map, &solution.stretch, x, &plan);
+                    if let Ok(path) = path {
+                        out.push(replayed(i, ReplayKind::Fixed, d, &path.waypoints));
+                    }
+                }
+                out
             })
-            .filter_map(|(i, p)| {
-                let path = solution.map.escape_path(&p.placement).ok()?;
-                let pen = replay(engine, &path.waypoints);
-                Some(ReplayRecord {
-                    placement: i,
-                    kind: ReplayKind::Squeezing,
-                    separation: p.predicted.separation,
-                    critical_distance: p.predicted.critical_distance,
-                    max_penetration: pen,
-                    confirmed: pen <= physics.penetration_tolerance,
-                })
-            })
-            .chain(
-                // The stretching escape of placements clearly free by σ*,
-                // when fixed fingers are tested.
-                placements
-                    .par_iter()
-                    .enumerate()
-                    .filter(|(i, p)| {
-                        options.modes.contains(&Mode::Fixed)
-                            && classify_stretch(p.predicted.separation, stretch[*i], tau)
-                                == Class::ClearlyFree
-                    })
-                    .filter_map(|(i, p)| {
-                        let path = solution
-                            .stretch
-                            .escape_path(solution.map.space(), &p.placement)
-                            .ok()?;
-                        let pen = replay(engine, &path.waypoints);
-                        Some(ReplayRecord {
-                            placement: i,
-                            kind: ReplayKind::Stretching,
-                            separation: p.predicted.separation,
-                            critical_distance: stretch[i],
-                            max_penetration: pen,
-                            confirmed: pen <= physics.penetration_tolerance,
-                        })
-                    }),
-            )
             .collect()
     } else {
         Vec::new()

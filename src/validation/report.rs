@@ -54,12 +54,17 @@ pub fn markdown(v: &Validation, links: &[(&str, &str)]) -> String {
         "- **violations** (clearly caged yet escaped): {}",
         s.violations.len()
     );
-    let by_mode: Vec<String> = s
-        .unconfirmed_by_mode
-        .iter()
-        .map(|(m, n)| format!("{n} {m}"))
-        .collect();
-    let _ = writeln!(out, "- confirmed: {} clearly free trials escaped; {} escape paths replayed clear (deepest penetration {:.3} radii); {} clearly free trials held ({})", s.confirmed_by_escape, s.confirmed_by_replay, s.replay_max_penetration, s.unconfirmed, if by_mode.is_empty() { "none".to_string() } else { by_mode.join(", ") });
+    let by_mode = |m: &std::collections::BTreeMap<crate::sim::Mode, usize>| {
+        if m.is_empty() {
+            "none".to_string()
+        } else {
+            m.iter()
+                .map(|(m, n)| format!("{n} {m}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    };
+    let _ = writeln!(out, "- confirmed: {} clearly free trials escaped; {} escape paths replayed clear (deepest penetration {:.3} radii); {} clearly free trials held ({}), of which {} unconfirmed, their escape not replayed clear either ({})", s.confirmed_by_escape, s.confirmed_by_replay, s.replay_max_penetration, s.held_free, by_mode(&s.held_free_by_mode), s.unconfirmed, by_mode(&s.unconfirmed_by_mode));
     let _ = writeln!(
         out,
         "- {:.1} trials/s on {} threads; solve {:.3} s, trials {:.2} s, replays {:.2} s",

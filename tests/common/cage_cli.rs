@@ -79,16 +79,22 @@ pub fn query(scenario: &Path, placements: &str) -> Vec<Value> {
 }
 
 /// `cage path SCENARIO --a A --b B --json`.
-pub fn path_json(scenario: &Path, a: &str, b: &str) -> Value {
-    let text = run_ok(&[
+/// Runs `cage path SCENARIO --a A --b B` with `extra` flags.
+pub fn path(scenario: &Path, a: &str, b: &str, extra: &[&str]) -> Output {
+    let mut args: Vec<&OsStr> = vec![
         "path".as_ref(),
         scenario.as_os_str(),
         "--a".as_ref(),
         a.as_ref(),
         "--b".as_ref(),
         b.as_ref(),
-        "--json".as_ref(),
-    ]);
+    ];
+    args.extend(extra.iter().map(OsStr::new));
+    run(&args)
+}
+
+pub fn path_json(scenario: &Path, a: &str, b: &str) -> Value {
+    let text = assert_ok(&path(scenario, a, b, &["--json"]));
     assert_eq!(text.trim().lines().count(), 1, "{text}");
     serde_json::from_str(text.trim()).expect("valid JSON")
 }

@@ -75,6 +75,25 @@ pub fn i_beam(w_f: f64, w: f64, t: f64, h: f64) -> Rings {
     ]]
 }
 
+/// A square C: outer [-2, 2]², cavity [-1.5, 1.5]², a mouth through the
+/// right wall (x from 1.5 to 2) for y in [y0, y1].
+pub fn c_shape(y0: f64, y1: f64) -> Rings {
+    vec![vec![
+        [-2.0, -2.0],
+        [2.0, -2.0],
+        [2.0, y0],
+        [1.5, y0],
+        [1.5, -1.5],
+        [-1.5, -1.5],
+        [-1.5, 1.5],
+        [1.5, 1.5],
+        [1.5, y1],
+        [2.0, y1],
+        [2.0, 2.0],
+        [-2.0, 2.0],
+    ]]
+}
+
 /// A U open upwards: outer [-l, l] × [0, h], cavity [-c, c] × [b, h].
 pub fn u_shape(l: f64, c: f64, b: f64, h: f64) -> Rings {
     vec![vec![

@@ -213,6 +213,11 @@ fn segment_hits(p: [f64; 3], q: [f64; 3], tri: &[[f64; 3]; 3], eps: f64) -> Opti
     (u >= -eps && v >= -eps && u + v <= 1.0 + eps && (-eps..=1.0 + eps).contains(&t)).then_some(t)
 }
 
+/// True when segment pq crosses or touches a triangle.
+pub fn segment_crosses(tris: &[[[f64; 3]; 3]], p: [f64; 3], q: [f64; 3]) -> bool {
+    tris.iter().any(|t| segment_hits(p, q, t, 0.0).is_some())
+}
+
 /// Ray parity along a fixed skew direction.
 pub fn inside(tris: &[[[f64; 3]; 3]], p: [f64; 3]) -> bool {
     let far = [
