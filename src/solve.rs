@@ -1,8 +1,11 @@
 //! The whole pipeline, in either dimension: grow → decompose → graph →
 //! critical distances → cage sets, with stage timings and, for round
 //! fingers, the bracket from inner and outer approximations of the grown
-//! object (docs/NOTES.md, note 8). A progress hook hears each stage start
-//! and finish (the library draws nothing).
+//! object (docs/NOTES.md, note 8). With `simplify = K` a polyhedron is
+//! replaced by nested inner and outer approximations of at most K
+//! triangles ([`crate::object::simplify`]), feeding the same bracket
+//! (note 12). A progress hook hears each stage start and finish (the
+//! library draws nothing).
 
 use std::time::{Duration, Instant};
 
@@ -14,6 +17,7 @@ use crate::free_space::FreeSpace;
 use crate::geometry::Aabb;
 use crate::graph::Graph;
 use crate::object::plane::{sides_for_tolerance, PolygonError, PolygonalObject};
+use crate::object::simplify::{simplify, Simplification, SimplifyError, BOX_TRIANGLES};
 use crate::object::space::{
     subdivisions_for_tolerance, GrownPolyhedron, MeshError, PolyhedralObject,
 };
@@ -37,6 +41,12 @@ pub struct SolverOptions {
     /// `chord_tolerance`, at most 1.
     #[serde(default)]
     pub sphere_subdivisions: Option<u32>,
+    /// Polyhedra: solve on nested approximations of at most this many
+    /// triangles each instead of the object (the answer from the inner
+    /// one, each cage set's bracket from the outer one); `None` solves the
+    /// object itself.
+    #[serde(default)]
+    pub simplify: Option<usize>,
 }
 
 fn default_margin() -> f64 {
@@ -53,6 +63,7 @@ impl Default for SolverOptions {
             box_margin: default_margin(),
             chord_tolerance: default_tolerance(),
             sphere_subdivisions: None,
+            simplify: None,
         }
     }
 }
@@ -84,6 +95,13 @@ impl SolverOptions {
                 why: "must be 0, 1, 2 or 3",
             });
         }
+        if let Some(k) = self.simplify.filter(|&k| k < BOX_TRIANGLES) {
+            return Err(InvalidOption {
+                key: "simplify",
+                value: k as f64,
+                why: "must be at least 12 (the triangles of one box)",
+            });
+        }
         Ok(())
     }
 }
@@ -108,11 +126,15 @@ pub enum SolveError {
     Mesh(#[from] MeshError),
     #[error(transparent)]
     SpatialDecompose(#[from] SpatialDecomposeError),
+    #[error(transparent)]
+    Simplify(#[from] SimplifyError),
 }
 
 /// Wall-clock time of each stage.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Timings {
+    /// Building the inner and outer approximations (`simplify`).
+    pub simplify: Duration,
     /// Growing the object by the finger radius (both approximations).
     pub grow: Duration,
     /// The convex decomposition of the free space.
@@ -130,10 +152,17 @@ pub struct Timings {
 impl Timings {
     /// Sum of the stages.
     pub fn total(&self) -> Duration {
-        self.grow + self.decompose + self.preprocess + self.search + self.report + self.stretch
+        self.simplify
+            + self.grow
+            + self.decompose
+            + self.preprocess
+            + self.search
+            + self.report
+            + self.stretch
     }
 
     fn add(&mut self, o: &Timings) {
+        self.simplify += o.simplify;
         self.grow += o.grow;
         self.decompose += o.decompose;
         self.preprocess += o.preprocess;
@@ -146,6 +175,8 @@ impl Timings {
 /// A stage of the pipeline.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stage {
+    /// Building the inner and outer approximations (`simplify`).
+    Simplify,
     /// Growing the object by the finger radius.
     Grow,
     /// The convex decomposition of the free space; counts cells.
@@ -162,6 +193,7 @@ impl Stage {
     /// The stage's name in words.
     pub fn name(self) -> &'static str {
         match self {
+            Stage::Simplify => "simplify",
             Stage::Grow => "grow",
             Stage::Decompose => "decompose",
             Stage::Graph => "edge weights",
@@ -170,10 +202,11 @@ impl Stage {
         }
     }
 
-    /// What the stage's counts count (`None` for growth).
+    /// What the stage's counts count (`None` for simplification and
+    /// growth).
     pub fn unit(self) -> Option<&'static str> {
         match self {
-            Stage::Grow => None,
+            Stage::Simplify | Stage::Grow => None,
             Stage::Decompose => Some("cells"),
             Stage::Graph | Stage::Search => Some("edges"),
             Stage::CageSets => Some("nodes"),
@@ -185,9 +218,9 @@ impl Stage {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Pass {
     /// The inner approximation: the answer (the only pass for point
-    /// fingers).
+    /// fingers on an object solved as it is).
     Answer,
-    /// The outer approximation, for the round-finger bracket.
+    /// The outer approximation, for the bracket.
     Bracket,
 }
 
@@ -236,7 +269,8 @@ fn stage<T>(
     (out, elapsed)
 }
 
-/// Bounds on the exact critical distance of a cage set for round fingers.
+/// Bounds on the exact critical distance of a cage set, for round fingers
+/// or a simplified object.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bracket {
     /// The set's critical distance on the inner (smaller) object: the
@@ -261,8 +295,12 @@ pub struct Solution<const D: usize, O, F: FreeSpace<D>> {
     pub map: CageMap<D, F>,
     /// The stretching answer on `grown`.
     pub stretch: StretchMap<D>,
-    /// Per cage set of `map`, when the radius is positive.
+    /// Per cage set of `map`, when the radius is positive or the object
+    /// was simplified.
     pub brackets: Option<Vec<Bracket>>,
+    /// The inner and outer approximations the problem was solved on
+    /// (`simplify = K`): `grown` and `map` are then on the inner one.
+    pub simplification: Option<Simplification>,
     pub timings: Timings,
 }
 
@@ -318,12 +356,15 @@ fn solve_space<const D: usize, F: FreeSpace<D>, E>(
 }
 
 /// The pipeline from growth on, the same in both dimensions: grows the
-/// object with the stand-in fitting the finger from inside (and, for round
-/// fingers, from outside), boxes the larger with `options.box_margin`, and
-/// solves both, matching cage sets into brackets, telling `hook`.
+/// object with the stand-in fitting the finger from inside (and, when
+/// `bracketed`, from outside: `grow` then gives the outer approximation),
+/// boxes the larger with `options.box_margin`, and solves both, matching
+/// cage sets into brackets, telling `hook`.
+#[allow(clippy::too_many_arguments)]
 fn solve_grown<const D: usize, O: Clone, F: FreeSpace<D>>(
     object: &O,
     radius: f64,
+    bracketed: bool,
     options: &SolverOptions,
     hook: Hook,
     grow: impl Fn(Fit) -> Result<F::Obstacle, SolveError>,
@@ -339,7 +380,7 @@ fn solve_grown<const D: usize, O: Clone, F: FreeSpace<D>>(
         |_| None,
     );
     let grown = grown?;
-    let outer = if radius > 0.0 {
+    let outer = if bracketed {
         let (outer, elapsed) = stage(
             hook,
             Pass::Bracket,
@@ -375,6 +416,7 @@ fn solve_grown<const D: usize, O: Clone, F: FreeSpace<D>>(
         map,
         stretch,
         brackets,
+        simplification: None,
         timings,
     })
 }
@@ -400,11 +442,15 @@ pub fn solve_planar_with_progress(
     options: &SolverOptions,
     hook: Hook,
 ) -> Result<PlanarSolution, SolveError> {
+    if options.simplify.is_some() {
+        return Err(SimplifyError::Polygon.into());
+    }
     let size = object.bounds().longest_side();
     let sides = sides_for_tolerance(radius, options.chord_tolerance * size);
     solve_grown(
         object,
         radius,
+        radius > 0.0,
         options,
         hook,
         |fit| Ok(object.grown(radius, sides, fit)?),
@@ -421,6 +467,18 @@ pub fn solve_planar_with_progress(
 /// is the inscribed one and the circumscribed one supplies each cage set's
 /// [`Bracket`]. The subdivision level is `options.sphere_subdivisions`, or
 /// else the least meeting the chord tolerance, at most 1.
+///
+/// With `options.simplify = Some(K)` the object is first replaced by its
+/// inner and outer approximations of at most K triangles
+/// ([`simplify`](crate::object::simplify::simplify)): the answer is solved
+/// on the inner one (grown by the inscribed ball), each cage set's bracket
+/// comes from the outer one (grown by the circumscribed ball). Since inner
+/// ⊆ object ⊆ outer, a placement free in the object that the answer calls
+/// caged is caged (its δ* is at most the exact one), and the stretching
+/// answer on the inner object is safe the same way: there σ* is at least
+/// the exact one (note 12), so a placement it calls stretch-caged is.
+/// A placement between the inner approximation and the object is not a
+/// placement at all; the answer says nothing about it.
 pub fn solve_spatial(
     object: &PolyhedralObject,
     radius: f64,
@@ -440,15 +498,44 @@ pub fn solve_spatial_with_progress(
     let level = options
         .sphere_subdivisions
         .unwrap_or_else(|| subdivisions_for_tolerance(radius, options.chord_tolerance * size));
-    solve_grown(
+    let Some(budget) = options.simplify else {
+        return solve_grown(
+            object,
+            radius,
+            radius > 0.0,
+            options,
+            hook,
+            |fit| Ok(object.grown(radius, level, fit)?),
+            GrownPolyhedron::bounds,
+            |grown, bounds| Ok(SpatialFreeSpace::new(grown, bounds)?),
+        );
+    };
+    let (simplified, elapsed) = stage(
+        hook,
+        Pass::Answer,
+        Stage::Simplify,
+        None,
+        || simplify(object, budget),
+        |_| None,
+    );
+    let simplified = simplified?;
+    let (inner, outer) = (&simplified.inner.object, &simplified.outer.object);
+    let mut solution = solve_grown(
         object,
         radius,
+        true,
         options,
         hook,
-        |fit| Ok(object.grown(radius, level, fit)?),
+        |fit| match fit {
+            Fit::Inscribed => Ok(inner.grown(radius, level, fit)?),
+            Fit::Circumscribed => Ok(outer.grown(radius, level, fit)?),
+        },
         GrownPolyhedron::bounds,
         |grown, bounds| Ok(SpatialFreeSpace::new(grown, bounds)?),
-    )
+    )?;
+    solution.timings.simplify = elapsed;
+    solution.simplification = Some(simplified);
+    Ok(solution)
 }
 
 /// Matches each outer cage set to the inner set holding its tightest

@@ -282,7 +282,7 @@ fn progress_hook_hears_every_stage() {
                 let (space, graph) = (s.map.space(), s.map.graph());
                 use cagecheck::free_space::FreeSpace;
                 let expected = match stage {
-                    Stage::Grow => None,
+                    Stage::Simplify | Stage::Grow => None,
                     Stage::Decompose => Some(space.cell_count()),
                     Stage::Graph | Stage::Search => Some(graph.edge_count()),
                     Stage::CageSets => Some(graph.node_count()),

@@ -60,6 +60,12 @@ enum Command {
         /// and the picture; the JSON keeps every set and marks them.
         #[arg(long, value_name = "F", allow_hyphen_values = true)]
         min_depth: Option<String>,
+        /// Polyhedral scenarios: solve on nested inner and outer
+        /// approximations of at most K triangles each (the answer from the
+        /// inner one, a bracket per cage set from the outer one); overrides
+        /// `[solver] simplify`.
+        #[arg(long, value_name = "K", allow_hyphen_values = true)]
+        simplify: Option<String>,
     },
     /// Answer placements read from a file (`ax ay bx by`, or `ax ay az bx by bz`
     /// for polyhedra, per line) as JSON Lines.
@@ -206,13 +212,39 @@ enum Solved {
     Spatial(Box<SpatialSolution>),
 }
 
-/// Solves a scenario, showing progress on a terminal.
-fn solve(path: &Path, strict: bool) -> Result<(Solved, Vec<String>), Failure> {
+/// `--simplify K`: a whole number of at least 12; a bad value is bad input.
+fn simplify_budget(text: &str) -> Result<usize, Failure> {
+    let k = text.trim().parse::<usize>().map_err(|_| {
+        Failure::input(format!(
+            "--simplify {text}: not a whole number of triangles"
+        ))
+    })?;
+    let options = cagecheck::solve::SolverOptions {
+        simplify: Some(k),
+        ..Default::default()
+    };
+    options
+        .check()
+        .map_err(|e| Failure::input(format!("--simplify {text}: {}", e.why)))?;
+    Ok(k)
+}
+
+/// Solves a scenario (with `simplify` overriding its `[solver] simplify`),
+/// showing progress on a terminal.
+fn solve(
+    path: &Path,
+    strict: bool,
+    simplify: Option<usize>,
+) -> Result<(Solved, Vec<String>), Failure> {
     let (scenario, object) = load_object(path, strict)?;
     let bad = |e: cagecheck::solve::SolveError| Failure::input(format!("{}: {e}", path.display()));
     let progress = SolveProgress::new();
     let hook = |p| progress.show(p);
-    let (r, options) = (scenario.fingers.radius, &scenario.solver);
+    let mut options = scenario.solver;
+    if simplify.is_some() {
+        options.simplify = simplify;
+    }
+    let (r, options) = (scenario.fingers.radius, &options);
     let solved = match object {
         Object::Planar(o) => solve_planar_with_progress(&o, r, options, &hook)
             .map(|s| (Solved::Planar(s.into()), Vec::new())),
@@ -292,7 +324,12 @@ fn summary<const D: usize, O, F: FreeSpace<D>>(
     let t = &s.timings;
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
     out += &format!(
-        "timings: grow {:.2} ms, decompose {:.2} ms, preprocess {:.2} ms, search {:.2} ms, cage sets {:.2} ms, total {:.2} ms\n",
+        "timings: {}grow {:.2} ms, decompose {:.2} ms, preprocess {:.2} ms, search {:.2} ms, cage sets {:.2} ms, total {:.2} ms\n",
+        if t.simplify.is_zero() {
+            String::new()
+        } else {
+            format!("simplify {:.2} ms, ", ms(t.simplify))
+        },
         ms(t.grow),
         ms(t.decompose),
         ms(t.preprocess),
@@ -303,7 +340,27 @@ fn summary<const D: usize, O, F: FreeSpace<D>>(
     out
 }
 
-/// Parses `count` numbers separated by commas and/or white space.
+/// The simplification's lines: the budget, then each approximation's level,
+/// boxes, triangles and volume against the object's.
+fn simplification(x: &cagecheck::object::simplify::Simplification, object_volume: f64) -> String {
+    let side = |name: &str, a: &cagecheck::object::simplify::Approximation| {
+        format!(
+            "  {name}: level {} (cell side {:.6}), {} boxes, {} triangles, volume {:.6}\n",
+            a.level,
+            a.cell_side,
+            a.boxes,
+            a.triangles(),
+            a.object.volume()
+        )
+    };
+    format!(
+        "simplified to at most {} triangles (object volume {object_volume:.6}; the answer is the inner one's, brackets from the outer):\n{}{}",
+        x.budget,
+        side("inner", &x.inner),
+        side("outer", &x.outer)
+    )
+}
+
 /// The stretching sets, one line each, after their count and search time.
 fn stretch_summary<const D: usize, O, F: FreeSpace<D>>(s: &Solution<D, O, F>) -> String {
     let sets = s.stretch.stretching_sets();
@@ -332,6 +389,7 @@ fn stretch_summary<const D: usize, O, F: FreeSpace<D>>(s: &Solution<D, O, F>) ->
     out
 }
 
+/// Parses `count` numbers separated by commas and/or white space.
 fn numbers(text: &str, count: usize) -> Result<Vec<f64>, String> {
     let parts: Vec<&str> = text
         .split(|c: char| c == ',' || c.is_whitespace())
@@ -505,9 +563,11 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
             verbose,
             sort,
             min_depth,
+            simplify,
         } => {
             let listing = listing(sort, min_depth.as_deref())?;
-            let (s, notes) = solve(&scenario, args.strict)?;
+            let budget = simplify.as_deref().map(simplify_budget).transpose()?;
+            let (s, notes) = solve(&scenario, args.strict, budget)?;
             if verbose {
                 for n in &notes {
                     eprintln!("note: {n}");
@@ -573,6 +633,10 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
                         for line in s.object.repairs().lines() {
                             writeln!(out, "repaired: {line}").map_err(Failure::stdout)?;
                         }
+                        if let Some(x) = &s.simplification {
+                            write!(out, "{}", simplification(x, s.object.volume()))
+                                .map_err(Failure::stdout)?;
+                        }
                     }
                     if let Some(file) = mesh {
                         cli::write_atomic(&file, obj::spatial(s, &listing).as_bytes())?;
@@ -588,7 +652,7 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
             std::fs::metadata(&placements).map_err(|e| {
                 Failure::input(format!("{}: cannot read: {e}", placements.display()))
             })?;
-            match solve(&scenario, args.strict)?.0 {
+            match solve(&scenario, args.strict, None)?.0 {
                 Solved::Planar(s) => query(&s, &placements, &mut out)?,
                 Solved::Spatial(s) => query(&s, &placements, &mut out)?,
             }
@@ -599,7 +663,7 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
             b,
             json: as_json,
             stretch,
-        } => match (solve(&scenario, args.strict)?.0, stretch) {
+        } => match (solve(&scenario, args.strict, None)?.0, stretch) {
             (Solved::Planar(s), false) => path(&s, &a, &b, as_json, &mut out)?,
             (Solved::Spatial(s), false) => path(&s, &a, &b, as_json, &mut out)?,
             (Solved::Planar(s), true) => stretch_path(&s, &a, &b, as_json, &mut out)?,

@@ -4,11 +4,13 @@
 //! objects (closed meshes, or meshes [`repair`]ed into the solid their
 //! winding number bounds), read from OBJ, OFF and STL by [`mesh_format`].
 //! Both grow by a polygonal (polyhedral) stand-in for the finger's disc
-//! (ball) that [`Fit`]s it from inside or outside.
+//! (ball) that [`Fit`]s it from inside or outside. [`simplify`] gives a
+//! polyhedron's nested inner and outer approximations of few triangles.
 
 pub mod mesh_format;
 pub mod plane;
 pub mod repair;
+pub mod simplify;
 pub mod space;
 
 use plane::PolygonalObject;

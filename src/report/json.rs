@@ -7,6 +7,7 @@ use crate::cage::{Answer, CageSet, EscapePath, Finger, PathError, Placement};
 use crate::free_space::FreeSpace;
 use crate::graph::Graph;
 use crate::object::repair::Repairs;
+use crate::object::simplify::{Approximation, Simplification};
 use crate::solve::{Bracket, PlanarSolution, Solution, SpatialSolution, Timings};
 use crate::stretch::{StretchAnswer, StretchPath, StretchingSet};
 
@@ -35,6 +36,7 @@ fn millis(d: std::time::Duration) -> f64 {
 /// Stage timings in milliseconds.
 pub fn timings(t: &Timings) -> Value {
     json!({
+        "simplify_ms": millis(t.simplify),
         "grow_ms": millis(t.grow),
         "decompose_ms": millis(t.decompose),
         "preprocess_ms": millis(t.preprocess),
@@ -432,9 +434,30 @@ fn spatial_frame(s: &SpatialSolution) -> Value {
             "partition_leaves": stats.leaves,
             "components": stats.components,
             "repairs": repairs(s.object.repairs()),
+            "simplification": s.simplification.as_ref().map_or(Value::Null, |x| simplification(x, s.object.volume())),
         }),
     );
     v
+}
+
+/// The budget and both approximations (level, cell side, boxes,
+/// triangles, volume), beside the object's volume.
+pub fn simplification(s: &Simplification, object_volume: f64) -> Value {
+    let side = |a: &Approximation| {
+        json!({
+            "level": a.level,
+            "cell_side": a.cell_side,
+            "boxes": a.boxes,
+            "triangles": a.triangles(),
+            "volume": a.object.volume(),
+        })
+    };
+    json!({
+        "budget": s.budget,
+        "object_volume": object_volume,
+        "inner": side(&s.inner),
+        "outer": side(&s.outer),
+    })
 }
 
 /// What was repaired in the input mesh (input face indices).
