@@ -21,6 +21,7 @@
 //! box_margin = 0.5                # box = object bounds + this × longest side, each way
 //! chord_tolerance = 1e-4          # arc approximation error / object size (r > 0)
 //! sphere_subdivisions = 1         # polyhedra, r > 0: icosphere level of the ball (0-3)
+//! simplify = 2000                 # polyhedra: solve nested approximations of <= this many triangles
 //! ```
 //!
 //! Unknown keys and wrong types are rejected with the key's line and column.

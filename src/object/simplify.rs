@@ -9,8 +9,9 @@
 //! connected sets (cells sharing a face), each wholly inside or wholly
 //! outside the object, classified by the winding number at one cell centre
 //! (a cell in an inside or outside cell of level L − 1 inherits its
-//! label, and so does the connected set it belongs to). At level L the inner approximation is the union of the inside
-//! cells, the outer one the union of the inside and the surface cells.
+//! label, and so does the connected set it belongs to). At level L the
+//! inner approximation is the union of the inside cells, the outer one the
+//! union of the inside and the surface cells.
 //!
 //! Why this is guaranteed. The object's surface must be a 2-cycle: every
 //! edge used as often in one direction as in the other
@@ -31,8 +32,11 @@
 //! 12 triangles per box; [`PolyhedralObject::repaired`] makes the solid
 //! (touching boxes are unioned by the winding number). Grid coordinates are
 //! `min + side × (i / 2^L)`, one rounding from an exact dyadic fraction, so
-//! a grid point has the same coordinates at every level; the margin (1e-9
-//! of the cube's side) is far above that rounding and that of the test.
+//! a grid point has the same coordinates at every level. The margin (1e-9
+//! of the cube's side plus the largest coordinate's magnitude) is far
+//! above that rounding and that of the test, so a triangle that meets a
+//! cell is never missed; the boxes written are the cells tested (the same
+//! rounded coordinates), never larger.
 //!
 //! The level of each approximation is chosen on its own: the finest level
 //! such that it and every coarser level fit in the budget. A larger budget
@@ -51,8 +55,9 @@ pub const MAX_LEVEL: u32 = 8;
 /// Triangles of one box: the least budget.
 pub const BOX_TRIANGLES: usize = 12;
 
-/// How far each cell is grown, as a fraction of the cube's side, before it
-/// is tested against the triangles.
+/// How far each cell is grown before it is tested against the triangles,
+/// as a fraction of the cube's side plus the magnitude of its farthest
+/// corner's largest coordinate.
 pub const MARGIN: f64 = 1e-9;
 
 /// Why an object could not be simplified within a budget.
@@ -61,7 +66,7 @@ pub enum SimplifyError {
     #[error("simplify = {budget}: at least {BOX_TRIANGLES} triangles are needed (one box)")]
     TooFew { budget: usize },
     #[error(
-        "simplify = {budget}: the inner approximation is empty at every grid level that fits (the object is thinner than a cell of side {side:e} at level {level}); the least budget with a non-empty inner approximation is {least}"
+        "simplify = {budget}: the inner approximation is empty at every grid level that fits (up to level {level}, cells of side {side}, every cell inside the object meets its surface); the least budget with a non-empty inner approximation is {least}"
     )]
     EmptyInner {
         budget: usize,
@@ -70,7 +75,7 @@ pub enum SimplifyError {
         least: usize,
     },
     #[error(
-        "simplify = {budget}: the object is thinner than the finest grid cell (level {MAX_LEVEL}, side {side:e}): no inner approximation exists"
+        "simplify = {budget}: even at the finest grid level ({MAX_LEVEL}, cells of side {side}) every cell inside the object meets its surface (the object is too thin): no inner approximation exists"
     )]
     TooThin { budget: usize, side: f64 },
     #[error(
@@ -138,6 +143,8 @@ struct Grid {
 struct Cube {
     min: Point<3>,
     side: f64,
+    /// The margin each cell is grown by.
+    margin: f64,
 }
 
 impl Cube {
@@ -149,7 +156,7 @@ impl Cube {
     /// The closed box of grid cells `lo .. lo + extent` (per axis), grown by
     /// the margin: centre and half sides.
     fn cell_box(&self, lo: [usize; 3], extent: usize, n: usize) -> (Point<3>, [f64; 3]) {
-        let m = MARGIN * self.side;
+        let m = self.margin;
         let mut centre = [0.0; 3];
         let mut half = [0.0; 3];
         for a in 0..3 {
@@ -164,9 +171,10 @@ impl Cube {
 /// True when the closed triangle `t` meets the closed box of `centre` and
 /// half sides `half`, by the separating-axis theorem (Akenine-Möller): the
 /// box's three axes, the triangle's normal and the nine cross products of
-/// edges. The test is in f64 on coordinates relative to the centre; the
-/// caller grows the box by a margin far above the rounding of these
-/// products, so a triangle that meets the exact box is never missed.
+/// edges. The test is in f64 on coordinates relative to the centre, with
+/// rounding of the order of 1e-15 of the coordinates' magnitude; the
+/// caller grows the box by a margin far above that, so a triangle that
+/// meets the box before growing is never missed.
 pub fn triangle_meets_box(t: [Point<3>; 3], centre: Point<3>, half: [f64; 3]) -> bool {
     let v = [sub(t[0], centre), sub(t[1], centre), sub(t[2], centre)];
     for a in 0..3 {
@@ -436,9 +444,14 @@ pub fn simplify(object: &PolyhedralObject, budget: usize) -> Result<Simplificati
         return Err(SimplifyError::OpenSurface { edges });
     }
     let b = object.bounds();
+    let side = b.longest_side();
+    let reach = (0..3)
+        .map(|a| b.min[a].abs().max((b.min[a] + side).abs()))
+        .fold(0.0, f64::max);
     let cube = Cube {
         min: b.min,
-        side: b.longest_side(),
+        side,
+        margin: MARGIN * (side + reach),
     };
     let mut inner = Choice {
         open: true,
@@ -593,6 +606,7 @@ mod tests {
             Cube {
                 min: [0.0; 3],
                 side: s,
+                margin: 0.0,
             },
             1,
         )
