@@ -149,6 +149,17 @@ fn approximations_nest_around_the_object() {
 }
 
 #[test]
+fn nesting_holds_under_rigid_motions() {
+    // The same cup in six random poses: the grid meets its faces at every
+    // angle, and inside I ⇒ inside the object ⇒ inside O at every sample.
+    for seed in 20..26 {
+        let o = object(&map_mesh(&cup(2.0, 1.0, 0.5, 2.0), random_rigid(seed)));
+        let s = simplified(&o, 800);
+        assert_nested(&o, &s, seed);
+    }
+}
+
+#[test]
 fn convex_object_holds_every_inner_vertex_and_outer_covers_it() {
     // A tetrahedron moved rigidly: convex, so the inner approximation lies
     // in it exactly when each of its vertices does (a bounded polyhedron is
