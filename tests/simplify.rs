@@ -124,7 +124,7 @@ fn approximations_nest_around_the_object() {
                 "{name}"
             );
             assert!(s.inner.triangles() <= 12 * s.inner.boxes, "{name}");
-            // Volumes bracket the object's (each a union of boxes, exact).
+            // The solids' volumes bracket the object's.
             assert!(s.inner.object.volume() <= o.volume(), "{name}");
             assert!(o.volume() <= s.outer.object.volume(), "{name}");
         }
