@@ -27,6 +27,21 @@
 //! in one of level L, and meets a triangle only if its parent does, so the
 //! levels nest: inner_L ⊆ inner_{L+1} and outer_{L+1} ⊆ outer_L.
 //!
+//! A union of grid cells may touch itself along an edge or at a vertex
+//! only (two cells sharing just that, the cells between them not in the
+//! union), and so may its complement. There the free space is pinched to
+//! zero width, and the decomposition's cells on either side would meet
+//! without a portal: a finger could pass in the continuum but not in the
+//! graph, overstating δ*. So each union is made *well-composed*: in every
+//! 2×2×2 block of cells both the union's cells and the others are
+//! face-connected (each may be empty), which rules out both kinds of
+//! pinch. A block that fails loses cells of the inner union (shrinking it
+//! keeps it inside the object) or gains cells for the outer (growing it
+//! keeps it around the object): one cell when one mends the block, else
+//! all it may, over and over until no block fails (the empty and the full
+//! grid are well-composed, so this ends). Cells inherited from the coarser level's union are left alone
+//! where that suffices, which keeps the nesting below.
+//!
 //! Each union of cells is merged greedily into boxes (grown along x, then
 //! y, then z while every cell is in the union and unused) and written as
 //! 12 triangles per box; [`PolyhedralObject::repaired`] makes the solid
@@ -337,15 +352,156 @@ impl Grid {
             }
         }
     }
+}
 
-    /// The cells of the union, merged greedily into boxes `[lo, hi)` of
-    /// cell indices.
-    fn boxes(&self, in_union: impl Fn(Cell) -> bool) -> Vec<[[usize; 3]; 2]> {
+/// A union of the cells of a level of `n` cells per axis.
+#[derive(Clone)]
+struct Mask {
+    n: usize,
+    cells: Vec<bool>,
+}
+
+/// Face-connected (or empty) subsets of a 2×2×2 block, by the bit mask of
+/// their cells (bit `x + 2y + 4z`).
+fn connected_in_block(bits: u8) -> bool {
+    if bits == 0 {
+        return true;
+    }
+    let first = bits.trailing_zeros() as u8;
+    let mut seen = 1u8 << first;
+    let mut stack = vec![first];
+    while let Some(c) = stack.pop() {
+        for axis in [1u8, 2, 4] {
+            let d = c ^ axis;
+            if bits & (1 << d) != 0 && seen & (1 << d) == 0 {
+                seen |= 1 << d;
+                stack.push(d);
+            }
+        }
+    }
+    seen == bits
+}
+
+impl Mask {
+    fn of(grid: &Grid, member: impl Fn(Cell) -> bool) -> Mask {
+        Mask {
+            n: grid.n,
+            cells: grid.cells.iter().map(|&c| member(c)).collect(),
+        }
+    }
+
+    fn index(&self, i: usize, j: usize, k: usize) -> usize {
+        (k * self.n + j) * self.n + i
+    }
+
+    /// Membership of a cell given by signed indices: cells beyond the
+    /// cube are not in the union.
+    fn at(&self, i: isize, j: isize, k: isize) -> bool {
+        let n = self.n as isize;
+        (0..n).contains(&i)
+            && (0..n).contains(&j)
+            && (0..n).contains(&k)
+            && self.cells[self.index(i as usize, j as usize, k as usize)]
+    }
+
+    /// The union's cells in the block of the 8 cells with least corner
+    /// `(i, j, k)`, as bits.
+    fn block(&self, i: isize, j: isize, k: isize) -> u8 {
+        let mut bits = 0u8;
+        for c in 0..8u8 {
+            let (x, y, z) = ((c & 1) as isize, ((c >> 1) & 1) as isize, (c >> 2) as isize);
+            if self.at(i + x, j + y, k + z) {
+                bits |= 1 << c;
+            }
+        }
+        bits
+    }
+
+    /// True when the union and its complement are both face-connected in
+    /// the block with least corner `(i, j, k)`.
+    fn block_is_well_composed(&self, i: isize, j: isize, k: isize) -> bool {
+        let bits = self.block(i, j, k);
+        connected_in_block(bits) && connected_in_block(!bits)
+    }
+
+    /// Makes the union well-composed (module docs). A failing block loses
+    /// one union cell (`grow` false) or gains one other cell (`grow` true)
+    /// when one change mends it, else all it may; cells `keep` marks are
+    /// left as they are while that suffices. Until no block fails.
+    fn well_composed(mut self, grow: bool, keep: impl Fn(usize) -> bool) -> Mask {
+        let n = self.n as isize;
+        let inside = |x: isize, y: isize, z: isize| {
+            (0..n).contains(&x) && (0..n).contains(&y) && (0..n).contains(&z)
+        };
+        for strict in [true, false] {
+            loop {
+                let mut changed = false;
+                let mut failing = false;
+                for k in -1..n {
+                    for j in -1..n {
+                        for i in -1..n {
+                            let bits = self.block(i, j, k);
+                            if connected_in_block(bits) && connected_in_block(!bits) {
+                                continue;
+                            }
+                            failing = true;
+                            // The block's cells this pass may change.
+                            let mut free = Vec::new();
+                            for c in 0..8u8 {
+                                let (x, y, z) = (
+                                    i + (c & 1) as isize,
+                                    j + ((c >> 1) & 1) as isize,
+                                    k + (c >> 2) as isize,
+                                );
+                                if !inside(x, y, z) {
+                                    continue;
+                                }
+                                let at = self.index(x as usize, y as usize, z as usize);
+                                if self.cells[at] != grow && !(strict && keep(at)) {
+                                    free.push((c, at));
+                                }
+                            }
+                            let mended = free.iter().find(|&&(c, _)| {
+                                let b = bits ^ (1 << c);
+                                connected_in_block(b) && connected_in_block(!b)
+                            });
+                            let change: Vec<usize> = match mended {
+                                Some(&(_, at)) => vec![at],
+                                None => free.iter().map(|&(_, at)| at).collect(),
+                            };
+                            for at in change {
+                                self.cells[at] = grow;
+                                changed = true;
+                            }
+                        }
+                    }
+                }
+                if !failing {
+                    return self;
+                }
+                if !changed {
+                    break;
+                }
+            }
+        }
+        self
+    }
+
+    /// The mask's cells whose parent at the coarser level is in `up`.
+    fn inherits(&self, up: &Mask, at: usize) -> bool {
+        let n = self.n;
+        let (i, j, k) = (at % n, (at / n) % n, at / (n * n));
+        up.cells[up.index(i / 2, j / 2, k / 2)]
+    }
+
+    /// The union's cells, merged greedily into boxes `[lo, hi)` of cell
+    /// indices.
+    fn boxes(&self) -> Vec<[[usize; 3]; 2]> {
         let n = self.n;
         let mut used = vec![false; self.cells.len()];
         let free = |used: &[bool], i, j, k| {
             let c = self.index(i, j, k);
-            !used[c] && in_union(self.cells[c])
+            !used[c] && self.cells[c]
         };
         let mut out = Vec::new();
         for k in 0..n {
@@ -465,17 +621,35 @@ pub fn simplify(object: &PolyhedralObject, budget: usize) -> Result<Simplificati
     let mut first_inner: Option<usize> = None;
     // Level 0 (the cube, 12 triangles) always fits a valid budget.
     let mut above: Option<Grid> = None;
+    // The previous level's well-composed unions, inner and outer.
+    let mut masks: Option<(Mask, Mask)> = None;
     for level in 0..=MAX_LEVEL {
         let grid = Grid::new(object, cube, level, above.as_ref());
+        let outer_mask = Mask::of(&grid, |c| matches!(c, Cell::Inside | Cell::Surface));
+        let inner_mask = Mask::of(&grid, |c| c == Cell::Inside);
+        let (inner_mask, outer_mask) = match &masks {
+            None => (
+                inner_mask.well_composed(false, |_| false),
+                outer_mask.well_composed(true, |_| false),
+            ),
+            Some((up_in, up_out)) => {
+                let (a, b) = (inner_mask.clone(), outer_mask.clone());
+                (
+                    inner_mask.well_composed(false, |at| a.inherits(up_in, at)),
+                    // Growth only inside the coarser outer union.
+                    outer_mask.well_composed(true, |at| !b.inherits(up_out, at)),
+                )
+            }
+        };
         if outer.open {
-            let boxes = grid.boxes(|c| matches!(c, Cell::Inside | Cell::Surface));
+            let boxes = outer_mask.boxes();
             if BOX_TRIANGLES * boxes.len() <= budget {
                 outer.best = Some((level, boxes));
             } else {
                 outer.open = false;
             }
         }
-        let boxes = grid.boxes(|c| c == Cell::Inside);
+        let boxes = inner_mask.boxes();
         let count = BOX_TRIANGLES * boxes.len();
         if first_inner.is_none() && !boxes.is_empty() {
             first_inner = Some(count);
@@ -494,6 +668,7 @@ pub fn simplify(object: &PolyhedralObject, budget: usize) -> Result<Simplificati
             break;
         }
         above = Some(grid);
+        masks = Some((inner_mask, outer_mask));
     }
     let side_at = |level: u32| cube.side / (1u64 << level) as f64;
     let Some((inner_level, inner_boxes)) = inner.best else {
@@ -626,7 +801,7 @@ mod tests {
             })
             .collect();
         let grid = Grid { n, cells };
-        let boxes = grid.boxes(|c| c == Cell::Inside);
+        let boxes = Mask::of(&grid, |c| c == Cell::Inside).boxes();
         let mut cover = vec![0; n * n * n];
         for [lo, hi] in &boxes {
             for k in lo[2]..hi[2] {
@@ -641,6 +816,78 @@ mod tests {
             assert_eq!(count, usize::from(*c == Cell::Inside));
         }
         assert!(boxes.len() < grid.cells.iter().filter(|&&c| c == Cell::Inside).count());
+    }
+
+    #[test]
+    fn block_connectivity_by_hand() {
+        // Bits x + 2y + 4z. Two cells sharing a face, an edge, a vertex.
+        assert!(connected_in_block(0b0000_0011));
+        assert!(!connected_in_block(0b0000_1001));
+        assert!(!connected_in_block(0b1000_0001));
+        // An L of three, the full block, the empty set.
+        assert!(connected_in_block(0b0000_1011));
+        assert!(connected_in_block(0xff));
+        assert!(connected_in_block(0));
+        // Six cells missing two antipodal ones: still connected; those two
+        // alone are not.
+        assert!(connected_in_block(!0b1000_0001));
+    }
+
+    /// Every block of `m` (including those reaching past the cube) has its
+    /// union and complement face-connected.
+    fn assert_well_composed(m: &Mask) {
+        let n = m.n as isize;
+        for k in -1..n {
+            for j in -1..n {
+                for i in -1..n {
+                    assert!(m.block_is_well_composed(i, j, k), "block at {i} {j} {k}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn random_unions_are_made_well_composed_by_shrinking_or_growing_only() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for round in 0..40 {
+            let n = 4 + round % 5;
+            let density = rng.random_range(0.2..0.8);
+            let m = Mask {
+                n,
+                cells: (0..n * n * n)
+                    .map(|_| rng.random::<f64>() < density)
+                    .collect(),
+            };
+            let inner = m.clone().well_composed(false, |_| false);
+            let outer = m.clone().well_composed(true, |_| false);
+            assert_well_composed(&inner);
+            assert_well_composed(&outer);
+            for c in 0..m.cells.len() {
+                assert!(
+                    !inner.cells[c] || m.cells[c],
+                    "the inner union only shrinks"
+                );
+                assert!(!m.cells[c] || outer.cells[c], "the outer union only grows");
+            }
+        }
+    }
+
+    #[test]
+    fn two_cells_touching_along_an_edge_are_parted_or_joined() {
+        // Cells (0, 0, 0) and (1, 1, 0) of a 2-cell grid share only the
+        // edge x = y = 1: the free space is pinched along it.
+        let mut m = Mask {
+            n: 2,
+            cells: vec![false; 8],
+        };
+        m.cells[0] = true;
+        m.cells[3] = true;
+        assert!(!m.block_is_well_composed(0, 0, 0));
+        let inner = m.clone().well_composed(false, |_| false);
+        assert_well_composed(&inner);
+        let outer = m.well_composed(true, |_| false);
+        assert_well_composed(&outer);
+        assert!(outer.cells[1] || outer.cells[2]);
     }
 
     #[test]
