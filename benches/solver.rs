@@ -1,16 +1,25 @@
-//! Solver benchmark: stage timings, sizes, query throughput and output cost
-//! for random star-shaped polygons, and a memory-bandwidth floor. Prints
+//! Solver benchmark: the squeezing pipeline's stage timings, sizes, query
+//! throughput and output cost for random star-shaped polygons, checked in
+//! the same run against a reference pipeline (the exact closest pairs with
+//! their points for every edge weight, wall distances computed in full,
+//! point location through the R-tree), and a memory-bandwidth floor. Prints
 //! Markdown tables.
 //!
-//! `cargo bench --bench solver [-- N ...]` (default N = 100 1000 4000 10000).
+//! `cargo bench --no-default-features --bench solver [-- N ...]` (default
+//! N = 100 1000 4000 10000).
 
 use std::time::{Duration, Instant};
 
-use cagecheck::cage::Placement;
-use cagecheck::free_space::FreeSpace;
+use cagecheck::cage::{CageMap, Placement};
+use cagecheck::critical::CriticalDistances;
+use cagecheck::decompose::plane::PlanarFreeSpace;
+use cagecheck::free_space::{CellTable, FreeSpace};
+use cagecheck::geometry::{Closest, Point};
+use cagecheck::graph::Graph;
 use cagecheck::object::plane::PolygonalObject;
 use cagecheck::report::json;
-use cagecheck::solve::solve_planar;
+use cagecheck::solve::{Solution, Timings};
+use cagecheck::stretch::StretchMap;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -27,6 +36,100 @@ fn star(n: usize, seed: u64) -> Vec<[f64; 2]> {
             [r * t.cos(), r * t.sin()]
         })
         .collect()
+}
+
+/// The planar free space with the trait's plain answers: edge weights from
+/// the full closest pairs, wall tests from the wall distance, point location
+/// through the R-tree.
+struct Reference<'a>(&'a PlanarFreeSpace);
+
+impl FreeSpace<2> for Reference<'_> {
+    type Obstacle = PolygonalObject;
+    fn cell_table(&self) -> &CellTable<2> {
+        self.0.cell_table()
+    }
+    fn portal_to_cell(&self, portal: usize, cell: usize) -> Closest<2> {
+        self.0.portal_to_cell(portal, cell)
+    }
+    fn cell_to_cell(&self, a: usize, b: usize) -> Closest<2> {
+        self.0.cell_to_cell(a, b)
+    }
+    fn wall_to_wall(&self, a: usize, b: usize) -> f64 {
+        self.0.wall_to_wall(a, b)
+    }
+    fn outside_by(&self, cell: usize, p: Point<2>) -> f64 {
+        self.0.outside_by(cell, p)
+    }
+    fn cell_vertices(&self, cell: usize) -> &[Point<2>] {
+        self.0.cell_vertices(cell)
+    }
+    fn cell_edges(&self, cell: usize) -> &[[u32; 2]] {
+        self.0.cell_edges(cell)
+    }
+    fn portal_vertices(&self, portal: usize) -> &[Point<2>] {
+        self.0.portal_vertices(portal)
+    }
+}
+
+/// Stage times of one squeezing pipeline.
+#[derive(Default)]
+struct Stages {
+    preprocess: Duration,
+    search: Duration,
+    cage_sets: Duration,
+}
+
+fn squeeze<F: FreeSpace<2>>(space: F) -> (CageMap<2, F>, Stages) {
+    let clock = Instant::now();
+    let graph = Graph::build(&space);
+    let preprocess = clock.elapsed();
+    let clock = Instant::now();
+    let critical = CriticalDistances::search(&space, &graph);
+    let search = clock.elapsed();
+    let clock = Instant::now();
+    let map = CageMap::new(space, graph, critical);
+    let cage_sets = clock.elapsed();
+    (
+        map,
+        Stages {
+            preprocess,
+            search,
+            cage_sets,
+        },
+    )
+}
+
+/// Every node's δ* bit for bit, every edge's weight and order, and every
+/// cage set (δ*, nodes, tightest placement) the same in both maps.
+fn same<A: FreeSpace<2>, B: FreeSpace<2>>(a: &CageMap<2, A>, b: &CageMap<2, B>) -> bool {
+    let (ga, gb) = (a.graph(), b.graph());
+    ga.edges() == gb.edges()
+        && (0..ga.node_count())
+            .all(|v| a.critical().delta(v).to_bits() == b.critical().delta(v).to_bits())
+        && a.cage_sets().len() == b.cage_sets().len()
+        && a.cage_sets().iter().zip(b.cage_sets()).all(|(x, y)| {
+            x.critical_distance.to_bits() == y.critical_distance.to_bits()
+                && x.nodes == y.nodes
+                && x.tightest == y.tightest
+        })
+}
+
+/// Queries per second over `xs`, one thread, and the caged count.
+fn query_rate<F: FreeSpace<2>>(map: &CageMap<2, F>, xs: &[Placement<2>]) -> (f64, usize) {
+    let rounds = 5;
+    let clock = Instant::now();
+    let mut caged = 0usize;
+    for _ in 0..rounds {
+        for x in xs {
+            if map.query(x).is_ok_and(|a| a.caged) {
+                caged += 1;
+            }
+        }
+    }
+    (
+        (rounds * xs.len()) as f64 / clock.elapsed().as_secs_f64(),
+        caged,
+    )
 }
 
 fn peak_rss_mb() -> f64 {
@@ -79,16 +182,21 @@ fn main() {
     } else {
         sizes
     };
-    let mut rows = Vec::new();
-    let mut extra_rows = Vec::new();
+    let (mut rows, mut reference_rows, mut extra_rows) = (Vec::new(), Vec::new(), Vec::new());
     for n in sizes {
         let object = PolygonalObject::new(&[star(n, n as u64)]).expect("star polygons are simple");
+        // The box `solve_planar` uses for point fingers by default.
+        let reach = object.bounds();
+        let bounds = reach.expanded(0.5 * reach.longest_side());
         reset_peak_rss();
-        let s = solve_planar(&object, 0.0, &Default::default()).expect("solvable");
+        let clock = Instant::now();
+        let space = PlanarFreeSpace::new(&object, bounds).expect("decomposable");
+        let decompose = clock.elapsed();
+        let (map, t) = squeeze(space);
         let peak = peak_rss_mb();
-        let t = &s.timings;
-        let space = s.map.space();
-        let graph = s.map.graph();
+        let squeezing = decompose + t.preprocess + t.search + t.cage_sets;
+        let space = map.space();
+        let graph = map.graph();
         let b = space.bounds();
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let xs: Vec<Placement<2>> = (0..200_000)
@@ -102,28 +210,51 @@ fn main() {
                 Placement { a: p(), b: p() }
             })
             .collect();
-        let rounds = 5;
-        let clock = Instant::now();
-        let mut caged = 0usize;
-        for _ in 0..rounds {
-            for x in &xs {
-                if s.map.query(x).is_ok_and(|a| a.caged) {
-                    caged += 1;
-                }
-            }
-        }
-        let qps = (rounds * xs.len()) as f64 / clock.elapsed().as_secs_f64();
+        let (qps, caged) = query_rate(&map, &xs);
         // Point location alone (two cells per query).
         let clock = Instant::now();
         let mut found = 0usize;
-        for _ in 0..rounds {
-            for x in &xs {
-                found +=
-                    space.locate(x.a).is_some() as usize + space.locate(x.b).is_some() as usize;
-            }
+        for x in &xs {
+            found += space.locate(x.a).is_some() as usize + space.locate(x.b).is_some() as usize;
         }
-        let locate_share = clock.elapsed().as_secs_f64() * qps / (rounds * xs.len()) as f64;
-        std::hint::black_box((caged, found));
+        let locate_share = clock.elapsed().as_secs_f64() * qps / xs.len() as f64;
+        std::hint::black_box(found);
+        // The reference pipeline on the same free space.
+        let (reference, r) = squeeze(Reference(space));
+        let (reference_qps, reference_caged) = query_rate(&reference, &xs);
+        let agree = same(&map, &reference)
+            && caged == reference_caged
+            && xs
+                .iter()
+                .all(|x| map.query(x).ok() == reference.query(x).ok());
+        drop(reference);
+        let clock = Instant::now();
+        let stretch = StretchMap::new(map.space());
+        let stretch_time = clock.elapsed();
+        let cage_sets = map.cage_sets().len();
+        let (cells, portals, nodes, edges) = (
+            space.cell_count(),
+            space.portals().len(),
+            graph.node_count(),
+            graph.edge_count(),
+        );
+        let floor = bandwidth_floor(edges, nodes);
+        let s = Solution {
+            object: object.clone(),
+            grown: object,
+            radius: 0.0,
+            map,
+            stretch,
+            brackets: None,
+            timings: Timings {
+                decompose,
+                preprocess: t.preprocess,
+                search: t.search,
+                report: t.cage_sets,
+                stretch: stretch_time,
+                ..Timings::default()
+            },
+        };
         let clock = Instant::now();
         let text = json::planar_solution(&s).to_string();
         let json_value = clock.elapsed();
@@ -131,42 +262,52 @@ fn main() {
         let clock = Instant::now();
         let text = json::planar_solution_text(&s);
         let json_text = clock.elapsed();
-        let floor = bandwidth_floor(graph.edge_count(), graph.node_count());
-        let sweep = t.search + t.report;
+        let sweep = t.search + t.cage_sets;
         rows.push(format!(
-            "| {n} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.0} | {:.2e} |",
-            space.cell_count(),
-            space.portals().len(),
-            graph.node_count(),
-            graph.edge_count(),
-            s.map.cage_sets().len(),
-            ms(t.decompose),
+            "| {n} | {cells} | {portals} | {nodes} | {edges} | {cage_sets} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.0} | {:.2e} |",
+            ms(decompose),
             ms(t.preprocess),
             ms(t.search),
-            ms(t.report),
-            ms(t.total()),
+            ms(t.cage_sets),
+            ms(squeezing),
             peak,
             qps
         ));
+        reference_rows.push(format!(
+            "| {n} | {:.1} | {:.1} | {:.1} | {:.1} | {:.2e} | {} |",
+            ms(r.preprocess),
+            ms(r.search),
+            ms(r.cage_sets),
+            ms(decompose + r.preprocess + r.search + r.cage_sets),
+            reference_qps,
+            if agree { "yes" } else { "**no**" }
+        ));
         extra_rows.push(format!(
-            "| {n} | {:.0}% | {:.1} | {:.1} | {:.2} | {:.1} | {:.1} | {:.1} |",
+            "| {n} | {:.0}% | {:.1} | {:.1} | {:.2} | {:.1} | {:.1} | {:.1} | {:.1} |",
             100.0 * locate_share,
             ms(json_value),
             ms(json_text),
             text.len() as f64 / 1e6,
+            ms(stretch_time),
             floor,
             ms(sweep) / floor,
             ms(t.preprocess + sweep) / floor,
         ));
     }
-    println!("| n | cells m | portals | nodes | edges | cage sets | decompose ms | preprocess ms | search ms | cage sets ms | total ms | peak RSS MB | queries/s |");
+    println!("| n | cells m | portals | nodes | edges | cage sets | decompose ms | preprocess ms | search ms | cage sets ms | squeezing total ms | peak RSS MB | queries/s |");
     println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for r in &rows {
         println!("{r}");
     }
-    println!("\nQueries, output and the bandwidth floor:\n");
-    println!("| n | point location share of a query | JSON value + to_string ms | JSON text (direct) ms | JSON MB | floor ms | (search + cage sets) / floor | (preprocess + search + cage sets) / floor |");
-    println!("|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("\nThe reference pipeline, same run, same free spaces:\n");
+    println!("| n | preprocess ms | search ms | cage sets ms | squeezing total ms | queries/s | same edges, δ*, cage sets and answers |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|");
+    for r in &reference_rows {
+        println!("{r}");
+    }
+    println!("\nQueries, output, stretching and the bandwidth floor:\n");
+    println!("| n | point location share of a query | JSON value + to_string ms | JSON text (direct) ms | JSON MB | stretching ms | floor ms | (search + cage sets) / floor | (preprocess + search + cage sets) / floor |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for r in &extra_rows {
         println!("{r}");
     }

@@ -184,8 +184,6 @@ struct Tightest<const D: usize> {
     root: usize,
     /// The group's δ*.
     delta: f64,
-    /// The least separation over its nodes.
-    least: f64,
     /// The closest pair of the first node reaching it.
     closest: Closest<D>,
 }
@@ -231,8 +229,8 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
                     }
                     let below = (d - tie).min(entry.lightest_bound() as f64);
                     (space.cell_gap_lower_bound(lo, hi) <= below
-                        && space.wall_to_wall(lo, hi) <= below)
-                        .then_some((root[v], v as u32))
+                        && space.walls_within(lo, hi, below))
+                    .then_some((root[v], v as u32))
                 })
             })
             .collect();
@@ -263,20 +261,38 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
                 let end = starts.get(g + 1).copied().unwrap_or(candidates.len());
                 let r = candidates[start].0 as usize;
                 let delta = critical.delta(r);
-                let mut best: Option<Tightest<D>> = None;
-                for &(_, v) in &candidates[start..end] {
-                    let (i, j) = node_cells(v as usize);
-                    let c = space.cell_to_cell(i, j);
-                    if best.as_ref().is_none_or(|b| c.distance < b.least) {
-                        best = Some(Tightest {
-                            root: r,
-                            delta,
-                            least: c.distance,
-                            closest: c,
-                        });
+                // Nearest boxes first; a node whose boxes are farther apart
+                // than the least so far (or than δ*) by more than the
+                // tolerance, which is far above the rounding of either
+                // distance, can neither improve on it nor matter.
+                let mut by_bound: Vec<(f64, usize)> = candidates[start..end]
+                    .iter()
+                    .map(|&(_, v)| {
+                        let (i, j) = node_cells(v as usize);
+                        (space.cell_gap_lower_bound(i, j), v as usize)
+                    })
+                    .collect();
+                by_bound.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+                let mut best: Option<(f64, usize)> = None;
+                for (bound, v) in by_bound {
+                    let reach = best.map_or(delta - tie, |b| b.0);
+                    if bound > reach + tie {
+                        break;
+                    }
+                    let (i, j) = node_cells(v);
+                    let d = space.cell_distance(i, j);
+                    if best.is_none_or(|b| (d, v) < b) {
+                        best = Some((d, v));
                     }
                 }
-                best.filter(|b| b.least < delta - tie)
+                best.filter(|b| b.0 < delta - tie).map(|(_, v)| {
+                    let (i, j) = node_cells(v);
+                    Tightest {
+                        root: r,
+                        delta,
+                        closest: space.cell_to_cell(i, j),
+                    }
+                })
             })
             .collect();
         drop(candidates);

@@ -57,14 +57,34 @@ pub trait FreeSpace<const D: usize>: Sync {
     /// Distance 0 when they touch.
     fn portal_to_cell(&self, portal: usize, cell: usize) -> Closest<D>;
 
+    /// Sets `out[k]` to `portal_to_cell(portal, k).distance`, bit for bit,
+    /// for every cell k (`out` holds one entry per cell).
+    fn portal_distances(&self, portal: usize, out: &mut [f64]) {
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = self.portal_to_cell(portal, k).distance;
+        }
+    }
+
     /// The exact closest pair between two cells (0 when they touch).
     fn cell_to_cell(&self, a: usize, b: usize) -> Closest<D>;
+
+    /// The distance between two cells: bit for bit
+    /// `cell_to_cell(a, b).distance`, without the closest points.
+    fn cell_distance(&self, a: usize, b: usize) -> f64 {
+        self.cell_to_cell(a, b).distance
+    }
 
     /// The distance between the parts of two cells' boundaries that lie on
     /// the object or the box (not on portals); ∞ if either has none. The
     /// distance between the cells is the lesser of this and the distances
     /// from each cell's portals to the other cell.
     fn wall_to_wall(&self, a: usize, b: usize) -> f64;
+
+    /// Whether `wall_to_wall(a, b) <= reach`, the same answer, perhaps
+    /// without computing the distance.
+    fn walls_within(&self, a: usize, b: usize, reach: f64) -> bool {
+        self.wall_to_wall(a, b) <= reach
+    }
 
     /// How far `p` lies outside a cell: positive outside, at most 0 in the
     /// closed cell, and within rounding of the distance near its boundary.
@@ -97,12 +117,12 @@ pub trait FreeSpace<const D: usize>: Sync {
     /// its critical distance lies on the boundary of its cage set and is
     /// reported free; cage sets thinner than it are not reported.
     fn tolerance(&self) -> f64 {
-        self.cell_table().tolerance
+        self.cell_table().tolerance()
     }
 
     /// The box the free space is clipped to.
     fn bounds(&self) -> Aabb<D> {
-        self.cell_table().bounds
+        self.cell_table().bounds()
     }
 
     /// The cell holding a point of the box, or `None` when the point lies in
@@ -137,7 +157,7 @@ pub trait FreeSpace<const D: usize>: Sync {
         self.cell_table()
             .escapable_pairs_within(tol, |i, j| self.cell_gap_lower_bound(i, j))
             .into_par_iter()
-            .filter(|&(i, j)| self.cell_to_cell(i, j).distance <= tol)
+            .filter(|&(i, j)| self.cell_distance(i, j) <= tol)
             .collect()
     }
 
@@ -252,6 +272,16 @@ impl<const D: usize> CellTable<D> {
         self.cell_bounds.len()
     }
 
+    /// The tie tolerance.
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// The box the cells fill.
+    pub fn bounds(&self) -> Aabb<D> {
+        self.bounds
+    }
+
     /// Number of free components (1 + the enclosed free regions).
     pub fn components(&self) -> usize {
         self.components
@@ -286,26 +316,39 @@ impl<const D: usize> CellTable<D> {
             .collect()
     }
 
-    /// Point location: among the cells whose grown boxes hold `p`, the first
-    /// that holds it (`outside_by` at most 0), else the nearest within the
-    /// tolerance, else `None`.
+    /// Point location through the R-tree: among the cells whose boxes grown
+    /// by the tolerance hold `p`, the least-numbered that holds it
+    /// (`outside_by` at most 0), else the one with the least `outside_by`
+    /// (ties to the least number) if that is within the tolerance, else
+    /// `None`.
     pub fn locate(&self, p: Point<D>, outside_by: impl Fn(usize) -> f64) -> Option<usize> {
-        let mut best: Option<(f64, usize)> = None;
+        let mut inside = usize::MAX;
+        let mut best = (f64::INFINITY, usize::MAX);
         for cell in self
             .index
             .locate_in_envelope_intersecting(&AABB::from_point(p))
             .map(|c| c.cell)
         {
+            if cell > inside {
+                continue;
+            }
             let out = outside_by(cell);
             if out <= 0.0 {
-                return Some(cell);
-            }
-            if best.is_none_or(|(b, _)| out < b) {
-                best = Some((out, cell));
+                inside = cell;
+            } else if out < best.0 || (out == best.0 && cell < best.1) {
+                best = (out, cell);
             }
         }
-        best.filter(|&(out, _)| out <= self.tolerance)
-            .map(|(_, c)| c)
+        if inside != usize::MAX {
+            Some(inside)
+        } else {
+            (best.0 <= self.tolerance).then_some(best.1)
+        }
+    }
+
+    /// A cell's box grown by the tolerance, the box point location tests.
+    pub fn grown_bounds(&self, cell: usize) -> Aabb<D> {
+        self.cell_bounds[cell].expanded(self.tolerance)
     }
 }
 

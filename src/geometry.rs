@@ -254,6 +254,182 @@ pub fn convex_convex(p: &[Point<2>], q: &[Point<2>]) -> Closest<2> {
     best
 }
 
+/// Convex polygons laid out for distance queries against all of them at
+/// once: every vertex with the edge to the next vertex of its polygon, as a
+/// structure of arrays.
+#[derive(Debug, Default)]
+pub struct ConvexSet {
+    /// Polygon k's vertices are `start[k]..start[k + 1]`.
+    start: Vec<usize>,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    /// The next vertex round the polygon.
+    nx: Vec<f64>,
+    ny: Vec<f64>,
+    /// The edge to it, `next - vertex`, and its squared length.
+    dx: Vec<f64>,
+    dy: Vec<f64>,
+    len2: Vec<f64>,
+}
+
+/// The squared distance from `(px, py)` to the segment from `(ax, ay)` to
+/// `(bx, by)` with `(dx, dy) = b - a` and `len2 = |d|²`, bit for bit as
+/// [`closest_on_segment`] and the squared norm of the difference give it,
+/// without branches.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn segment_distance2(
+    px: f64,
+    py: f64,
+    ax: f64,
+    ay: f64,
+    bx: f64,
+    by: f64,
+    dx: f64,
+    dy: f64,
+    len2: f64,
+) -> f64 {
+    let (wx, wy) = (px - ax, py - ay);
+    let s = wx * dx + wy * dy;
+    let t = s / len2;
+    // `closest_on_segment`: a when len2 is 0, else `lerp(a, b, s / len2)`.
+    let at_a = len2 == 0.0 || t <= 0.0;
+    let at_b = !at_a && t >= 1.0;
+    let cx = if at_a {
+        ax
+    } else if at_b {
+        bx
+    } else {
+        ax + t * dx
+    };
+    let cy = if at_a {
+        ay
+    } else if at_b {
+        by
+    } else {
+        ay + t * dy
+    };
+    let (ex, ey) = (px - cx, py - cy);
+    ex * ex + ey * ey
+}
+
+/// The distance between two segments, bit for bit
+/// `convex_convex(p, q).distance` (each a 2-gon), without the closest points.
+pub fn segment_segment_distance(p: &[Point<2>; 2], q: &[Point<2>; 2]) -> f64 {
+    let mut best2 = f64::INFINITY;
+    for (from, to) in [(p, q), (q, p)] {
+        let [[ax, ay], [bx, by]] = *to;
+        let (dx, dy) = (bx - ax, by - ay);
+        let len2 = dx * dx + dy * dy;
+        for &[vx, vy] in from {
+            best2 = best2
+                .min(segment_distance2(vx, vy, ax, ay, bx, by, dx, dy, len2))
+                .min(segment_distance2(vx, vy, bx, by, ax, ay, -dx, -dy, len2));
+        }
+    }
+    best2.sqrt()
+}
+
+impl ConvexSet {
+    /// The set of `polygons`, each with at least one vertex.
+    pub fn new(polygons: &[Vec<Point<2>>]) -> Self {
+        let mut set = ConvexSet {
+            start: vec![0],
+            ..ConvexSet::default()
+        };
+        for poly in polygons {
+            let n = poly.len();
+            for (i, &v) in poly.iter().enumerate() {
+                let next = poly[(i + 1) % n];
+                let d = sub(next, v);
+                set.x.push(v[0]);
+                set.y.push(v[1]);
+                set.nx.push(next[0]);
+                set.ny.push(next[1]);
+                set.dx.push(d[0]);
+                set.dy.push(d[1]);
+                set.len2.push(dot(d, d));
+            }
+            set.start.push(set.x.len());
+        }
+        set
+    }
+
+    /// `convex_convex(polygon a, polygon b).distance`, bit for bit.
+    pub fn distance(&self, a: usize, b: usize) -> f64 {
+        let mut best2 = f64::INFINITY;
+        for (from, to) in [(a, b), (b, a)] {
+            for i in self.start[from]..self.start[from + 1] {
+                let (px, py) = (self.x[i], self.y[i]);
+                for j in self.start[to]..self.start[to + 1] {
+                    let d2 = segment_distance2(
+                        px,
+                        py,
+                        self.x[j],
+                        self.y[j],
+                        self.nx[j],
+                        self.ny[j],
+                        self.dx[j],
+                        self.dy[j],
+                        self.len2[j],
+                    );
+                    best2 = best2.min(d2);
+                }
+            }
+        }
+        best2.sqrt()
+    }
+
+    /// `out[k]` is set to `convex_convex(segment, polygon k).distance`, bit
+    /// for bit (the same vertex-to-edge pairs, each computed the same way),
+    /// for every polygon k; `out` holds one entry per polygon.
+    pub fn segment_distances(&self, segment: &[Point<2>; 2], out: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, as just checked.
+            unsafe { self.segment_distances_avx2(segment, out) };
+            return;
+        }
+        self.segment_distances_plain(segment, out);
+    }
+
+    /// [`Self::segment_distances`] compiled for AVX2 (the same operations,
+    /// four lanes at a time; no fused multiply-add, so the same bits).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn segment_distances_avx2(&self, segment: &[Point<2>; 2], out: &mut [f64]) {
+        self.segment_distances_plain(segment, out);
+    }
+
+    #[inline(always)]
+    fn segment_distances_plain(&self, segment: &[Point<2>; 2], out: &mut [f64]) {
+        let [[ax, ay], [bx, by]] = *segment;
+        let (sx, sy) = (bx - ax, by - ay);
+        let slen2 = sx * sx + sy * sy;
+        let n = self.x.len();
+        let (x, y, nx, ny) = (&self.x[..n], &self.y[..n], &self.nx[..n], &self.ny[..n]);
+        let (dx, dy, len2) = (&self.dx[..n], &self.dy[..n], &self.len2[..n]);
+        // Per vertex of every polygon: the segment's ends to its edge, and
+        // the vertex to the segment both ways round (as `convex_convex`
+        // visits a 2-gon's two sides).
+        let mut least = vec![0.0f64; n];
+        for j in 0..n {
+            let e1 = segment_distance2(ax, ay, x[j], y[j], nx[j], ny[j], dx[j], dy[j], len2[j]);
+            let e2 = segment_distance2(bx, by, x[j], y[j], nx[j], ny[j], dx[j], dy[j], len2[j]);
+            let e3 = segment_distance2(x[j], y[j], ax, ay, bx, by, sx, sy, slen2);
+            let e4 = segment_distance2(x[j], y[j], bx, by, ax, ay, -sx, -sy, slen2);
+            least[j] = e1.min(e2).min(e3.min(e4));
+        }
+        for (k, o) in out.iter_mut().enumerate() {
+            let range = self.start[k]..self.start[k + 1];
+            *o = least[range]
+                .iter()
+                .fold(f64::INFINITY, |m, &d| m.min(d))
+                .sqrt();
+        }
+    }
+}
+
 /// Twice the signed area of a ring (positive when counter-clockwise).
 pub fn signed_area2(ring: &[Point<2>]) -> f64 {
     let n = ring.len();
@@ -448,6 +624,96 @@ mod tests {
         // Edge against edge, parallel: the distance between the lines.
         let p = convex_convex(&seg([0.0, 0.0], [2.0, 0.0]), &seg([1.0, 1.0], [3.0, 1.0]));
         assert_eq!(p.distance, 1.0);
+    }
+
+    /// Deterministic points: on a coarse grid scaled by 0.1 (so shared
+    /// vertices, collinear sides and touching pairs are common, and the
+    /// coordinates are not exact binary fractions), or anywhere.
+    fn points(state: &mut u64, n: usize, grid: bool) -> Vec<Point<2>> {
+        let mut next = || {
+            *state ^= *state << 13;
+            *state ^= *state >> 7;
+            *state ^= *state << 17;
+            *state
+        };
+        (0..n)
+            .map(|_| {
+                if grid {
+                    [(next() % 9) as f64 * 0.1, (next() % 9) as f64 * 0.1]
+                } else {
+                    [
+                        (next() >> 11) as f64 / (1u64 << 53) as f64 * 3.0 - 1.0,
+                        (next() >> 11) as f64 / (1u64 << 53) as f64 * 3.0 - 1.0,
+                    ]
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn distance_kernels_give_the_closest_pairs_bits() {
+        // Every fast routine claims the bits of `convex_convex`; the inputs
+        // need not have disjoint interiors for that claim.
+        let mut state = 0x9e3779b97f4a7c15u64;
+        for round in 0..200 {
+            let grid = round % 2 == 0;
+            let polygons: Vec<Vec<Point<2>>> = (0..12)
+                .map(|k| convex_hull(&points(&mut state, 3 + k % 6, grid)))
+                .filter(|h| h.len() >= 3)
+                .collect();
+            let set = ConvexSet::new(&polygons);
+            let mut segments: Vec<[Point<2>; 2]> = points(&mut state, 40, grid)
+                .chunks(2)
+                .map(|c| [c[0], c[1]])
+                .collect();
+            // Segments on polygon sides, from a vertex, and of length 0.
+            if let Some(q) = polygons.first() {
+                segments.push([q[0], q[1]]);
+                segments.push([q[1], q[0]]);
+                segments.push([q[0], [q[0][0] + 0.3, q[0][1] - 0.2]]);
+                segments.push([q[2], q[2]]);
+            }
+            let mut out = vec![0.0; polygons.len()];
+            let mut plain = vec![0.0; polygons.len()];
+            for seg in &segments {
+                set.segment_distances(seg, &mut out);
+                set.segment_distances_plain(seg, &mut plain);
+                for (k, q) in polygons.iter().enumerate() {
+                    let want = convex_convex(seg, q).distance.to_bits();
+                    assert_eq!(out[k].to_bits(), want, "{seg:?} to {q:?}");
+                    assert_eq!(plain[k].to_bits(), want, "{seg:?} to {q:?}");
+                }
+                for other in &segments {
+                    assert_eq!(
+                        segment_segment_distance(seg, other).to_bits(),
+                        convex_convex(seg, other).distance.to_bits(),
+                        "{seg:?} to {other:?}"
+                    );
+                }
+            }
+            for a in 0..polygons.len() {
+                for b in 0..polygons.len() {
+                    let want = convex_convex(&polygons[a], &polygons[b]).distance;
+                    assert_eq!(set.distance(a, b).to_bits(), want.to_bits());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn segment_distance_by_hand() {
+        // Unit square; the segment from (2, 0.5) to (3, 2): its end (2, 0.5)
+        // is 1 from the side x = 1, nothing nearer.
+        let sq = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let tri = vec![[3.0, 3.0], [4.0, 3.0], [3.0, 4.0]];
+        let set = ConvexSet::new(&[sq, tri]);
+        let mut out = [0.0; 2];
+        set.segment_distances(&[[2.0, 0.5], [3.0, 2.0]], &mut out);
+        assert_eq!(out[0], 1.0);
+        // To the triangle: the end (3, 2) is 1 below its vertex (3, 3).
+        assert_eq!(out[1], 1.0);
+        // Square to triangle: corner (1, 1) to corner (3, 3), 2√2.
+        assert_eq!(set.distance(0, 1), 8f64.sqrt());
     }
 
     #[test]

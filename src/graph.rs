@@ -189,14 +189,13 @@ fn sorted_edges<const D: usize, F: FreeSpace<D>>(
             let mut hist = vec![0u32; bins];
             for (r, row) in chunk.chunks_mut(m).enumerate() {
                 let p = c * rows_per_chunk + r;
-                let own = portals[p].cells;
-                for (k, w) in row.iter_mut().enumerate() {
-                    *w = if own.contains(&k) {
-                        0.0
-                    } else {
-                        space.portal_to_cell(p, k).distance
-                    };
-                    hist[bin(*w)] += 1;
+                space.portal_distances(p, row);
+                // The portal lies on its own two cells.
+                for k in portals[p].cells {
+                    row[k] = 0.0;
+                }
+                for &w in row.iter() {
+                    hist[bin(w)] += 1;
                 }
             }
             hist

@@ -12,7 +12,10 @@ use spade::handles::{FixedFaceHandle, InnerTag};
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
 use crate::free_space::{CellTable, FreeSpace, Portal, ZOrder};
-use crate::geometry::{convex_convex, convex_hull, dot, orient, sub, Aabb, Closest, Point};
+use crate::geometry::{
+    convex_convex, convex_hull, distance, dot, orient, segment_segment_distance, sub, Aabb,
+    Closest, ConvexSet, Point,
+};
 use crate::object::plane::PolygonalObject;
 
 /// Why the plane could not be decomposed.
@@ -41,7 +44,12 @@ pub struct PlanarFreeSpace {
     segments: Vec<[Point<2>; 2]>,
     /// The sides of each cell as vertex index pairs.
     cell_edges: Vec<Vec<[u32; 2]>>,
+    /// The box of each cell's walls, `None` when it has none.
+    wall_bounds: Vec<Option<Aabb<2>>>,
+    /// The cells laid out for the edge weights.
+    convex: ConvexSet,
     table: CellTable<2>,
+    grid: CellGrid,
     stats: PlanarStats,
 }
 
@@ -98,12 +106,21 @@ impl PlanarFreeSpace {
                 (0..n).map(|i| [i, (i + 1) % n]).collect()
             })
             .collect();
+        let grid = CellGrid::new(&cells, &table);
+        let convex = ConvexSet::new(&cells);
+        let wall_bounds = walls
+            .iter()
+            .map(|w| Aabb::of_points(w.iter().flatten().copied()))
+            .collect();
         Ok(PlanarFreeSpace {
             cells,
             walls,
             segments,
             cell_edges,
+            wall_bounds,
+            convex,
             table,
+            grid,
             stats,
         })
     }
@@ -351,6 +368,10 @@ impl FreeSpace<2> for PlanarFreeSpace {
         convex_convex(&self.segments[portal], &self.cells[cell])
     }
 
+    fn portal_distances(&self, portal: usize, out: &mut [f64]) {
+        self.convex.segment_distances(&self.segments[portal], out);
+    }
+
     fn cell_to_cell(&self, a: usize, b: usize) -> Closest<2> {
         convex_convex(&self.cells[a], &self.cells[b])
     }
@@ -363,6 +384,35 @@ impl FreeSpace<2> for PlanarFreeSpace {
             }
         }
         best
+    }
+
+    fn cell_distance(&self, a: usize, b: usize) -> f64 {
+        self.convex.distance(a, b)
+    }
+
+    fn walls_within(&self, a: usize, b: usize, reach: f64) -> bool {
+        // Walls whose boxes are farther apart than reach by more than the
+        // tolerance (far above the rounding of either distance) cannot be
+        // within reach.
+        let slack = reach + self.table.tolerance();
+        let (Some(ba), Some(bb)) = (&self.wall_bounds[a], &self.wall_bounds[b]) else {
+            return false;
+        };
+        if ba.distance(bb) > slack {
+            return false;
+        }
+        self.walls[a].iter().any(|p| {
+            let bp = Aabb::of_points(p.iter().copied()).expect("two points");
+            bp.distance(bb) <= slack
+                && self.walls[b].iter().any(|q| {
+                    let bq = Aabb::of_points(q.iter().copied()).expect("two points");
+                    bp.distance(&bq) <= slack && segment_segment_distance(p, q) <= reach
+                })
+        })
+    }
+
+    fn locate(&self, p: Point<2>) -> Option<usize> {
+        self.grid.locate(p, |c| self.outside_by(c, p))
     }
 
     fn cell_vertices(&self, cell: usize) -> &[Point<2>] {
@@ -391,4 +441,215 @@ impl FreeSpace<2> for PlanarFreeSpace {
         }
         worst
     }
+}
+
+/// Point location for planar cells: a uniform grid over the box, each
+/// bucket listing (in ascending order) every cell that may hold a point of
+/// the bucket or lie within the tolerance of one, by the cells' boxes and
+/// their edges' lines; a bucket listing more than [`LEAF`] cells is refined
+/// into a grid of its own while that thins it.
+struct CellGrid {
+    /// The cells' boxes grown by the tolerance, as point location tests them.
+    grown: Vec<Aabb<2>>,
+    /// Grid 0 is the top one.
+    grids: Vec<Grid>,
+    /// Per bucket of every grid: `(start, len)` in `cells`, or
+    /// `(grid, REFINED)`.
+    slots: Vec<(u32, u32)>,
+    cells: Vec<u32>,
+    /// Points outside this box hold no cell.
+    reach: Aabb<2>,
+    tolerance: f64,
+}
+
+/// One grid: `n` buckets per axis over `rect`, its slots from `first`.
+struct Grid {
+    rect: Aabb<2>,
+    scale: [f64; 2],
+    n: [usize; 2],
+    first: usize,
+}
+
+/// A bucket's slot that points to a finer grid.
+const REFINED: u32 = u32::MAX;
+/// Buckets listing more cells than this are refined.
+const LEAF: usize = 6;
+/// Refinement stops at this depth below the top grid.
+const DEPTH: usize = 4;
+
+impl Grid {
+    fn bucket(&self, p: Point<2>) -> usize {
+        let ix = |k: usize| {
+            let t = ((p[k] - self.rect.min[k]) * self.scale[k]).floor();
+            (t.max(0.0) as usize).min(self.n[k] - 1)
+        };
+        self.first + ix(1) * self.n[0] + ix(0)
+    }
+
+    fn bucket_rect(&self, ix: usize, iy: usize) -> Aabb<2> {
+        let side = |k: usize| (self.rect.max[k] - self.rect.min[k]) / self.n[k] as f64;
+        let (sx, sy) = (side(0), side(1));
+        Aabb {
+            min: [
+                self.rect.min[0] + ix as f64 * sx,
+                self.rect.min[1] + iy as f64 * sy,
+            ],
+            max: [
+                self.rect.min[0] + (ix + 1) as f64 * sx,
+                self.rect.min[1] + (iy + 1) as f64 * sy,
+            ],
+        }
+    }
+}
+
+impl CellGrid {
+    /// The grid over `table`'s box for the counter-clockwise convex `cells`.
+    ///
+    /// Guarantees: [`Self::locate`] answers as [`CellTable::locate`] does.
+    fn new(cells: &[Vec<Point<2>>], table: &CellTable<2>) -> Self {
+        let tol = table.tolerance();
+        let bounds = table.bounds();
+        let diag = distance(bounds.min, bounds.max);
+        // Rounding of the bucket arithmetic and of the edge-line test, far
+        // below the tolerance for any box of sane coordinates.
+        let slack = 1e-12
+            * diag.max(
+                bounds
+                    .min
+                    .iter()
+                    .chain(&bounds.max)
+                    .fold(0.0, |m, c| m.max(c.abs())),
+            );
+        let margin = 2.0 * tol + slack;
+        let grown: Vec<Aabb<2>> = (0..cells.len()).map(|c| table.grown_bounds(c)).collect();
+        let mut grid = CellGrid {
+            grown,
+            grids: Vec::new(),
+            slots: Vec::new(),
+            cells: Vec::new(),
+            reach: bounds.expanded(margin),
+            tolerance: tol,
+        };
+        let side = (cells.len() as f64).sqrt().ceil().max(1.0) as usize;
+        let all: Vec<u32> = (0..cells.len() as u32).collect();
+        grid.refine(cells, bounds, side, &all, 0, margin);
+        grid
+    }
+
+    /// Adds a grid of `side` × `side` buckets over `rect` for the
+    /// `candidates` (ascending), refining crowded buckets; returns its id.
+    fn refine(
+        &mut self,
+        cells: &[Vec<Point<2>>],
+        rect: Aabb<2>,
+        side: usize,
+        candidates: &[u32],
+        depth: usize,
+        margin: f64,
+    ) -> u32 {
+        let id = self.grids.len();
+        let first = self.slots.len();
+        let g = Grid {
+            rect,
+            scale: std::array::from_fn(|k| side as f64 / (rect.max[k] - rect.min[k])),
+            n: [side; 2],
+            first,
+        };
+        self.slots.resize(first + side * side, (0, 0));
+        let mut lists: Vec<Vec<u32>> = vec![Vec::new(); side * side];
+        for &c in candidates {
+            let b = self.grown[c as usize].expanded(margin);
+            let lo = g.bucket(b.min) - first;
+            let hi = g.bucket(b.max) - first;
+            let (x0, y0, x1, y1) = (lo % side, lo / side, hi % side, hi / side);
+            for iy in y0..=y1 {
+                for ix in x0..=x1 {
+                    let r = g.bucket_rect(ix, iy).expanded(margin);
+                    if may_meet(&cells[c as usize], &r, margin) {
+                        lists[iy * side + ix].push(c);
+                    }
+                }
+            }
+        }
+        self.grids.push(g);
+        for (k, list) in lists.into_iter().enumerate() {
+            let slot = if list.len() > LEAF && depth < DEPTH && list.len() < candidates.len() {
+                let r = self.grids[id].bucket_rect(k % side, k / side);
+                let sub = (list.len() as f64).sqrt().ceil().clamp(2.0, 16.0) as usize;
+                (
+                    self.refine(cells, r, sub, &list, depth + 1, margin),
+                    REFINED,
+                )
+            } else {
+                let start = self.cells.len() as u32;
+                self.cells.extend_from_slice(&list);
+                (start, list.len() as u32)
+            };
+            self.slots[first + k] = slot;
+        }
+        id as u32
+    }
+
+    /// As [`CellTable::locate`] with the same `outside_by`.
+    fn locate(&self, p: Point<2>, outside_by: impl Fn(usize) -> f64) -> Option<usize> {
+        if !self.reach.contains(p) {
+            return None;
+        }
+        let mut g = &self.grids[0];
+        let (start, len) = loop {
+            let (a, b) = self.slots[g.bucket(p)];
+            if b != REFINED {
+                break (a as usize, b as usize);
+            }
+            g = &self.grids[a as usize];
+        };
+        let mut best = (f64::INFINITY, usize::MAX);
+        for &c in &self.cells[start..start + len] {
+            let c = c as usize;
+            if !self.grown[c].contains(p) {
+                continue;
+            }
+            let out = outside_by(c);
+            if out <= 0.0 {
+                return Some(c);
+            }
+            if out < best.0 {
+                best = (out, c);
+            }
+        }
+        (best.0 <= self.tolerance).then_some(best.1)
+    }
+}
+
+/// False only when no point of `rect` lies within `margin` of the
+/// counter-clockwise convex `cell`'s side of one of its edges' lines (so
+/// within `margin` of the cell): the rectangle's corners all lie farther
+/// out than that from one edge.
+fn may_meet(cell: &[Point<2>], rect: &Aabb<2>, margin: f64) -> bool {
+    let corners = [
+        rect.min,
+        [rect.max[0], rect.min[1]],
+        rect.max,
+        [rect.min[0], rect.max[1]],
+    ];
+    let Some(&last) = cell.last() else {
+        return false;
+    };
+    let mut prev = last;
+    for &next in cell {
+        let e = sub(next, prev);
+        let len = dot(e, e).sqrt();
+        let inside = corners
+            .iter()
+            .map(|&c| {
+                let w = sub(c, prev);
+                e[0] * w[1] - e[1] * w[0]
+            })
+            .fold(f64::NEG_INFINITY, f64::max);
+        if inside < -margin * len {
+            return false;
+        }
+        prev = next;
+    }
+    true
 }

@@ -1,0 +1,171 @@
+//! The planar free space's fast paths answer exactly as the plain ones:
+//! point location through the bucket grid as through the R-tree, and the
+//! whole squeezing pipeline (edge weights from the batched distance kernel,
+//! early-exit wall tests, pruned tightest placements) as the pipeline on the
+//! trait's plain answers, bit for bit.
+
+mod common;
+
+use cagecheck::cage::{CageMap, Placement};
+use cagecheck::critical::CriticalDistances;
+use cagecheck::decompose::plane::PlanarFreeSpace;
+use cagecheck::free_space::{CellTable, FreeSpace};
+use cagecheck::geometry::{lerp, Closest, Point};
+use cagecheck::graph::Graph;
+use cagecheck::object::plane::PolygonalObject;
+use common::{comb, i_beam, map_rings, random_star, rigid, square_ring, Rings};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// The planar free space with only the required methods forwarded: every
+/// other answer is the trait's default (full closest pairs for the edge
+/// weights and cell distances, the wall distance for wall tests, the R-tree
+/// for point location).
+struct Plain<'a>(&'a PlanarFreeSpace);
+
+impl FreeSpace<2> for Plain<'_> {
+    type Obstacle = PolygonalObject;
+    fn cell_table(&self) -> &CellTable<2> {
+        self.0.cell_table()
+    }
+    fn portal_to_cell(&self, portal: usize, cell: usize) -> Closest<2> {
+        self.0.portal_to_cell(portal, cell)
+    }
+    fn cell_to_cell(&self, a: usize, b: usize) -> Closest<2> {
+        self.0.cell_to_cell(a, b)
+    }
+    fn wall_to_wall(&self, a: usize, b: usize) -> f64 {
+        self.0.wall_to_wall(a, b)
+    }
+    fn outside_by(&self, cell: usize, p: Point<2>) -> f64 {
+        self.0.outside_by(cell, p)
+    }
+    fn cell_vertices(&self, cell: usize) -> &[Point<2>] {
+        self.0.cell_vertices(cell)
+    }
+    fn cell_edges(&self, cell: usize) -> &[[u32; 2]] {
+        self.0.cell_edges(cell)
+    }
+    fn portal_vertices(&self, portal: usize) -> &[Point<2>] {
+        self.0.portal_vertices(portal)
+    }
+}
+
+fn shapes() -> Vec<(&'static str, Rings)> {
+    vec![
+        ("star 40", random_star(40, 0.3, 7)),
+        ("star 300", random_star(300, 0.5, 11)),
+        ("star 1500", random_star(1500, 0.5, 3)),
+        ("i-beam", i_beam(2.0, 0.4, 0.3, 2.0)),
+        ("square ring", square_ring(2.0, 0.6)),
+        ("comb", comb(5, 1.0, 0.3, 0.5, 0.4)),
+        (
+            "far star",
+            map_rings(&random_star(200, 0.5, 5), rigid(0.7, [3e4, -2e4])),
+        ),
+    ]
+}
+
+fn space(rings: &Rings) -> PlanarFreeSpace {
+    let object = PolygonalObject::new(rings).expect("valid test polygon");
+    let reach = object.bounds();
+    PlanarFreeSpace::new(&object, reach.expanded(0.5 * reach.longest_side())).expect("decomposable")
+}
+
+/// Points where point location is delicate, then uniform ones: portal ends
+/// and points along portals, cell vertices, the box's walls and corners,
+/// and points just outside the box (within and beyond the tolerance).
+fn probes(space: &PlanarFreeSpace, rng: &mut ChaCha8Rng) -> Vec<Point<2>> {
+    let b = space.bounds();
+    let tol = space.tolerance();
+    let mut ps = Vec::new();
+    for s in space.portal_segments() {
+        ps.extend([s[0], s[1], lerp(s[0], s[1], 0.5)]);
+        ps.push(lerp(s[0], s[1], rng.random::<f64>()));
+    }
+    for c in space.cells() {
+        ps.extend(c.iter().copied());
+    }
+    let uniform = |rng: &mut ChaCha8Rng| -> Point<2> {
+        std::array::from_fn(|k| b.min[k] + rng.random::<f64>() * (b.max[k] - b.min[k]))
+    };
+    for _ in 0..2000 {
+        let p = uniform(rng);
+        for off in [0.0, 0.5 * tol, 3.0 * tol] {
+            ps.push([b.min[0] - off, p[1]]);
+            ps.push([b.max[0] + off, p[1]]);
+            ps.push([p[0], b.min[1] - off]);
+            ps.push([p[0], b.max[1] + off]);
+        }
+    }
+    ps.extend([b.min, b.max, [b.min[0], b.max[1]], [b.max[0], b.min[1]]]);
+    for _ in 0..20_000 {
+        ps.push(uniform(rng));
+    }
+    ps
+}
+
+#[test]
+fn grid_point_location_answers_as_the_r_tree() {
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    for (name, rings) in shapes() {
+        let s = space(&rings);
+        let (mut inside, mut shared) = (0, 0);
+        for p in probes(&s, &mut rng) {
+            let want = s.cell_table().locate(p, |c| s.outside_by(c, p));
+            assert_eq!(s.locate(p), want, "{name}: {p:?}");
+            if want.is_some() {
+                inside += 1;
+            }
+            let holders = (0..s.cell_count())
+                .filter(|&c| s.outside_by(c, p) <= 0.0)
+                .count();
+            if holders > 1 {
+                shared += 1;
+            }
+        }
+        // The probes did reach cells, and points on shared boundaries.
+        assert!(inside > 10_000, "{name}: {inside}");
+        assert!(shared > 10, "{name}: {shared}");
+    }
+}
+
+#[test]
+fn fast_pipeline_is_the_plain_pipeline_bit_for_bit() {
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    for (name, rings) in shapes() {
+        // The decomposition is deterministic: two builds, one space.
+        let s = space(&rings);
+        let fast_space = space(&rings);
+        let graph = Graph::build(&fast_space);
+        let critical = CriticalDistances::search(&fast_space, &graph);
+        let fast = CageMap::new(fast_space, graph, critical);
+        let plain_space = Plain(&s);
+        let graph = Graph::build(&plain_space);
+        let critical = CriticalDistances::search(&plain_space, &graph);
+        let plain = CageMap::new(plain_space, graph, critical);
+        assert_eq!(fast.graph().edges(), plain.graph().edges(), "{name}");
+        for v in 0..fast.graph().node_count() {
+            assert_eq!(
+                fast.critical().delta(v).to_bits(),
+                plain.critical().delta(v).to_bits(),
+                "{name}: node {v}"
+            );
+        }
+        assert!(!fast.cage_sets().is_empty(), "{name}");
+        assert_eq!(fast.cage_sets().len(), plain.cage_sets().len(), "{name}");
+        for (x, y) in fast.cage_sets().iter().zip(plain.cage_sets()) {
+            assert_eq!(x.critical_distance.to_bits(), y.critical_distance.to_bits());
+            assert_eq!(x.nodes, y.nodes, "{name}");
+            assert_eq!(x.tightest, y.tightest, "{name}");
+        }
+        let b = s.bounds();
+        for _ in 0..5000 {
+            let mut p = || -> Point<2> {
+                std::array::from_fn(|k| b.min[k] + rng.random::<f64>() * (b.max[k] - b.min[k]))
+            };
+            let x = Placement { a: p(), b: p() };
+            assert_eq!(fast.query(&x), plain.query(&x), "{name}: {x:?}");
+        }
+    }
+}
