@@ -126,8 +126,10 @@ pub trait FreeSpace<const D: usize>: Sync {
     }
 
     /// The cell holding a point of the box, or `None` when the point lies in
-    /// the object's interior. Points on a shared boundary may report either
-    /// cell: every query answer is the same for both.
+    /// the object's interior. Points on a shared boundary get the
+    /// least-numbered cell holding them (every query answer is the same for
+    /// each). Wherever [`CellTable::locate`] finds a cell this is that cell,
+    /// by whatever index a dimension uses.
     fn locate(&self, p: Point<D>) -> Option<usize> {
         self.cell_table().locate(p, |c| self.outside_by(c, p))
     }

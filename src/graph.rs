@@ -168,7 +168,7 @@ pub(crate) fn with_huge_pages<T>(n: usize) -> Vec<T> {
             fn madvise(addr: *mut core::ffi::c_void, len: usize, advice: i32) -> i32;
         }
         let start = v.as_ptr() as usize;
-        let end = start + n * std::mem::size_of::<T>();
+        let end = start.saturating_add(n.saturating_mul(std::mem::size_of::<T>()));
         let lo = start.next_multiple_of(HUGE);
         let hi = end - end % HUGE;
         if hi > lo {

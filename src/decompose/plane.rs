@@ -460,6 +460,8 @@ struct CellGrid {
     /// Points outside this box hold no cell.
     reach: Aabb<2>,
     tolerance: f64,
+    /// The most buckets the grids may hold.
+    budget: usize,
 }
 
 /// One grid: `n` buckets per axis over `rect`, its slots from `first`.
@@ -476,6 +478,9 @@ const REFINED: u32 = u32::MAX;
 const LEAF: usize = 6;
 /// Refinement stops at this depth below the top grid.
 const DEPTH: usize = 4;
+/// Refinement stops when the grids would hold more than this many buckets
+/// per cell (plus a constant), whatever the shapes.
+const BUCKETS_PER_CELL: usize = 64;
 
 impl Grid {
     fn bucket(&self, p: Point<2>) -> usize {
@@ -529,6 +534,7 @@ impl CellGrid {
             cells: Vec::new(),
             reach: bounds.expanded(margin),
             tolerance: tol,
+            budget: BUCKETS_PER_CELL * cells.len() + (1 << 16),
         };
         let side = (cells.len() as f64).sqrt().ceil().max(1.0) as usize;
         let all: Vec<u32> = (0..cells.len() as u32).collect();
@@ -573,9 +579,13 @@ impl CellGrid {
         }
         self.grids.push(g);
         for (k, list) in lists.into_iter().enumerate() {
-            let slot = if list.len() > LEAF && depth < DEPTH && list.len() < candidates.len() {
+            let sub = (list.len() as f64).sqrt().ceil().clamp(2.0, 16.0) as usize;
+            let slot = if list.len() > LEAF
+                && depth < DEPTH
+                && list.len() < candidates.len()
+                && self.slots.len() + sub * sub <= self.budget
+            {
                 let r = self.grids[id].bucket_rect(k % side, k / side);
-                let sub = (list.len() as f64).sqrt().ceil().clamp(2.0, 16.0) as usize;
                 (
                     self.refine(cells, r, sub, &list, depth + 1, margin),
                     REFINED,
