@@ -34,7 +34,7 @@
 use std::collections::VecDeque;
 
 use crate::free_space::{FreeSpace, Portal};
-use crate::graph::{node_cells, node_index, with_huge_pages, Edge, Graph};
+use crate::graph::{node_cells, node_index, Edge, Graph};
 
 /// How the search reached a node: from `from` through `portal`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -489,15 +489,13 @@ impl CriticalDistances {
         let mut sweep = Sweep {
             graph,
             portals: &portals,
-            nodes: {
-                let mut nodes = with_huge_pages(n);
-                nodes.extend((0..n as u32).map(|v| NodeState {
+            nodes: (0..n as u32)
+                .map(|v| NodeState {
                     value: live_root(1, NONE),
                     tag: v,
                     step: NONE,
-                }));
-                nodes
-            },
+                })
+                .collect(),
             lightest: vec![NONE; n],
             joins: Vec::new(),
         };

@@ -154,32 +154,6 @@ impl Graph {
     }
 }
 
-/// An empty vector with room for `n` items, whose memory the kernel is
-/// asked to back with huge pages (Linux; elsewhere, or when the kernel
-/// declines, an ordinary vector): a table read at random then costs far
-/// fewer TLB misses.
-pub(crate) fn with_huge_pages<T>(n: usize) -> Vec<T> {
-    let v: Vec<T> = Vec::with_capacity(n);
-    #[cfg(target_os = "linux")]
-    {
-        const HUGE: usize = 2 << 20;
-        const MADV_HUGEPAGE: i32 = 14;
-        extern "C" {
-            fn madvise(addr: *mut core::ffi::c_void, len: usize, advice: i32) -> i32;
-        }
-        let start = v.as_ptr() as usize;
-        let end = start.saturating_add(n.saturating_mul(std::mem::size_of::<T>()));
-        let lo = start.next_multiple_of(HUGE);
-        let hi = end - end % HUGE;
-        if hi > lo {
-            // SAFETY: [lo, hi) lies inside the allocation just made, and the
-            // advice changes no memory's contents; a refusal is harmless.
-            unsafe { madvise(lo as *mut core::ffi::c_void, hi - lo, MADV_HUGEPAGE) };
-        }
-    }
-    v
-}
-
 /// All edges sorted by (weight, id): weights row by row in parallel with a
 /// histogram of fine bins per chunk of rows; fine bins grouped into buckets
 /// of about [`BUCKET`] edges; each chunk scattered to its share of every
