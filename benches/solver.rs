@@ -246,6 +246,7 @@ fn main() {
             map,
             stretch,
             brackets: None,
+            simplification: None,
             timings: Timings {
                 decompose,
                 preprocess: t.preprocess,

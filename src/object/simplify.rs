@@ -382,6 +382,12 @@ fn connected_in_block(bits: u8) -> bool {
     seen == bits
 }
 
+/// True when a block's union cells (`bits`) and its other cells are both
+/// face-connected.
+fn composed(bits: u8) -> bool {
+    connected_in_block(bits) && connected_in_block(!bits)
+}
+
 impl Mask {
     fn of(grid: &Grid, member: impl Fn(Cell) -> bool) -> Mask {
         Mask {
@@ -417,13 +423,6 @@ impl Mask {
         bits
     }
 
-    /// True when the union and its complement are both face-connected in
-    /// the block with least corner `(i, j, k)`.
-    fn block_is_well_composed(&self, i: isize, j: isize, k: isize) -> bool {
-        let bits = self.block(i, j, k);
-        connected_in_block(bits) && connected_in_block(!bits)
-    }
-
     /// Makes the union well-composed (module docs). A failing block loses
     /// one union cell (`grow` false) or gains one other cell (`grow` true)
     /// when one change mends it, else all it may; cells `keep` marks are
@@ -441,7 +440,7 @@ impl Mask {
                     for j in -1..n {
                         for i in -1..n {
                             let bits = self.block(i, j, k);
-                            if connected_in_block(bits) && connected_in_block(!bits) {
+                            if composed(bits) {
                                 continue;
                             }
                             failing = true;
@@ -461,10 +460,7 @@ impl Mask {
                                     free.push((c, at));
                                 }
                             }
-                            let mended = free.iter().find(|&&(c, _)| {
-                                let b = bits ^ (1 << c);
-                                connected_in_block(b) && connected_in_block(!b)
-                            });
+                            let mended = free.iter().find(|&&(c, _)| composed(bits ^ (1 << c)));
                             let change: Vec<usize> = match mended {
                                 Some(&(_, at)) => vec![at],
                                 None => free.iter().map(|&(_, at)| at).collect(),
@@ -840,7 +836,7 @@ mod tests {
         for k in -1..n {
             for j in -1..n {
                 for i in -1..n {
-                    assert!(m.block_is_well_composed(i, j, k), "block at {i} {j} {k}");
+                    assert!(composed(m.block(i, j, k)), "block at {i} {j} {k}");
                 }
             }
         }
@@ -882,7 +878,7 @@ mod tests {
         };
         m.cells[0] = true;
         m.cells[3] = true;
-        assert!(!m.block_is_well_composed(0, 0, 0));
+        assert!(!composed(m.block(0, 0, 0)));
         let inner = m.clone().well_composed(false, |_| false);
         assert_well_composed(&inner);
         let outer = m.well_composed(true, |_| false);
