@@ -236,17 +236,53 @@ impl<'a, const D: usize> Skeleton<'a, D> {
     /// raises the key, never lowers the separation, and ends at one.
     /// Written to `out`, with `has_up` as scratch.
     fn local_maxima(&self, f: &[f64], has_up: &mut Vec<bool>, out: &mut Vec<usize>) {
+        // The edges of `for_each_edge` with the same tests, written out:
+        // this runs on every node and every portal face. An edge between
+        // two vertices already known not to be maxima is skipped.
         let key_above = |u: usize, v: usize| f[u] > f[v] || (f[u] == f[v] && u > v);
         has_up.clear();
         has_up.resize(self.len(), false);
-        self.for_each_edge(|u, v, up0, up1, _| {
+        let mark = |u: usize, v: usize, up0: bool, up1: bool, has_up: &mut Vec<bool>| {
             if up0 && key_above(v, u) {
                 has_up[u] = true;
             }
             if up1 && key_above(u, v) {
                 has_up[v] = true;
             }
-        });
+        };
+        for &[p, p2] in self.ea {
+            let (p, p2) = (p as usize, p2 as usize);
+            let d = sub(self.va[p2], self.va[p]);
+            for (q, &b) in self.vb.iter().enumerate() {
+                let (u, v) = (self.index(p, q), self.index(p2, q));
+                if has_up[u] && has_up[v] {
+                    continue;
+                }
+                let up0 = dot(d, sub(self.va[p], b)) >= 0.0;
+                let up1 = dot(d, sub(b, self.va[p2])) >= 0.0;
+                mark(u, v, up0, up1, has_up);
+            }
+        }
+        for &[q, q2] in self.eb {
+            let (q, q2) = (q as usize, q2 as usize);
+            let d = sub(self.vb[q2], self.vb[q]);
+            for (p, &a) in self.va.iter().enumerate() {
+                let (u, v) = (self.index(p, q), self.index(p, q2));
+                if has_up[u] && has_up[v] {
+                    continue;
+                }
+                let up0 = dot(d, sub(self.vb[q], a)) >= 0.0;
+                let up1 = dot(d, sub(a, self.vb[q2])) >= 0.0;
+                mark(u, v, up0, up1, has_up);
+            }
+        }
+        if self.diagonal {
+            for p in 0..self.va.len() {
+                for q in p + 1..self.va.len() {
+                    mark(self.index(p, q), self.index(q, p), true, true, has_up);
+                }
+            }
+        }
         out.clear();
         out.extend((0..self.len()).filter(|&v| !has_up[v]));
     }
@@ -276,9 +312,11 @@ impl<'a, const D: usize> Skeleton<'a, D> {
         }
         let mut edges: Vec<SkeletonEdge> = Vec::new();
         self.for_each_edge(|u, v, _, _, w| edges.push((u as u32, v as u32, w())));
-        edges.sort_by(|x, y| y.2.total_cmp(&x.2).then(x.0.cmp(&y.0)).then(x.1.cmp(&y.1)));
+        // Both orders are total (ties only between equal items): unstable
+        // sorts give the stable order.
+        edges.sort_unstable_by(|x, y| y.2.total_cmp(&x.2).then(x.0.cmp(&y.0)).then(x.1.cmp(&y.1)));
         let mut order: Vec<usize> = (0..n).collect();
-        order.sort_by(|&u, &v| f[v].total_cmp(&f[u]).then(v.cmp(&u)));
+        order.sort_unstable_by(|&u, &v| f[v].total_cmp(&f[u]).then(v.cmp(&u)));
         let above = |u: usize, v: usize| f[u] > f[v] || (f[u] == f[v] && u > v);
         let mut sets = DisjointSets::new(n);
         // The highest vertex of each set, at its root.
@@ -400,6 +438,32 @@ fn node_vertex<const D: usize, F: FreeSpace<D>>(
     } else {
         q * space.cell_vertices(ca).len() + p
     }
+}
+
+/// The greatest distance between a point of `a` and one of `b` (−∞ when
+/// either is empty).
+fn widest<const D: usize>(a: &[Point<D>], b: &[Point<D>]) -> f64 {
+    let (mut at, mut most) = ((0, 0), f64::NEG_INFINITY);
+    for (i, &p) in a.iter().enumerate() {
+        for (j, &q) in b.iter().enumerate() {
+            let d = sub(p, q);
+            let d2 = dot(d, d);
+            if d2 > most {
+                most = d2;
+                at = (i, j);
+            }
+        }
+    }
+    if most == f64::NEG_INFINITY {
+        return most;
+    }
+    if most == 0.0 || (1e-290..1e290).contains(&most) {
+        return distance(a[at.0], b[at.1]);
+    }
+    // Squares out of range: compare the (scaled) distances themselves.
+    a.iter()
+        .flat_map(|&p| b.iter().map(move |&q| distance(p, q)))
+        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// The sides of a portal's vertex ring as index pairs (one for a segment).
@@ -611,11 +675,27 @@ impl<const D: usize> StretchMap<D> {
             let mut scratch = Scratch::default();
             let mut out = Vec::new();
             for j in 0..m {
+                let (n1, n2) = (node_index(i, j), node_index(k, j));
+                if map.split_of(n1).is_none() && map.split_of(n2).is_none() {
+                    // Every edge of the face joins the two nodes' only
+                    // refined nodes; to the descending sweep all but the
+                    // widest are no-ops, and the widest is the face's
+                    // widest vertex pair (a local maximum, of greatest key).
+                    let w = widest(space.portal_vertices(p), space.cell_vertices(j));
+                    if w > f64::NEG_INFINITY {
+                        out.push((w, n1.min(n2) as u32, n1.max(n2) as u32));
+                    }
+                    continue;
+                }
                 for (r, q) in face_maxima(space, p, &ring, j, &mut scratch) {
                     let a = space.portal_vertices(p)[r];
                     let b = space.cell_vertices(j)[q];
-                    let u = map.refined_at(space, i, a, j, b);
-                    let u2 = map.refined_at(space, k, a, j, b);
+                    // A node that is one refined node needs no ascent.
+                    let at = |c: usize, node: usize| match map.split_of(node) {
+                        None => node as u32,
+                        Some(_) => map.refined_at(space, c, a, j, b),
+                    };
+                    let (u, u2) = (at(i, n1), at(k, n2));
                     if u != u2 {
                         out.push((distance(a, b), u.min(u2), u.max(u2)));
                     }
@@ -1376,5 +1456,66 @@ mod tests {
         assert_eq!(sigma[4], f64::NEG_INFINITY);
         assert!(root[0] != root[1] && root[1] != root[2] && root[0] != root[2]);
         assert_eq!(root[3], root[4]);
+    }
+
+    /// The local maxima by the definition: every skeleton edge of
+    /// `for_each_edge` visited, none skipped.
+    fn maxima_by_definition<const D: usize>(s: &Skeleton<'_, D>, f: &[f64]) -> Vec<usize> {
+        let key_above = |u: usize, v: usize| f[u] > f[v] || (f[u] == f[v] && u > v);
+        let mut has_up = vec![false; s.len()];
+        s.for_each_edge(|u, v, up0, up1, _| {
+            has_up[u] |= up0 && key_above(v, u);
+            has_up[v] |= up1 && key_above(u, v);
+        });
+        (0..s.len()).filter(|&v| !has_up[v]).collect()
+    }
+
+    /// Random point sets with every pair joined (and grids, with ties of
+    /// separation), as both kinds of node: the written-out local maxima
+    /// are those of the definition.
+    #[test]
+    fn local_maxima_match_their_definition() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(14);
+        let mut split = 0;
+        for trial in 0..300 {
+            let grid = trial % 3 == 0;
+            let mut cell = |n: usize| -> Vec<Point<3>> {
+                (0..n)
+                    .map(|_| {
+                        std::array::from_fn(|_| {
+                            if grid {
+                                rng.random_range(0..3) as f64
+                            } else {
+                                rng.random_range(-1.0..1.0)
+                            }
+                        })
+                    })
+                    .collect()
+            };
+            let (va, vb) = (cell(2 + trial % 6), cell(1 + trial % 5));
+            let all_pairs = |n: usize| -> Vec<[u32; 2]> {
+                (0..n as u32)
+                    .flat_map(|i| (i + 1..n as u32).map(move |j| [i, j]))
+                    .collect()
+            };
+            let (ea, eb) = (all_pairs(va.len()), all_pairs(vb.len()));
+            for diagonal in [false, true] {
+                let s = Skeleton {
+                    va: &va,
+                    vb: if diagonal { &va } else { &vb },
+                    ea: &ea,
+                    eb: if diagonal { &ea } else { &eb },
+                    diagonal,
+                };
+                let f: Vec<f64> = (0..s.len()).map(|v| s.f(v)).collect();
+                let (mut has_up, mut got) = (Vec::new(), Vec::new());
+                s.local_maxima(&f, &mut has_up, &mut got);
+                assert_eq!(got, maxima_by_definition(&s, &f), "trial {trial}");
+                split += usize::from(got.len() > 1);
+            }
+        }
+        // Nodes with several maxima were among them.
+        assert!(split > 20, "{split}");
     }
 }

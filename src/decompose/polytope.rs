@@ -464,7 +464,7 @@ pub fn segment_segment(a0: P3, a1: P3, b0: P3, b1: P3) -> Closest<3> {
 }
 
 /// Features of a convex polygon or polytope for distance queries.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Features {
     pub vertices: Vec<P3>,
     pub edges: Vec<[P3; 2]>,
@@ -474,6 +474,14 @@ pub struct Features {
     offsets: Vec<f64>,
     /// Bounding box of each edge.
     edge_bounds: Vec<Aabb<3>>,
+    /// Bounding box of each face.
+    face_bounds: Vec<Aabb<3>>,
+    /// Bounding box of every point of the features (empty for none).
+    bounds: Aabb<3>,
+    /// How far the features' points lie beyond their own face planes, at
+    /// most (0 when every point is within them): every point of the
+    /// features lies in the face planes' half-spaces moved out by it.
+    slack: f64,
 }
 
 impl Features {
@@ -483,13 +491,66 @@ impl Features {
             .iter()
             .map(|e| Aabb::of_points(e.iter().copied()).expect("edge has points"))
             .collect();
-        Features {
+        let empty = Aabb {
+            min: [f64::INFINITY; 3],
+            max: [f64::NEG_INFINITY; 3],
+        };
+        let face_bounds = faces
+            .iter()
+            .map(|(poly, _)| Aabb::of_points(poly.iter().copied()).unwrap_or(empty))
+            .collect();
+        let bounds = Aabb::of_points(
+            vertices
+                .iter()
+                .chain(edges.iter().flatten())
+                .chain(faces.iter().flat_map(|(poly, _)| poly))
+                .copied(),
+        )
+        .unwrap_or(empty);
+        let mut f = Features {
             vertices,
             edges,
             faces,
             offsets,
             edge_bounds,
-        }
+            face_bounds,
+            bounds,
+            slack: 0.0,
+        };
+        f.slack = (f.vertices.iter())
+            .chain(f.edges.iter().flatten())
+            .chain(f.faces.iter().flat_map(|(poly, _)| poly))
+            .map(|&p| f.beyond_planes(p))
+            .fold(0.0, f64::max);
+        f
+    }
+
+    /// The largest signed distance of `p` beyond a face plane (−∞ with no
+    /// faces).
+    fn beyond_planes(&self, p: P3) -> f64 {
+        self.faces
+            .iter()
+            .zip(&self.offsets)
+            .map(|((_, n), &off)| dot(*n, p) - off)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// A lower bound on the distance from `p` to every point of the
+    /// features: how far it lies beyond a face plane, less the slack.
+    fn gap_to(&self, p: P3) -> f64 {
+        self.beyond_planes(p) - self.slack
+    }
+
+    /// A lower bound on the distance from the segment `p`–`q` to every
+    /// point of the features: how far it lies wholly beyond a face plane,
+    /// less the slack.
+    fn gap_to_segment(&self, p: P3, q: P3) -> f64 {
+        self.faces
+            .iter()
+            .zip(&self.offsets)
+            .map(|((_, n), &off)| (dot(*n, p) - off).min(dot(*n, q) - off))
+            .fold(f64::NEG_INFINITY, f64::max)
+            - self.slack
     }
 
     /// Features of a polytope.
@@ -522,29 +583,70 @@ impl Features {
     }
 }
 
+/// Distance from `p` to the box `b`: a lower bound on its distance to any
+/// point of the box (∞ for an empty box).
+fn box_gap(b: &Aabb<3>, p: P3) -> f64 {
+    let gap: P3 = std::array::from_fn(|i| (b.min[i] - p[i]).max(p[i] - b.max[i]).max(0.0));
+    dot(gap, gap).sqrt()
+}
+
+/// The closest pair of vertices, first of `a`, second of `b` (the first
+/// of ties in `a`'s, then `b`'s order).
+fn closest_vertices(a: &[P3], b: &[P3]) -> Closest<3> {
+    let (mut at, mut least) = ((0, 0), f64::INFINITY);
+    for (i, &v) in a.iter().enumerate() {
+        for (j, &w) in b.iter().enumerate() {
+            let d = sub(v, w);
+            let d2 = dot(d, d);
+            if d2 < least {
+                least = d2;
+                at = (i, j);
+            }
+        }
+    }
+    if least == 0.0 || (1e-290..1e290).contains(&least) {
+        return Closest::between(a[at.0], b[at.1]);
+    }
+    // Squares out of range: compare the (scaled) distances themselves.
+    let mut best = Closest::between(a[0], b[0]);
+    for &v in a {
+        for &w in b {
+            best = best.min(Closest::between(v, w));
+        }
+    }
+    best
+}
+
 /// Exact closest pair of two convex sets with disjoint interiors, from
 /// their features: the nearest of vertex–face pairs both ways and
 /// edge–edge pairs (which the vertex–face pairs alone would miss).
 ///
-/// Pairs are skipped only on a valid lower bound: a face farther (by its
-/// plane) than the best pair so far, or facing away from the vertex; an edge
-/// pair whose boxes are farther apart than the best pair.
+/// Pairs are skipped only on a valid lower bound, against the best pair so
+/// far: a vertex or an edge farther from the other set's box, or wholly
+/// beyond one of its face planes by more (less the slack by which its own
+/// points stick out of those planes); a face facing away from the vertex
+/// or farther by its plane (less that slack) or its box; an edge pair whose
+/// boxes are farther apart. The
+/// distance is that of the unpruned minimum over every pair; the points
+/// are a pair at that distance.
 pub fn closest_features(a: &Features, b: &Features) -> Closest<3> {
-    let mut best = Closest {
-        distance: f64::INFINITY,
-        on_first: a.vertices[0],
-        on_second: b.vertices[0],
-    };
-    for &v in &a.vertices {
-        for &w in &b.vertices {
-            best = best.min(Closest::between(v, w));
-        }
+    let mut best = closest_vertices(&a.vertices, &b.vertices);
+    if best.distance == 0.0 {
+        return best;
     }
     let vertex_faces = |verts: &[P3], other: &Features, best: &mut Closest<3>, flip: bool| {
         for &v in verts {
-            for ((poly, n), &off) in other.faces.iter().zip(&other.offsets) {
+            if box_gap(&other.bounds, v) >= best.distance || other.gap_to(v) >= best.distance {
+                continue;
+            }
+            let faces = other
+                .faces
+                .iter()
+                .zip(&other.offsets)
+                .zip(&other.face_bounds);
+            for (((poly, n), &off), fb) in faces {
                 let h = dot(*n, v) - off;
-                if h < 0.0 || h >= best.distance {
+                if h < 0.0 || h - other.slack >= best.distance || box_gap(fb, v) >= best.distance {
                     continue;
                 }
                 let c = if flip {
@@ -558,15 +660,52 @@ pub fn closest_features(a: &Features, b: &Features) -> Closest<3> {
     };
     vertex_faces(&a.vertices, b, &mut best, false);
     vertex_faces(&b.vertices, a, &mut best, true);
-    for ([p, q], ba) in a.edges.iter().zip(&a.edge_bounds) {
-        for ([r, s], bb) in b.edges.iter().zip(&b.edge_bounds) {
-            if ba.distance(bb) >= best.distance {
+    let near_a = EdgeMask::near(a, b, best.distance);
+    let near_b = EdgeMask::near(b, a, best.distance);
+    for (i, ([p, q], ba)) in a.edges.iter().zip(&a.edge_bounds).enumerate() {
+        if !near_a.has(i) {
+            continue;
+        }
+        for (j, ([r, s], bb)) in b.edges.iter().zip(&b.edge_bounds).enumerate() {
+            if !near_b.has(j) || ba.distance(bb) >= best.distance {
                 continue;
             }
             best = best.min(segment_segment(*p, *q, *r, *s));
         }
     }
     best
+}
+
+/// The edges of one feature set that may come nearer the other than a
+/// bound (all of them past [`EdgeMask::WORDS`] × 64 edges).
+struct EdgeMask {
+    bits: [u64; EdgeMask::WORDS],
+    all: bool,
+}
+
+impl EdgeMask {
+    const WORDS: usize = 8;
+
+    /// The edges of `of` whose box and face-plane lower bounds on their
+    /// distance to `other` are below `bound`.
+    fn near(of: &Features, other: &Features, bound: f64) -> Self {
+        let mut m = EdgeMask {
+            bits: [0; Self::WORDS],
+            all: of.edges.len() > Self::WORDS * 64,
+        };
+        if !m.all {
+            for (i, ([p, q], eb)) in of.edges.iter().zip(&of.edge_bounds).enumerate() {
+                if eb.distance(&other.bounds) < bound && other.gap_to_segment(*p, *q) < bound {
+                    m.bits[i / 64] |= 1 << (i % 64);
+                }
+            }
+        }
+        m
+    }
+
+    fn has(&self, i: usize) -> bool {
+        self.all || self.bits[i / 64] & 1 << (i % 64) != 0
+    }
 }
 
 #[cfg(test)]
@@ -616,5 +755,160 @@ mod tests {
         let c = closest_features(&a, &b);
         assert!((c.distance - 1.0).abs() < 1e-15);
         assert!(distance(c.on_first, [0.0, 0.0, 0.0]) < 1e-15);
+    }
+
+    /// The unpruned minimum: every vertex pair, every vertex–face pair
+    /// (faces facing the vertex), every edge pair.
+    fn unpruned(a: &Features, b: &Features) -> f64 {
+        let mut best = f64::INFINITY;
+        for &v in &a.vertices {
+            for &w in &b.vertices {
+                best = best.min(distance(v, w));
+            }
+        }
+        for (verts, other) in [(&a.vertices, b), (&b.vertices, a)] {
+            for &v in verts {
+                for (poly, n) in &other.faces {
+                    if dot(*n, sub(v, poly[0])) >= 0.0 {
+                        best = best.min(distance(v, closest_on_polygon(v, poly, *n)));
+                    }
+                }
+            }
+        }
+        for [p, q] in &a.edges {
+            for [r, s] in &b.edges {
+                best = best.min(segment_segment(*p, *q, *r, *s).distance);
+            }
+        }
+        best
+    }
+
+    /// A random convex polytope: a box of random size and place cut by
+    /// `cuts` random planes through points near its centre, keeping the
+    /// side holding the centre.
+    fn random_polytope(rng: &mut impl rand::Rng, cuts: usize) -> (Polytope, Vec<Plane>) {
+        let c: P3 = std::array::from_fn(|_| rng.random_range(-3.0..3.0));
+        let h: P3 = std::array::from_fn(|_| rng.random_range(0.2..1.5));
+        let (mut p, planes) = Polytope::cuboid(
+            &Aabb {
+                min: std::array::from_fn(|i| c[i] - h[i]),
+                max: std::array::from_fn(|i| c[i] + h[i]),
+            },
+            0,
+        );
+        let mut planes = planes.to_vec();
+        for _ in 0..cuts {
+            let n = normalized(std::array::from_fn(|_| rng.random_range(-1.0..1.0)))
+                .unwrap_or([1.0, 0.0, 0.0]);
+            let at: P3 = std::array::from_fn(|i| c[i] + 0.6 * h[i] * rng.random_range(-1.0..1.0));
+            planes.push(Plane {
+                normal: n,
+                offset: dot(n, at),
+            });
+            // The positive side holds the centre when `at` lies beyond it.
+            let keep_positive = dot(n, c) > dot(n, at);
+            if let (Some(pos), Some(neg)) = p.split(planes.len() - 1, &planes, 1e-12) {
+                p = if keep_positive { pos } else { neg };
+            }
+        }
+        (p, planes)
+    }
+
+    #[test]
+    fn pruning_keeps_the_unpruned_distance() {
+        use rand::SeedableRng;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut checked = 0;
+        for trial in 0..400 {
+            let (pa, planes_a) = random_polytope(&mut rng, trial % 9);
+            let (pb, planes_b) = random_polytope(&mut rng, (trial / 3) % 9);
+            let a = Features::of_polytope(&pa, &planes_a, 1e-12);
+            let b = Features::of_polytope(&pb, &planes_b, 1e-12);
+            // Interiors may overlap: keep the disjoint pairs, where the
+            // routine is exact (a centre outside the other polytope is not
+            // enough; test the vertices of each against the other).
+            let apart = |x: &Polytope, px: &[Plane], y: &Features| {
+                y.vertices.iter().all(|&v| x.outside_by(v, px) > 0.0)
+            };
+            if !(apart(&pa, &planes_a, &b) && apart(&pb, &planes_b, &a)) {
+                continue;
+            }
+            // A face of the first as a portal polygon against the second.
+            let face = &pa.faces[trial % pa.faces.len()];
+            let poly = Features::of_polygon(&face.points, face.normal(&planes_a));
+            let (in_a, in_b) = ((&pa, &planes_a), (&pb, &planes_b));
+            let cases = [
+                (&a, &b, in_a, in_b),
+                (&b, &a, in_b, in_a),
+                (&poly, &b, in_a, in_b),
+                (&b, &poly, in_b, in_a),
+            ];
+            for (x, y, (px, planes_x), (py, planes_y)) in cases {
+                let got = closest_features(x, y);
+                // Each point lies in its own set.
+                assert!(
+                    px.outside_by(got.on_first, planes_x) <= 1e-9,
+                    "trial {trial}"
+                );
+                assert!(
+                    py.outside_by(got.on_second, planes_y) <= 1e-9,
+                    "trial {trial}"
+                );
+                let want = unpruned(x, y);
+                assert!(
+                    (got.distance - want).abs() <= 1e-12 * (1.0 + want),
+                    "trial {trial}: {} vs {want}",
+                    got.distance
+                );
+                // The pair is a pair of points at that distance.
+                assert!((distance(got.on_first, got.on_second) - got.distance).abs() <= 1e-12);
+                checked += 1;
+            }
+        }
+        assert!(checked > 200, "{checked}");
+    }
+
+    #[test]
+    fn pruning_allows_for_points_off_their_planes() {
+        // Faces meeting in ill-conditioned lines carry vertices off their
+        // own planes: every point of a random polytope moved up to 1e-3
+        // (faces keep their planes' normals), against another and against
+        // a jittered polygon. The face-plane bounds less the slack still
+        // never prune the nearest pair.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        let jitter = |f: &Features, rng: &mut rand_chacha::ChaCha8Rng| {
+            let mut moved =
+                |p: P3| -> P3 { std::array::from_fn(|i| p[i] + rng.random_range(-1e-3..1e-3)) };
+            let vertices = f.vertices.iter().map(|&p| moved(p)).collect();
+            let edges = f.edges.iter().map(|e| e.map(&mut moved)).collect();
+            let faces = f
+                .faces
+                .iter()
+                .map(|(poly, n)| (poly.iter().map(|&p| moved(p)).collect(), *n))
+                .collect();
+            Features::new(vertices, edges, faces)
+        };
+        let mut slack = 0.0f64;
+        for trial in 0..300 {
+            let (pa, planes_a) = random_polytope(&mut rng, trial % 7);
+            let (pb, planes_b) = random_polytope(&mut rng, (trial / 2) % 7);
+            let a = jitter(&Features::of_polytope(&pa, &planes_a, 1e-12), &mut rng);
+            let b = jitter(&Features::of_polytope(&pb, &planes_b, 1e-12), &mut rng);
+            let face = &pa.faces[trial % pa.faces.len()];
+            let poly = jitter(
+                &Features::of_polygon(&face.points, face.normal(&planes_a)),
+                &mut rng,
+            );
+            slack = slack.max(a.slack);
+            for (x, y) in [(&a, &b), (&b, &a), (&poly, &b), (&b, &poly)] {
+                let (got, want) = (closest_features(x, y).distance, unpruned(x, y));
+                assert!(
+                    (got - want).abs() <= 1e-12 * (1.0 + want),
+                    "trial {trial}: {got} vs {want}"
+                );
+            }
+        }
+        assert!(slack > 1e-4, "{slack}");
     }
 }
