@@ -1,7 +1,9 @@
 //! Real-mesh benchmark: every stage of a full solve (squeezing and
 //! stretching, point fingers) on the corpus of real meshes, each mesh in a
 //! child process so that its peak RSS is its own, under a time cap and a
-//! memory cap. Prints one Markdown table.
+//! memory cap. Prints two Markdown tables: sizes, wall seconds per stage
+//! and peak RSS; CPU seconds per stage (both threads). A mesh stopped at a
+//! cap is listed with the stage it was in.
 //!
 //! The corpus is the torus of `tests/data/meshes` and the meshes that
 //! `scripts/fetch-meshes.sh` puts in `$CAGECHECK_MESHES` (default
@@ -136,9 +138,16 @@ fn child(path: &str) {
     let cpu_start = std::cell::Cell::new(cpu_seconds());
     let cpu_solve = cpu_start.get();
     let hook = |p: Progress| match p {
-        Progress::Started { stage, .. } => {
+        Progress::Started { stage, work, .. } => {
             cpu_start.set(cpu_seconds());
-            say(format!("stage {}", key(stage)))
+            say(format!("stage {}", key(stage)));
+            // The sizes, known before the stages that take long.
+            if let (Stage::Graph, Some(edges)) = (stage, work) {
+                say(format!("edges {edges}"));
+            }
+            if let (Stage::CageSets, Some(nodes)) = (stage, work) {
+                say(format!("nodes {nodes}"));
+            }
         }
         Progress::Finished {
             stage,
@@ -159,6 +168,7 @@ fn child(path: &str) {
             }
             if let (Stage::Decompose, Some(c)) = (stage, count) {
                 say(format!("cells {c}"));
+                say(format!("nodes {}", c * (c + 1) / 2));
             }
         }
     };
@@ -366,7 +376,13 @@ fn main() {
             ));
             continue;
         }
-        let run = run_child(&path, cap, memory_cap_mb);
+        let mut run = run_child(&path, cap, memory_cap_mb);
+        // Edges are portals × cells, known when the edge weights start.
+        let count = |k: &str| run.values.get(k).and_then(|v| v.parse::<usize>().ok());
+        if let (None, Some(e), Some(c)) = (count("portals"), count("edges"), count("cells")) {
+            run.values
+                .insert("portals".into(), (e / c.max(1)).to_string());
+        }
         let total = match &run.outcome {
             Some(why) => {
                 notes.push(format!("{name}: {why}"));
