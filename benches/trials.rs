@@ -217,7 +217,7 @@ fn recording(engine: &cagecheck::sim::plane::RapierEngine, p: &PhysicsParams) {
             steps: 0,
         },
     };
-    let none = |_: &Placement<2>| None;
+    let none = |_: &Placement<2>, _| None;
     let clock = Instant::now();
     for seed in 0..n {
         std::hint::black_box(run_trial(
@@ -308,7 +308,7 @@ fn main() {
         a: [-0.6, 0.0],
         b: [0.6, 0.0],
     };
-    let none2 = |_: &Placement<2>| None;
+    let none2 = |_: &Placement<2>, _| None;
     let harness_2d = |seed: u64| {
         let r = run_trial(
             &e2,
@@ -343,7 +343,7 @@ fn main() {
         a: [-0.6, 0.0, 0.0],
         b: [0.6, 0.0, 0.0],
     };
-    let none3 = |_: &Placement<3>| None;
+    let none3 = |_: &Placement<3>, _| None;
     let harness_3d = |seed: u64| {
         let r = run_trial(
             &e3,

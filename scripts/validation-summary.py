@@ -46,7 +46,8 @@ def main():
     w("`cargo run --release --bin validate scenarios --out reports`, default `[physics]` and")
     w("`[trials]` (3 s trials at 240 Hz; random pushes of 3 object sizes / s², 70% of each along")
     w("the solver's escape motion, in `fixed` and `squeeze` modes; the escape search in `guided`")
-    w("mode, up to 9 s; 4 trials per placement and mode; 16 uniform placements; 8 swept")
+    w("(squeezing) and `guided_fixed` (fixed fingers) modes, up to 9 s; 4 trials per placement")
+    w("and mode; 16 uniform placements; 8 swept")
     w("separations for each of the 8 strongest cage sets, and a fixed-finger sweep of each")
     w("stretching set). Point-finger scenarios are simulated, and solved, with fingers of 1% of")
     w("the object's size. Each scenario's own `report.md`, `report.json`, `escape-rate.svg` and")
@@ -60,7 +61,7 @@ def main():
     w("(d > σ* + τ).\n")
     w("| scenario | D | finger radius | trials | violations | confirmed (escape) | confirmed (replay) | held though clearly free | unconfirmed | borderline | invalid | deepest replay penetration (radii) | trials/s | [expect] |")
     w("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
-    fixed_free = fixed_held = 0
+    fixed_free = fixed_held = search_free = search_held = 0
     for r in reports:
         ok = "ok" if not r["failures"] else "FAILED"
         w(f"| {r['scenario']} | {r['dimension']} | {r['finger_radius']:.4g} | {r['trials']} | "
@@ -71,6 +72,9 @@ def main():
             if t["mode"] == "fixed" and t["class"] == "clearly_free" and t["outcome"] != "invalid":
                 fixed_free += 1
                 fixed_held += t["outcome"] == "held"
+            if t["mode"] == "guided_fixed" and t["class"] == "clearly_free" and t["outcome"] != "invalid":
+                search_free += 1
+                search_held += t["outcome"] == "held"
     fixed_replays = [p for r in reports for p in r["replays"] if p.get("kind") == "fixed"]
     fixed_clear = sum(p["confirmed"] for p in fixed_replays)
     fixed_deepest = max((p["max_penetration"] for p in fixed_replays), default=0.0)
@@ -87,7 +91,9 @@ def main():
     w("placement is clearly free only when it is neither a squeezing nor a stretching cage, by")
     w(f"more than τ: of {fixed_free:,} such valid fixed trials {fixed_held:,} held "
       f"({100 * fixed_held / max(1, fixed_free):.1f}%): the escape exists in theory at the fixed")
-    w("separation, and random pushes did not find it. Of the "
+    w("separation, and random pushes did not find it; the escape search along a fixed-separation")
+    w(f"path (`guided_fixed`) held in {search_held:,} of {search_free:,} such trials "
+      f"({100 * search_held / max(1, search_free):.1f}%). Of the "
       f"{fixed_placements:,} clearly free fixed placements, {len(fixed_replays):,} got a")
     w(f"fixed-separation escape path from the planner and {fixed_clear:,} of those replayed clear")
     w(f"(deepest penetration {fixed_deepest:.3f} finger radii).\n")
@@ -101,11 +107,13 @@ def main():
           + (", ".join(f"{n:,} {m}" for m, n in sorted(by_mode.items())) or "none") + ".\n")
     w("## Escape thresholds\n")
     w("For each swept cage set: the smallest separation that escaped, over all modes and per")
-    w("mode (random pushes `fixed` and `squeeze`, the escape search `guided`), and the largest")
-    w("that held, as multiples of δ*. The sweep's grid above δ* is 1.002, 1.019, 1.052, 1.102,")
-    w("1.169, 1.252. Targets: ≤ 1.03 δ* planar, ≤ 1.10 δ* polyhedral.\n")
-    w("| scenario | set | δ* | swept trials | smallest escape | fixed | squeeze | guided | largest hold | target | |")
-    w("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    w("mode (random pushes `fixed` and `squeeze`; the escape search `guided`, squeezing, and")
+    w("`guided_fixed`, fixed fingers along a fixed-separation escape path), and the largest that")
+    w("held, as multiples of δ*. The sweep's grid above δ* is 1.002, 1.019, 1.052, 1.102, 1.169,")
+    w("1.252 (widened about the grasp's midpoint, or by one finger where that pushes a finger into")
+    w("the object). Targets: ≤ 1.03 δ* planar, ≤ 1.10 δ* polyhedral.\n")
+    w("| scenario | set | δ* | swept trials | smallest escape | fixed | squeeze | guided | guided_fixed | largest hold | target | |")
+    w("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     met = swept = 0
     misses = []
     for r in reports:
@@ -122,7 +130,8 @@ def main():
                 misses.append(f"{r['scenario']} set {c['id']} ({ratio(m)})")
             w(f"| {r['scenario']} | {c['id']} | {c['critical_distance']:.4f} | {c['trials']} | "
               f"{ratio(m)} | {ratio(by.get('fixed'))} | {ratio(by.get('squeeze'))} | "
-              f"{ratio(by.get('guided'))} | {ratio(c['max_held_ratio'])} | ≤ {limit} | "
+              f"{ratio(by.get('guided'))} | {ratio(by.get('guided_fixed'))} | "
+              f"{ratio(c['max_held_ratio'])} | ≤ {limit} | "
               f"{'met' if hit else 'missed'} |")
     w("")
     w(f"{met} of {swept} swept cage sets meet the target ({100 * met / max(1, swept):.0f}%); "

@@ -342,9 +342,10 @@ pub fn summarize(
         .iter()
         .copied()
         .filter(|r| {
-            let kind = match r.mode {
-                Mode::Fixed => ReplayKind::Fixed,
-                _ => ReplayKind::Squeezing,
+            let kind = if r.mode.fixed() {
+                ReplayKind::Fixed
+            } else {
+                ReplayKind::Squeezing
             };
             !replayed.contains(&(r.placement, kind))
         })

@@ -78,6 +78,10 @@ pub enum FixedPathError {
     Coincident,
     #[error("no fixed-separation escape path found in {samples} samples")]
     NotFound { samples: usize },
+    /// The placement is a squeezing or a stretching cage, so caged at its
+    /// fixed separation (docs/NOTES.md, note 7): there is no path to find.
+    #[error("no fixed-separation escape: the placement is a {} cage", if *.squeezing { "squeezing" } else { "stretching" })]
+    Caged { squeezing: bool },
 }
 
 /// A formation's pose: midpoint and unit direction from finger a to b.
@@ -510,13 +514,20 @@ pub fn escape_path<const D: usize, F: FreeSpace<D>>(
 }
 
 /// [`escape_path`] guided by the placement's squeezing and stretching
-/// escape paths (those that exist).
+/// escape paths (those that exist), or [`FixedPathError::Caged`] at once
+/// for a placement that either answer says is caged.
 pub fn guided_escape_path<const D: usize, F: FreeSpace<D>>(
     map: &CageMap<D, F>,
     stretch: &StretchMap<D>,
     x: &Placement<D>,
     options: &FixedPathOptions,
 ) -> Result<FixedPath<D>, FixedPathError> {
+    if map.query(x)?.caged {
+        return Err(FixedPathError::Caged { squeezing: true });
+    }
+    if stretch.query(map.space(), x)?.caged {
+        return Err(FixedPathError::Caged { squeezing: false });
+    }
     let squeezing = map.escape_path(x).map(|p| p.waypoints).unwrap_or_default();
     let stretching = stretch
         .escape_path(map.space(), x)

@@ -29,7 +29,7 @@ fn guided_outcomes(ratio: f64) -> Vec<Outcome> {
         a: [t.a[0] + h * u[0], t.a[1] + h * u[1]],
         b: [t.b[0] - h * u[0], t.b[1] - h * u[1]],
     };
-    let guide = |y: &Placement<2>| s.map.escape_path(y).ok();
+    let guide = |y: &Placement<2>, _| s.map.escape_path(y).ok();
     (0..4)
         .map(|seed| {
             let spec = TrialSpec {

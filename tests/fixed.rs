@@ -155,7 +155,26 @@ fn consistent_with_the_solver(rings: &Rings, seed: u64, count: usize) -> (usize,
         let stretch_caged = d > stretch.node_critical_distance + margin;
         let clearly_free = d > squeeze.node_critical_distance + margin
             && d < stretch.node_critical_distance - margin;
-        match guided_escape_path(&s.map, &s.stretch, &x, &o) {
+        // The planner itself, guided as `guided_escape_path` guides it but
+        // without its cage check: it must find nothing where the solver
+        // says caged.
+        let squeezing = s
+            .map
+            .escape_path(&x)
+            .map(|p| p.waypoints)
+            .unwrap_or_default();
+        let stretching = s
+            .stretch
+            .escape_path(space, &x)
+            .map(|p| p.waypoints)
+            .unwrap_or_default();
+        if squeeze.caged || stretch.caged {
+            assert!(matches!(
+                guided_escape_path(&s.map, &s.stretch, &x, &o),
+                Err(FixedPathError::Caged { .. })
+            ));
+        }
+        match escape_path(space, &x, &[&squeezing, &stretching], &o) {
             Ok(path) => {
                 assert!(
                     !squeeze_caged && !stretch_caged,

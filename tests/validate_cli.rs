@@ -137,8 +137,8 @@ fn a_run_writes_a_full_report_and_passes() {
     assert_eq!(v["violations"].as_array().unwrap().len(), 0);
     let trials = v["trials"].as_u64().unwrap();
     // 2 explicit + 3 uniform + 4 swept placements (some sweeps may be
-    // skipped) × 3 modes (fixed, squeeze, guided) × 1 trial.
-    assert!((3 * 5..=3 * 9).contains(&trials), "{trials}");
+    // skipped) × 4 modes (fixed, squeeze, guided, guided_fixed) × 1 trial.
+    assert!((4 * 5..=4 * 9).contains(&trials), "{trials}");
     let set = &v["cage_sets"][0];
     for key in [
         "id",

@@ -356,7 +356,10 @@ fn screen(v: &Validation, dir: &Path) -> String {
                 .map_or("∞".into(), |d| format!("{d:.4}")),
             r(c.min_escaped_ratio),
             r(pushes),
-            r(c.min_escaped_ratio_by_mode.get(&Mode::Guided).copied()),
+            r([Mode::Guided, Mode::GuidedFixed]
+                .iter()
+                .filter_map(|m| c.min_escaped_ratio_by_mode.get(m).copied())
+                .reduce(f64::min)),
             r(c.max_held_ratio)
         );
     }

@@ -9,8 +9,9 @@
 //! interval, partly biased along the solver's escape direction) act on the
 //! object. In `Guided` mode the fingers squeeze as in `Squeeze`, and a
 //! feedback controller drives the object along the solver's escape path
-//! instead, the way a person would push it out. A trial is deterministic in
-//! its seed.
+//! instead, the way a person would push it out; in `GuidedFixed` mode the
+//! fingers are held as in `Fixed` and the controller follows a
+//! fixed-separation escape path. A trial is deterministic in its seed.
 //!
 //! The trial loop is written once over [`Engine`] and [`World`];
 //! [`plane`] and [`space`] implement them with rapier2d and rapier3d.
@@ -41,12 +42,27 @@ pub enum Mode {
     /// path by a feedback controller with bounded force and torque (the
     /// escape search), rather than by random pushes.
     Guided,
+    /// Fingers as in `Fixed`; the object driven by the escape search along
+    /// a fixed-separation escape path (`crate::fixed`).
+    #[serde(rename = "guided_fixed")]
+    GuidedFixed,
 }
 
 impl Mode {
     /// True when the fingers squeeze (`Squeeze` and `Guided`).
     pub fn squeezes(self) -> bool {
         matches!(self, Mode::Squeeze | Mode::Guided)
+    }
+
+    /// True when the fingers are held at their placement (`Fixed` and
+    /// `GuidedFixed`).
+    pub fn fixed(self) -> bool {
+        matches!(self, Mode::Fixed | Mode::GuidedFixed)
+    }
+
+    /// True for the escape search's modes (`Guided` and `GuidedFixed`).
+    pub fn searches(self) -> bool {
+        matches!(self, Mode::Guided | Mode::GuidedFixed)
     }
 }
 
@@ -56,6 +72,7 @@ impl std::fmt::Display for Mode {
             Mode::Fixed => "fixed",
             Mode::Squeeze => "squeeze",
             Mode::Guided => "guided",
+            Mode::GuidedFixed => "guided_fixed",
         })
     }
 }
@@ -265,8 +282,10 @@ pub struct Motion<const D: usize> {
 }
 
 /// The solver's escape path from a placement of the fingers (object
-/// frame); `None` when there is none.
-pub type Guide<'a, const D: usize> = &'a (dyn Fn(&Placement<D>) -> Option<EscapePath<D>> + Sync);
+/// frame) for a trial of a mode: the squeezing one, or a fixed-separation
+/// one for `GuidedFixed`; `None` when there is none.
+pub type Guide<'a, const D: usize> =
+    &'a (dyn Fn(&Placement<D>, Mode) -> Option<EscapePath<D>> + Sync);
 
 /// The cross product of 3-vectors.
 pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -326,7 +345,7 @@ pub fn run_observed<const D: usize, E: Engine<D>>(
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
     // The escape search may take longer than a random-push trial: it ends
     // when the plan is done or the object is out.
-    let steps = if spec.mode == Mode::Guided {
+    let steps = if spec.mode.searches() {
         search::DURATION * p.steps()
     } else {
         p.steps()
@@ -339,8 +358,10 @@ pub fn run_observed<const D: usize, E: Engine<D>>(
     let mut force = [0.0; D];
     let mut torque = [0.0; 3];
     let mut deepest: f64 = 0.0;
-    let mut search = (spec.mode == Mode::Guided)
-        .then(|| search::EscapeSearch::new(guide(&spec.placement), &world, engine, p));
+    let mut search = spec
+        .mode
+        .searches()
+        .then(|| search::EscapeSearch::new(guide(&spec.placement, spec.mode), &world, engine, p));
     for k in 0..steps {
         if let Some(search) = search.as_mut() {
             if k % redraw == 0 {
@@ -353,7 +374,9 @@ pub fn run_observed<const D: usize, E: Engine<D>>(
             let random: Point<D> = random_unit(&mut rng);
             let [a, b] = world.fingers_local();
             let guided = (p.bias > 0.0)
-                .then(|| guide(&Placement { a, b }).and_then(|path| escape_motion(&path)))
+                .then(|| {
+                    guide(&Placement { a, b }, spec.mode).and_then(|path| escape_motion(&path))
+                })
                 .flatten();
             let scale = m * p.strength * size * (0.5 + 0.5 * rng.random::<f64>());
             let spin: [f64; 3] = std::array::from_fn(|_| rng.random::<f64>() * 2.0 - 1.0);

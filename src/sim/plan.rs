@@ -63,7 +63,7 @@ pub struct TrialOptions {
 impl Default for TrialOptions {
     fn default() -> Self {
         TrialOptions {
-            modes: vec![Mode::Fixed, Mode::Squeeze, Mode::Guided],
+            modes: vec![Mode::Fixed, Mode::Squeeze, Mode::Guided, Mode::GuidedFixed],
             seed: 1,
             per_placement: 4,
             uniform: 16,
@@ -247,14 +247,20 @@ pub fn plan<const D: usize, F: FreeSpace<D>>(
                 .collect()
         };
         for s in separations {
-            let h = (s - s0) / 2.0;
-            let x = Placement {
-                a: std::array::from_fn(|i| t.a[i] + h * u[i]),
-                b: std::array::from_fn(|i| t.b[i] - h * u[i]),
-            };
-            if distance(x.a, x.b) > 0.0 {
-                // Fingers pushed into the object by the sweep are skipped.
-                let _ = add(x, Source::Sweep { cage_set: set.id }, &mut placements);
+            let h = s - s0;
+            // Widened along the grasp's axis about its midpoint or, where
+            // that pushes a finger into the object, by one finger alone;
+            // skipped when every way does.
+            for (ha, hb) in [(0.5 * h, 0.5 * h), (h, 0.0), (0.0, h)] {
+                let x = Placement {
+                    a: std::array::from_fn(|i| t.a[i] + ha * u[i]),
+                    b: std::array::from_fn(|i| t.b[i] - hb * u[i]),
+                };
+                if distance(x.a, x.b) > 0.0
+                    && add(x, Source::Sweep { cage_set: set.id }, &mut placements).is_ok()
+                {
+                    break;
+                }
             }
         }
     }
@@ -294,7 +300,7 @@ pub fn plan<const D: usize, F: FreeSpace<D>>(
             for &mode in options
                 .modes
                 .iter()
-                .filter(|&&m| (m == Mode::Guided) == guided && (!stretch || m == Mode::Fixed))
+                .filter(|&&m| m.searches() == guided && (!stretch || m == Mode::Fixed))
             {
                 for _ in 0..options.per_placement {
                     let index = trials.len();

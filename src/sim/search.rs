@@ -1,5 +1,7 @@
-//! The escape search (`Mode::Guided`): the object pushed out along the
-//! solver's escape path the way a person would, rather than at random.
+//! The escape search (`Mode::Guided` and `Mode::GuidedFixed`): the object
+//! pushed out along the solver's escape path (the squeezing one, or a
+//! fixed-separation one for fixed fingers) the way a person would, rather
+//! than at random.
 //!
 //! The search plans once, from the trial's placement, and follows the plan
 //! by pure pursuit: its progress is the point of the path (a polyline of
@@ -11,8 +13,9 @@
 //! into a force and a torque within the random pushes' bounds. Once the
 //! plan is done (its end reached, or the fingers touching each other, or
 //! both out of the object's bounding sphere) the object is driven away from
-//! the fingers. The fingers squeeze as in `Squeeze`, harder
-//! ([`CLOSING`]), so that they close in the time a push takes.
+//! the fingers. In `Guided` mode the fingers squeeze as in `Squeeze`,
+//! harder ([`CLOSING`]), so that they close in the time a push takes; in
+//! `GuidedFixed` mode they stay where they are.
 
 use rand_chacha::ChaCha8Rng;
 

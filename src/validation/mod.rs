@@ -215,11 +215,25 @@ pub fn band<const D: usize, O, F: FreeSpace<D>>(
 }
 
 /// The pushes' guide: the solver's escape path from `x` (none for a
-/// shut-in placement).
+/// shut-in placement); for `GuidedFixed` a fixed-separation one (none when
+/// the planner finds none), planned with `seed`.
 fn escape_guide<const D: usize, O, F: FreeSpace<D>>(
     solution: &Solution<D, O, F>,
     x: &crate::cage::Placement<D>,
+    mode: Mode,
+    seed: u64,
 ) -> Option<crate::cage::EscapePath<D>> {
+    if mode == Mode::GuidedFixed {
+        let plan = FixedPathOptions {
+            seed,
+            ..FixedPathOptions::default()
+        };
+        let path = fixed::guided_escape_path(&solution.map, &solution.stretch, x, &plan).ok()?;
+        return Some(crate::cage::EscapePath {
+            waypoints: path.waypoints,
+            max_separation: path.separation,
+        });
+    }
     solution.map.escape_path(x).ok()
 }
 
@@ -255,7 +269,7 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
     progress(Progress::Planned {
         trials: chosen.len(),
     });
-    let guide = |x: &crate::cage::Placement<D>| escape_guide(solution, x);
+    let guide = |x: &crate::cage::Placement<D>, mode| escape_guide(solution, x, mode, options.seed);
     // σ* of each placement's refined node (−∞ for a finger shut in; NaN
     // when the stretching query cannot place it, judged by δ* alone).
     let stretch: Vec<f64> = placements
@@ -277,7 +291,7 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
             let d = p.predicted.node_critical_distance;
             let sigma = stretch[t.placement];
             let squeezing = classify(p.predicted.separation, d, tau);
-            let class = if t.spec.mode == Mode::Fixed && !sigma.is_nan() {
+            let class = if t.spec.mode.fixed() && !sigma.is_nan() {
                 classify_fixed(
                     squeezing,
                     classify_stretch(p.predicted.separation, sigma, tau),
@@ -313,7 +327,7 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
     let clock = Instant::now();
     // Replays belong to the first shard so that merged shards hold each once.
     let replays: Vec<ReplayRecord> = if options.replay && shard.is_none_or(|s| s.index == 1) {
-        let fixed_tested = options.modes.contains(&Mode::Fixed);
+        let fixed_tested = options.modes.iter().any(|m| m.fixed());
         let replayed =
             |i: usize, kind, critical_distance, waypoints: &[crate::cage::Placement<D>]| {
                 let pen = replay(engine, waypoints);
@@ -431,7 +445,8 @@ pub fn record_traces<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
     selection: Selection,
     progress: &(dyn Fn(Progress) + Sync),
 ) -> Vec<TrialTrace> {
-    let guide = |x: &crate::cage::Placement<D>| escape_guide(solution, x);
+    let guide =
+        |x: &crate::cage::Placement<D>, mode| escape_guide(solution, x, mode, v.options.seed);
     let chosen = crate::record::select(&v.records, &v.summary.violations, selection);
     progress(Progress::Recording {
         trials: chosen.len(),

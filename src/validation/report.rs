@@ -80,11 +80,11 @@ pub fn markdown(v: &Validation, links: &[(&str, &str)]) -> String {
     for (name, file) in links {
         let _ = writeln!(out, "- {name}: [{file}]({file})");
     }
-    let _ = writeln!(out, "\n## Cage sets\n\nThe smallest escaping separation per mode, in δ*: random pushes (`fixed`, `squeeze`) and the escape search (`guided`).\n\n| set | δ* | swept trials | smallest escaped d | ratio | fixed | squeeze | guided | largest held d | ratio |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let _ = writeln!(out, "\n## Cage sets\n\nThe smallest escaping separation per mode, in δ*: random pushes (`fixed`, `squeeze`) and the escape search (`guided`, squeezing; `guided_fixed`, along a fixed-separation path).\n\n| set | δ* | swept trials | smallest escaped d | ratio | fixed | squeeze | guided | guided_fixed | largest held d | ratio |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for c in &s.cage_sets {
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             c.id,
             c.critical_distance
                 .map_or("∞".into(), |d| format!("{d:.4}")),
@@ -94,6 +94,7 @@ pub fn markdown(v: &Validation, links: &[(&str, &str)]) -> String {
             ratio(c.min_escaped_ratio_by_mode.get(&Mode::Fixed).copied()),
             ratio(c.min_escaped_ratio_by_mode.get(&Mode::Squeeze).copied()),
             ratio(c.min_escaped_ratio_by_mode.get(&Mode::Guided).copied()),
+            ratio(c.min_escaped_ratio_by_mode.get(&Mode::GuidedFixed).copied()),
             opt(c.max_held_separation),
             ratio(c.max_held_ratio)
         );
@@ -133,10 +134,11 @@ pub fn markdown(v: &Validation, links: &[(&str, &str)]) -> String {
 }
 
 /// Colours of the finger modes in the plots.
-const MODE_COLOURS: [(Mode, &str, &str); 3] = [
+const MODE_COLOURS: [(Mode, &str, &str); 4] = [
     (Mode::Fixed, "#1f77b4", "fixed fingers"),
     (Mode::Squeeze, "#ff7f0e", "squeeze fingers"),
     (Mode::Guided, "#9467bd", "guided (escape search)"),
+    (Mode::GuidedFixed, "#2ca02c", "guided, fixed fingers"),
 ];
 
 /// An SVG marker of shape `k` (circle, square, triangle, diamond, …)
