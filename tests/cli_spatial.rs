@@ -341,19 +341,22 @@ fn non_manifold_vertex() {
         "nm-vertex",
         "corner.obj",
         to_obj(&m).as_bytes(),
-        &["vertex 6 is non-manifold", "2 separate fans"],
+        &[
+            "vertex 6 at [1.0, 1.0, 1.0] is non-manifold",
+            "2 separate fans",
+        ],
     );
     assert_mesh_refused_strict(
         "nm-vertex-off",
         "corner.off",
         to_off(&m).as_bytes(),
-        &["vertex 6 is non-manifold"],
+        &["vertex 6 at [1.0, 1.0, 1.0] is non-manifold"],
     );
     let v = solve_repaired(
         "nm-vertex-fix",
         "corner.obj",
         to_obj(&m).as_bytes(),
-        "vertex 6 is non-manifold",
+        "vertex 6 at [1.0, 1.0, 1.0] is non-manifold",
     );
     assert_eq!(v["repairs"]["winding_solid"], true);
     assert_eq!(v["repairs"]["intersecting_faces"], 0);

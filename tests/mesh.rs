@@ -640,9 +640,14 @@ fn bad_faces_are_named() {
             distinct: 2
         }
     );
+    let cube = unit_cube();
     assert_eq!(
         rejected(&with(vec![0, 3, 2, 3, 1])),
-        MeshError::RepeatedVertex { face: 3, vertex: 3 }
+        MeshError::RepeatedVertex {
+            face: 3,
+            vertex: 3,
+            point: cube.vertices[3]
+        }
     );
 }
 
@@ -729,6 +734,7 @@ fn non_manifold_edges_and_vertices() {
         rejected(&m),
         MeshError::NonManifoldEdge {
             edge: [0, 1],
+            ends: [[0.0; 3], [1.0, 0.0, 0.0]],
             faces: faces_on_01
         }
     );
@@ -749,7 +755,11 @@ fn non_manifold_edges_and_vertices() {
     }
     assert_eq!(
         rejected(&m),
-        MeshError::NonManifoldVertex { vertex: 0, fans: 2 }
+        MeshError::NonManifoldVertex {
+            vertex: 0,
+            point: [0.0; 3],
+            fans: 2
+        }
     );
 }
 
@@ -761,7 +771,8 @@ fn open_meshes_list_their_boundary() {
         rejected(&m),
         MeshError::NotClosed {
             count: 4,
-            examples: vec![[4, 5], [4, 7], [5, 6], [6, 7]]
+            examples: vec![[4, 5], [4, 7], [5, 6], [6, 7]],
+            first: [m.vertices[4], m.vertices[5]],
         }
     );
     // A 5×5 grid of squares: 20 boundary edges, 10 listed.
@@ -778,7 +789,12 @@ fn open_meshes_list_their_boundary() {
             .collect(),
     };
     match rejected(&grid) {
-        MeshError::NotClosed { count, examples } => {
+        MeshError::NotClosed {
+            count,
+            examples,
+            first,
+        } => {
+            assert_eq!(first, examples[0].map(|v| grid.vertices[v]));
             assert_eq!(count, 4 * n);
             assert_eq!(examples.len(), 10);
             for [a, b] in examples {

@@ -88,8 +88,16 @@ fn overlapping_boxes_give_their_union() {
     // 1.5 × 2 each, times the length 2, plus two plates 4 × 3 × 0.3.
     close(o.volume(), (12.0 - 6.0) * 2.0 + 2.0 * 12.0 * 0.3);
 
-    let s = solve(&o);
-    let d = distances(&s);
+    answers_as_the_clean_sandwich(&solve(&o));
+}
+
+/// The answer of the clean sandwiched I-beam: the closed form for the
+/// strongest set, every cage set's δ* as the clean mesh's, and at every
+/// placement of the clean solid's voxel oracle a critical distance at most
+/// the oracle's (every oracle path is a real escape of the clean solid).
+#[track_caller]
+fn answers_as_the_clean_sandwich(s: &SpatialSolution) {
+    let d = distances(s);
     assert!(!d.is_empty());
     close(d[d.len() - 1], sandwich_critical());
     let clean = common::solve3(&clean_sandwich());
@@ -98,8 +106,6 @@ fn overlapping_boxes_give_their_union() {
     for (g, w) in d.iter().zip(&want) {
         close(*g, *w);
     }
-
-    // The voxel oracle of the clean solid bounds the soup's answer.
     let h = 0.5;
     let oracle = Oracle3::new(&clean_sandwich(), h, 0.6, 11);
     for u in 0..oracle.len() {
@@ -224,8 +230,7 @@ fn a_repeated_face_is_dropped() {
     let r = o.repairs();
     assert_eq!(r.repeated_faces, vec![n - 3, n - 2, n - 1], "{r:?}");
     assert!(!r.winding_solid, "the rest is the clean closed surface");
-    let d = distances(&solve(&o));
-    close(d[d.len() - 1], sandwich_critical());
+    answers_as_the_clean_sandwich(&solve(&o));
 }
 
 #[test]
@@ -245,8 +250,7 @@ fn a_small_hole_changes_nothing() {
     assert_eq!(r.open_edges, 3, "{r:?}");
     assert!(r.winding_solid);
     close(o.volume(), (12.0 - 6.0) * 2.0 + 2.0 * 12.0 * 0.3);
-    let d = distances(&solve(&o));
-    close(d[d.len() - 1], sandwich_critical());
+    answers_as_the_clean_sandwich(&solve(&o));
 }
 
 #[test]

@@ -70,8 +70,12 @@ pub enum MeshError {
     },
     #[error("face {face} has {distinct} distinct vertices; a face needs at least 3")]
     TooFewVertices { face: usize, distinct: usize },
-    #[error("face {face} visits vertex {vertex} more than once")]
-    RepeatedVertex { face: usize, vertex: usize },
+    #[error("face {face} visits vertex {vertex} (at {point:?}) more than once")]
+    RepeatedVertex {
+        face: usize,
+        vertex: usize,
+        point: [f64; 3],
+    },
     #[error(
         "vertices {first} and {second} are both at {point:?}: the surface would touch itself there (share the vertex instead)"
     )]
@@ -87,21 +91,32 @@ pub enum MeshError {
     #[error("face {face} is not a simple polygon: its edges cross, touch or double back")]
     NotSimple { face: usize },
     #[error(
-        "edge {edge:?} is shared by {} faces {faces:?}; on a closed surface every edge has exactly 2",
-        faces.len()
+        "edge {edge:?} (from {:?} to {:?}) is shared by {} faces {faces:?}; on a closed surface every edge has exactly 2",
+        ends[0], ends[1], faces.len()
     )]
-    NonManifoldEdge { edge: [usize; 2], faces: Vec<usize> },
+    NonManifoldEdge {
+        edge: [usize; 2],
+        ends: [[f64; 3]; 2],
+        faces: Vec<usize>,
+    },
     #[error(
-        "the mesh is not closed: {count} edges belong to only one face, among them {examples:?}"
+        "the mesh is not closed: {count} edges belong to only one face, among them {examples:?} (the first from {:?} to {:?})",
+        first[0], first[1]
     )]
     NotClosed {
         count: usize,
         examples: Vec<[usize; 2]>,
+        /// The ends of the first example.
+        first: [[f64; 3]; 2],
     },
     #[error(
-        "vertex {vertex} is non-manifold: its faces form {fans} separate fans instead of one cycle"
+        "vertex {vertex} at {point:?} is non-manifold: its faces form {fans} separate fans instead of one cycle"
     )]
-    NonManifoldVertex { vertex: usize, fans: usize },
+    NonManifoldVertex {
+        vertex: usize,
+        point: [f64; 3],
+        fans: usize,
+    },
     #[error(
         "faces {face_a} and {face_b} are inconsistently oriented: both traverse edge {edge:?} in the same direction"
     )]
@@ -178,7 +193,7 @@ impl PolyhedralObject {
         if let Some((vertex, &point)) = points.iter().enumerate().find(|(_, p)| !is_finite(**p)) {
             return Err(MeshError::NonFinite { vertex, point });
         }
-        check_face_indices(faces, points.len())?;
+        check_face_indices(faces, points)?;
         check_coincident(points, faces)?;
 
         let mut triangles: Vec<[usize; 3]> = Vec::with_capacity(faces.len());
@@ -200,7 +215,7 @@ impl PolyhedralObject {
             }
         }
 
-        let (face_component, components) = check_topology(faces)?;
+        let (face_component, components) = check_topology(faces, points)?;
         if let Some((face_a, face_b)) =
             find_self_intersection(points, &triangles, &triangle_sources)
         {
@@ -805,7 +820,8 @@ fn is_reflex(a: Point<3>, b: Point<3>, c: Point<3>, d: Point<3>) -> bool {
 // ---------------------------------------------------------------------------
 // The checks.
 
-fn check_face_indices(faces: &[Vec<usize>], vertices: usize) -> Result<(), MeshError> {
+fn check_face_indices(faces: &[Vec<usize>], points: &[Point<3>]) -> Result<(), MeshError> {
+    let vertices = points.len();
     for (f, face) in faces.iter().enumerate() {
         if let Some(&index) = face.iter().find(|&&i| i >= vertices) {
             return Err(MeshError::IndexOutOfRange {
@@ -830,7 +846,11 @@ fn check_face_indices(faces: &[Vec<usize>], vertices: usize) -> Result<(), MeshE
                 .copied()
                 .find(|&v| !seen.insert(v))
                 .unwrap_or(face[0]);
-            return Err(MeshError::RepeatedVertex { face: f, vertex });
+            return Err(MeshError::RepeatedVertex {
+                face: f,
+                vertex,
+                point: points[vertex],
+            });
         }
     }
     Ok(())
@@ -1017,7 +1037,10 @@ impl EdgeUse {
 /// Checks that the faces form closed, manifold, consistently oriented
 /// surfaces. Returns each face's component (numbered in order of first
 /// face) and the component count.
-fn check_topology(faces: &[Vec<usize>]) -> Result<(Vec<usize>, usize), MeshError> {
+fn check_topology(
+    faces: &[Vec<usize>],
+    points: &[Point<3>],
+) -> Result<(Vec<usize>, usize), MeshError> {
     let mut uses: Vec<EdgeUse> = Vec::new();
     let mut corner_vertex: Vec<usize> = Vec::new();
     for (f, face) in faces.iter().enumerate() {
@@ -1040,8 +1063,10 @@ fn check_topology(faces: &[Vec<usize>]) -> Result<(Vec<usize>, usize), MeshError
     let groups: Vec<&[EdgeUse]> = uses.chunk_by(|a, b| a.key == b.key).collect();
 
     if let Some(g) = groups.iter().find(|g| g.len() > 2) {
+        let edge = [g[0].key.0, g[0].key.1];
         return Err(MeshError::NonManifoldEdge {
-            edge: [g[0].key.0, g[0].key.1],
+            edge,
+            ends: edge.map(|v| points[v]),
             faces: g.iter().map(|u| u.face).collect(),
         });
     }
@@ -1053,6 +1078,7 @@ fn check_topology(faces: &[Vec<usize>]) -> Result<(Vec<usize>, usize), MeshError
     if !open.is_empty() {
         return Err(MeshError::NotClosed {
             count: open.len(),
+            first: open[0].map(|v| points[v]),
             examples: open.into_iter().take(LISTED_BOUNDARY_EDGES).collect(),
         });
     }
@@ -1076,6 +1102,7 @@ fn check_topology(faces: &[Vec<usize>]) -> Result<(Vec<usize>, usize), MeshError
         let count = fans.iter().filter(|f| f.0 == vertex).count();
         return Err(MeshError::NonManifoldVertex {
             vertex,
+            point: points[vertex],
             fans: count,
         });
     }
