@@ -52,11 +52,11 @@ pub enum ScenarioError {
     #[error("[object].mesh = {path:?}: {source}")]
     MeshFormat { path: String, source: FormatError },
     #[error("[object].{key}: {source}")]
-    Mesh { key: String, source: MeshError },
+    Mesh { key: String, source: Box<MeshError> },
     #[error("[object].{key}: {source} (strict; without it: {})", defects.join("; "))]
     Strict {
         key: String,
-        source: MeshError,
+        source: Box<MeshError>,
         defects: Vec<String>,
     },
     #[error("[fingers].radius = {0}: the radius must be finite and at least 0")]
@@ -334,26 +334,32 @@ impl Scenario {
         if !o.strict {
             return PolyhedralObject::repaired(&raw)
                 .map(|(obj, notes)| Object::Spatial(obj, notes))
-                .map_err(|source| ScenarioError::Mesh { key, source });
+                .map_err(|source| ScenarioError::Mesh {
+                    key,
+                    source: Box::new(source),
+                });
         }
         // Strict: the first defect refuses the mesh; the message also says
         // what repairing would do, so every defect is named at once.
         PolyhedralObject::new(&raw)
             .map(|(obj, notes)| Object::Spatial(obj, notes))
-            .map_err(|source| match PolyhedralObject::repaired(&raw) {
-                Ok((fixed, _)) => {
-                    let defects = fixed.repairs().changes();
-                    if defects.is_empty() {
-                        ScenarioError::Mesh { key, source }
-                    } else {
-                        ScenarioError::Strict {
-                            key,
-                            source,
-                            defects,
+            .map_err(|e| {
+                let source = Box::new(e);
+                match PolyhedralObject::repaired(&raw) {
+                    Ok((fixed, _)) => {
+                        let defects = fixed.repairs().changes();
+                        if defects.is_empty() {
+                            ScenarioError::Mesh { key, source }
+                        } else {
+                            ScenarioError::Strict {
+                                key,
+                                source,
+                                defects,
+                            }
                         }
                     }
+                    Err(_) => ScenarioError::Mesh { key, source },
                 }
-                Err(_) => ScenarioError::Mesh { key, source },
             })
     }
 
