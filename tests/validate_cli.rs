@@ -150,12 +150,21 @@ fn a_run_writes_a_full_report_and_passes() {
     ] {
         assert!(set.get(key).is_some(), "cage set lacks {key}");
     }
-    // Both plots render: the escape-rate plot draws both modes' markers
-    // (blue fixed, orange squeeze) and its d = δ* line; the placement plot
-    // both an escape (red) and a hold (green), as the records say.
+    // Both plots render: the escape-rate plot draws every mode's markers
+    // (blue fixed, orange squeeze, purple guided, cyan guided_fixed) and
+    // its d = δ* line; the placement plot both an escape (red) and a hold
+    // (green), as the records say.
     let read = |f: &str| std::fs::read_to_string(dir.path("out/beam").join(f)).unwrap();
     let rate = read("escape-rate.svg");
-    let (counts, (w, h)) = render(&rate, &[[0x1f, 0x77, 0xb4], [0xff, 0x7f, 0x0e]]);
+    let (counts, (w, h)) = render(
+        &rate,
+        &[
+            [0x1f, 0x77, 0xb4],
+            [0xff, 0x7f, 0x0e],
+            [0x94, 0x67, 0xbd],
+            [0x17, 0xbe, 0xcf],
+        ],
+    );
     assert!(w >= 600 && h >= 300, "{w}×{h}");
     assert!(counts.iter().all(|&n| n > 50), "mode markers: {counts:?}");
     assert!(rate.contains("d = δ*") && rate.contains("Wilson"));

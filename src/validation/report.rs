@@ -138,7 +138,7 @@ const MODE_COLOURS: [(Mode, &str, &str); 4] = [
     (Mode::Fixed, "#1f77b4", "fixed fingers"),
     (Mode::Squeeze, "#ff7f0e", "squeeze fingers"),
     (Mode::Guided, "#9467bd", "guided (escape search)"),
-    (Mode::GuidedFixed, "#2ca02c", "guided, fixed fingers"),
+    (Mode::GuidedFixed, "#17becf", "guided, fixed fingers"),
 ];
 
 /// An SVG marker of shape `k` (circle, square, triangle, diamond, …)
