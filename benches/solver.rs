@@ -13,8 +13,7 @@ use std::time::{Duration, Instant};
 use cagecheck::cage::{CageMap, Placement};
 use cagecheck::critical::CriticalDistances;
 use cagecheck::decompose::plane::PlanarFreeSpace;
-use cagecheck::free_space::{CellTable, FreeSpace};
-use cagecheck::geometry::{Closest, Point};
+use cagecheck::free_space::FreeSpace;
 use cagecheck::graph::Graph;
 use cagecheck::object::plane::PolygonalObject;
 use cagecheck::report::json;
@@ -38,38 +37,9 @@ fn star(n: usize, seed: u64) -> Vec<[f64; 2]> {
         .collect()
 }
 
-/// The planar free space with the trait's plain answers: edge weights from
-/// the full closest pairs, wall tests from the wall distance, point location
-/// through the R-tree.
-struct Reference<'a>(&'a PlanarFreeSpace);
-
-impl FreeSpace<2> for Reference<'_> {
-    type Obstacle = PolygonalObject;
-    fn cell_table(&self) -> &CellTable<2> {
-        self.0.cell_table()
-    }
-    fn portal_to_cell(&self, portal: usize, cell: usize) -> Closest<2> {
-        self.0.portal_to_cell(portal, cell)
-    }
-    fn cell_to_cell(&self, a: usize, b: usize) -> Closest<2> {
-        self.0.cell_to_cell(a, b)
-    }
-    fn wall_to_wall(&self, a: usize, b: usize) -> f64 {
-        self.0.wall_to_wall(a, b)
-    }
-    fn outside_by(&self, cell: usize, p: Point<2>) -> f64 {
-        self.0.outside_by(cell, p)
-    }
-    fn cell_vertices(&self, cell: usize) -> &[Point<2>] {
-        self.0.cell_vertices(cell)
-    }
-    fn cell_edges(&self, cell: usize) -> &[[u32; 2]] {
-        self.0.cell_edges(cell)
-    }
-    fn portal_vertices(&self, portal: usize) -> &[Point<2>] {
-        self.0.portal_vertices(portal)
-    }
-}
+#[path = "../tests/common/plain.rs"]
+mod plain;
+use plain::Plain;
 
 /// Stage times of one squeezing pipeline.
 #[derive(Default)]
@@ -220,7 +190,7 @@ fn main() {
         let locate_share = clock.elapsed().as_secs_f64() * qps / xs.len() as f64;
         std::hint::black_box(found);
         // The reference pipeline on the same free space.
-        let (reference, r) = squeeze(Reference(space));
+        let (reference, r) = squeeze(Plain(space));
         let (reference_qps, reference_caged) = query_rate(&reference, &xs);
         let agree = same(&map, &reference)
             && caged == reference_caged

@@ -4,9 +4,6 @@
 
 mod common;
 
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
-
 use cagecheck::cage::Placement;
 use cagecheck::free_space::FreeSpace;
 use cagecheck::solve::{solve_planar, PlanarSolution, SolverOptions};
@@ -234,38 +231,6 @@ struct StretchOracle {
     value: Vec<f64>,
 }
 
-#[derive(PartialEq)]
-struct Widest(f64, usize);
-
-impl Eq for Widest {}
-
-impl PartialOrd for Widest {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for Widest {
-    fn cmp(&self, other: &Self) -> Ordering {
-        self.0.total_cmp(&other.0).then(other.1.cmp(&self.1))
-    }
-}
-
-fn dist(p: [f64; 2], q: [f64; 2]) -> f64 {
-    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
-}
-
-fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let ab = [b[0] - a[0], b[1] - a[1]];
-    let len2 = ab[0] * ab[0] + ab[1] * ab[1];
-    let t = if len2 == 0.0 {
-        0.0
-    } else {
-        (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / len2).clamp(0.0, 1.0)
-    };
-    dist(p, [a[0] + t * ab[0], a[1] + t * ab[1]])
-}
-
 impl StretchOracle {
     fn new(rings: &Rings, h: f64, margin: f64, seed: u64) -> Self {
         assert!(
@@ -277,60 +242,7 @@ impl StretchOracle {
             adj,
             border,
         } = FreeGrid::new(rings, h, margin, seed);
-        let g = points.len();
-        let adj: Vec<Vec<usize>> = adj
-            .into_iter()
-            .map(|n| n.into_iter().map(|v| v as usize).collect())
-            .collect();
-        let mut outer = vec![false; g];
-        let mut stack = border.clone();
-        for &b in &border {
-            outer[b] = true;
-        }
-        while let Some(u) = stack.pop() {
-            for &v in &adj[u] {
-                if !outer[v] {
-                    outer[v] = true;
-                    stack.push(v);
-                }
-            }
-        }
-        let mut value = vec![f64::NEG_INFINITY; g * g];
-        let mut heap = BinaryHeap::new();
-        let mut on_border = vec![false; g];
-        for &b in &border {
-            on_border[b] = true;
-        }
-        for u in 0..g {
-            for v in 0..g {
-                if (on_border[u] && outer[v]) || (on_border[v] && outer[u]) {
-                    let f = dist(points[u], points[v]);
-                    value[u * g + v] = f;
-                    heap.push(Widest(f, u * g + v));
-                }
-            }
-        }
-        while let Some(Widest(d, s)) = heap.pop() {
-            if d < value[s] {
-                continue;
-            }
-            let (u, v) = (s / g, s % g);
-            let moves = adj[u]
-                .iter()
-                .map(|&u2| (u2 * g + v, point_segment(points[v], points[u], points[u2])))
-                .chain(
-                    adj[v]
-                        .iter()
-                        .map(|&v2| (u * g + v2, point_segment(points[u], points[v], points[v2]))),
-                );
-            for (next, m) in moves {
-                let nd = d.min(m);
-                if nd > value[next] {
-                    value[next] = nd;
-                    heap.push(Widest(nd, next));
-                }
-            }
-        }
+        let value = pair_widest(&points, &adj, &border);
         StretchOracle { points, value }
     }
 

@@ -11,7 +11,7 @@ use cagecheck::object::space::PolyhedralObject;
 use cagecheck::solve::{solve_spatial, SolverOptions, SpatialSolution};
 use cagecheck::stretch::StretchAnswer;
 use common::solid::*;
-use common::solve3;
+use common::{pair_widest, solve3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -258,17 +258,6 @@ fn segment_meets(p: [f64; 3], q: [f64; 3], t: &[[f64; 3]; 3], eps: f64) -> bool 
     u >= -eps && v >= -eps && u + v <= 1.0 + eps && (-eps..=1.0 + eps).contains(&w)
 }
 
-fn point_segment(p: [f64; 3], a: [f64; 3], b: [f64; 3]) -> f64 {
-    let ab: [f64; 3] = std::array::from_fn(|i| b[i] - a[i]);
-    let len2: f64 = ab.iter().map(|x| x * x).sum();
-    let t = if len2 == 0.0 {
-        0.0
-    } else {
-        ((0..3).map(|i| (p[i] - a[i]) * ab[i]).sum::<f64>() / len2).clamp(0.0, 1.0)
-    };
-    dist(p, std::array::from_fn(|i| a[i] + t * ab[i]))
-}
-
 /// A voxel oracle for stretching, independent of the solver: a jittered
 /// grid, one finger at a time along 26-neighbourhood moves that meet no
 /// triangle, a move's value its least separation, targets a finger at a
@@ -277,7 +266,6 @@ fn point_segment(p: [f64; 3], a: [f64; 3], b: [f64; 3]) -> f64 {
 /// a real motion, so the solver's σ* is never below the oracle's.
 #[test]
 fn lidded_box_never_below_voxel_oracle() {
-    use std::collections::BinaryHeap;
     let mesh = lidded_box(1.0, 1.2, 0.3, 0.25);
     let s = solve3(&mesh);
     let tris = triangles(&fan(mesh.clone()));
@@ -308,7 +296,7 @@ fn lidded_box_never_below_voxel_oracle() {
         }
     }
     let g = points.len();
-    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); g];
+    let mut adj: Vec<Vec<u32>> = vec![Vec::new(); g];
     for k in 0..n[2] {
         for j in 0..n[1] {
             for i in 0..n[0] {
@@ -336,8 +324,8 @@ fn lidded_box_never_below_voxel_oracle() {
                                     .iter()
                                     .any(|t| segment_meets(points[u], points[v], t, 1e-9))
                             {
-                                adj[u].push(v);
-                                adj[v].push(u);
+                                adj[u].push(v as u32);
+                                adj[v].push(u as u32);
                             }
                         }
                     }
@@ -345,56 +333,7 @@ fn lidded_box_never_below_voxel_oracle() {
             }
         }
     }
-    let mut outer = vec![false; g];
-    let mut stack = border.clone();
-    for &b in &border {
-        outer[b] = true;
-    }
-    while let Some(u) = stack.pop() {
-        for &v in &adj[u] {
-            if !outer[v] {
-                outer[v] = true;
-                stack.push(v);
-            }
-        }
-    }
-    let mut on_border = vec![false; g];
-    for &b in &border {
-        on_border[b] = true;
-    }
-    // Max-heap on separation bits (all separations are non-negative).
-    let mut value = vec![f64::NEG_INFINITY; g * g];
-    let mut heap = BinaryHeap::new();
-    for u in 0..g {
-        for v in 0..g {
-            if (on_border[u] && outer[v]) || (on_border[v] && outer[u]) {
-                let f = dist(points[u], points[v]);
-                value[u * g + v] = f;
-                heap.push((f.to_bits(), u * g + v));
-            }
-        }
-    }
-    while let Some((bits, x)) = heap.pop() {
-        let d = f64::from_bits(bits);
-        if d < value[x] {
-            continue;
-        }
-        let (u, v) = (x / g, x % g);
-        for &u2 in &adj[u] {
-            let nd = d.min(point_segment(points[v], points[u], points[u2]));
-            if nd > value[u2 * g + v] {
-                value[u2 * g + v] = nd;
-                heap.push((nd.to_bits(), u2 * g + v));
-            }
-        }
-        for &v2 in &adj[v] {
-            let nd = d.min(point_segment(points[u], points[v], points[v2]));
-            if nd > value[u * g + v2] {
-                value[u * g + v2] = nd;
-                heap.push((nd.to_bits(), u * g + v2));
-            }
-        }
-    }
+    let value = pair_widest(&points, &adj, &border);
     let mut caged_in_oracle = 0;
     for u in 0..g {
         for v in 0..g {

@@ -269,7 +269,30 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
     progress(Progress::Planned {
         trials: chosen.len(),
     });
-    let guide = |x: &crate::cage::Placement<D>, mode| escape_guide(solution, x, mode, options.seed);
+    // The fixed-separation path of each placement with `guided_fixed`
+    // trials, planned once for all of them.
+    let key = |x: &crate::cage::Placement<D>| -> Vec<u64> {
+        x.a.iter().chain(&x.b).map(|c| c.to_bits()).collect()
+    };
+    let mut searched: Vec<usize> = chosen
+        .iter()
+        .filter(|t| t.spec.mode == Mode::GuidedFixed)
+        .map(|t| t.placement)
+        .collect();
+    searched.dedup();
+    let fixed_plans: std::collections::HashMap<Vec<u64>, Option<crate::cage::EscapePath<D>>> =
+        searched
+            .par_iter()
+            .map(|&i| {
+                let x = &placements[i].placement;
+                let plan = escape_guide(solution, x, Mode::GuidedFixed, options.seed);
+                (key(x), plan)
+            })
+            .collect();
+    let guide = |x: &crate::cage::Placement<D>, mode| match fixed_plans.get(&key(x)) {
+        Some(plan) if mode == Mode::GuidedFixed => plan.clone(),
+        _ => escape_guide(solution, x, mode, options.seed),
+    };
     // σ* of each placement's refined node (−∞ for a finger shut in; NaN
     // when the stretching query cannot place it, judged by δ* alone).
     let stretch: Vec<f64> = placements

@@ -10,6 +10,7 @@
 #![allow(dead_code)]
 
 pub mod cage_cli;
+pub mod plain;
 pub mod solid;
 
 use std::cmp::Reverse;
@@ -370,19 +371,7 @@ pub fn pair_bottleneck(
     sep: impl Fn(usize, usize) -> f64,
 ) -> Vec<f64> {
     let g = adj.len();
-    let mut outer = vec![false; g];
-    let mut stack = border.to_vec();
-    for &b in border {
-        outer[b] = true;
-    }
-    while let Some(u) = stack.pop() {
-        for &v in &adj[u] {
-            if !outer[v as usize] {
-                outer[v as usize] = true;
-                stack.push(v as usize);
-            }
-        }
-    }
+    let outer = reached_from(adj, border);
     let mut value = vec![f64::INFINITY; g * g];
     let mut heap = BinaryHeap::new();
     for u in (0..g).filter(|&u| outer[u]) {
@@ -406,6 +395,106 @@ pub fn pair_bottleneck(
             if nd < value[next] {
                 value[next] = nd;
                 heap.push(Reverse((nd.to_bits(), next as u64)));
+            }
+        }
+    }
+    value
+}
+
+/// The grid points connected to the border (the unbounded region).
+fn reached_from(adj: &[Vec<u32>], border: &[usize]) -> Vec<bool> {
+    let mut outer = vec![false; adj.len()];
+    let mut stack = border.to_vec();
+    for &b in border {
+        outer[b] = true;
+    }
+    while let Some(u) = stack.pop() {
+        for &v in &adj[u] {
+            if !outer[v as usize] {
+                outer[v as usize] = true;
+                stack.push(v as usize);
+            }
+        }
+    }
+    outer
+}
+
+/// Distance from `p` to segment `[a, b]`, in any dimension.
+pub fn point_segment<const D: usize>(p: [f64; D], a: [f64; D], b: [f64; D]) -> f64 {
+    let ab: [f64; D] = std::array::from_fn(|i| b[i] - a[i]);
+    let len2: f64 = ab.iter().map(|x| x * x).sum();
+    let t = if len2 == 0.0 {
+        0.0
+    } else {
+        ((0..D).map(|i| (p[i] - a[i]) * ab[i]).sum::<f64>() / len2).clamp(0.0, 1.0)
+    };
+    (0..D)
+        .map(|i| (p[i] - a[i] - t * ab[i]).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// The stretching oracles' search, the mirror of [`pair_bottleneck`], over
+/// ordered pairs of grid points (u, v): one finger moves along a grid edge
+/// at a time, the move's value the least distance from the other finger to
+/// that edge, a path's value its least move. Starts at the targets, pairs
+/// with one finger on a border point and the other connected to the
+/// border, valued at their separation; unreached pairs stay −∞ (a finger
+/// shut in).
+pub fn pair_widest<const D: usize>(
+    points: &[[f64; D]],
+    adj: &[Vec<u32>],
+    border: &[usize],
+) -> Vec<f64> {
+    let g = points.len();
+    let outer = reached_from(adj, border);
+    let mut on_border = vec![false; g];
+    for &b in border {
+        on_border[b] = true;
+    }
+    let sep = |u: usize, v: usize| {
+        (0..D)
+            .map(|i| (points[u][i] - points[v][i]).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    // A max-heap on separation bits (separations are non-negative).
+    let mut value = vec![f64::NEG_INFINITY; g * g];
+    let mut heap = BinaryHeap::new();
+    for u in 0..g {
+        for v in 0..g {
+            if (on_border[u] && outer[v]) || (on_border[v] && outer[u]) {
+                let f = sep(u, v);
+                value[u * g + v] = f;
+                heap.push((f.to_bits(), u * g + v));
+            }
+        }
+    }
+    while let Some((bits, x)) = heap.pop() {
+        let d = f64::from_bits(bits);
+        if d < value[x] {
+            continue;
+        }
+        let (u, v) = (x / g, x % g);
+        let moves = adj[u]
+            .iter()
+            .map(|&u2| {
+                (
+                    u2 as usize * g + v,
+                    point_segment(points[v], points[u], points[u2 as usize]),
+                )
+            })
+            .chain(adj[v].iter().map(|&v2| {
+                (
+                    u * g + v2 as usize,
+                    point_segment(points[u], points[v], points[v2 as usize]),
+                )
+            }));
+        for (next, m) in moves {
+            let nd = d.min(m);
+            if nd > value[next] {
+                value[next] = nd;
+                heap.push((nd.to_bits(), next));
             }
         }
     }
