@@ -22,7 +22,7 @@ use std::time::{Duration, Instant};
 use cagecheck::free_space::FreeSpace;
 use cagecheck::object::mesh_format::parse_by_extension;
 use cagecheck::object::space::PolyhedralObject;
-use cagecheck::solve::{solve_spatial_with_progress, Progress, Stage};
+use cagecheck::solve::{solve_spatial_with_progress, MemoryEstimate, Progress, Stage};
 
 /// The corpus: file name, where it lives, what it is.
 const CORPUS: &[(&str, bool, &str)] = &[
@@ -179,6 +179,19 @@ fn child(path: &str) {
     say(format!("cpu total {}", cpu_seconds() - cpu_solve));
     say(format!("time total {}", s.timings.total().as_secs_f64()));
     let space = s.map.space();
+    match &s.over_memory {
+        Some(e) => {
+            say(format!("estimate_gb {:.2}", e.bytes / 1e9));
+            let k = s.simplification.as_ref().map_or(0, |x| x.budget);
+            say(format!("answer simplified, K = {k}"));
+        }
+        None => {
+            let e = MemoryEstimate::new(space.cell_count(), space.portals().len(), 0.0);
+            say(format!("estimate_gb {:.2}", e.bytes / 1e9));
+            say("answer exact".into());
+        }
+    }
+    say(format!("cells {}", space.cell_count()));
     say(format!("portals {}", space.portals().len()));
     say(format!("nodes {}", s.map.graph().node_count()));
     say(format!("edges {}", s.map.graph().edge_count()));
@@ -358,10 +371,10 @@ fn main() {
         memory_cap_mb / 1024.0
     );
     println!(
-        "| mesh | triangles | repairs | cells | portals | nodes | edges | cage sets | stretching sets | repair s | grow s | decompose s | preprocess s | search s | cage sets s | stretch s | total s | peak RSS MB |"
+        "| mesh | triangles | repairs | estimate GB | answer | cells | portals | nodes | edges | cage sets | stretching sets | repair s | grow s | decompose s | preprocess s | search s | cage sets s | stretch s | total s | peak RSS MB |"
     );
     println!(
-        "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+        "|---|---:|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
     );
     let mut notes = Vec::new();
     let mut cpu_rows = Vec::new();
@@ -381,8 +394,12 @@ fn main() {
         // Edges are portals × cells, known when the edge weights start.
         let count = |k: &str| run.values.get(k).and_then(|v| v.parse::<usize>().ok());
         if let (None, Some(e), Some(c)) = (count("portals"), count("edges"), count("cells")) {
+            let estimate = MemoryEstimate::new(c, e / c.max(1), 0.0);
             run.values
                 .insert("portals".into(), (e / c.max(1)).to_string());
+            run.values
+                .entry("estimate_gb".into())
+                .or_insert_with(|| format!("{:.2}", estimate.bytes / 1e9));
         }
         let total = match &run.outcome {
             Some(why) => {
@@ -396,9 +413,11 @@ fn main() {
             None => run.secs("total"),
         };
         println!(
-            "| {name} ({what}) | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.0} |",
+            "| {name} ({what}) | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.0} |",
             run.get("triangles"),
             run.get("repairs"),
+            run.get("estimate_gb"),
+            run.get("answer"),
             run.get("cells"),
             run.get("portals"),
             run.get("nodes"),

@@ -216,6 +216,7 @@ fn main() {
             map,
             stretch,
             brackets: None,
+            over_memory: None,
             simplification: None,
             timings: Timings {
                 decompose,

@@ -4,8 +4,11 @@
 //! object (docs/NOTES.md, note 8). With `simplify = K` a polyhedron is
 //! replaced by nested inner and outer approximations of at most K
 //! triangles ([`crate::object::simplify`]), feeding the same bracket
-//! (note 12). A progress hook hears each stage start and finish (the
-//! library draws nothing).
+//! (note 12). Before the edge weights, the memory the rest of a solve will
+//! take is estimated from the cells and portals ([`MemoryEstimate`]); over
+//! `memory_limit_gb` a polyhedron is solved on nested approximations
+//! instead and a polygon is refused. A progress hook hears each stage start
+//! and finish (the library draws nothing).
 
 use std::time::{Duration, Instant};
 
@@ -47,6 +50,77 @@ pub struct SolverOptions {
     /// object itself.
     #[serde(default)]
     pub simplify: Option<usize>,
+    /// The most memory a solve may take, in GB (10⁹ bytes), as
+    /// [`MemoryEstimate`] predicts it once the free space is decomposed.
+    /// Over it a polyhedron is solved on nested approximations of at most
+    /// [`FALLBACK_TRIANGLES`] triangles (halved until the estimate fits), a
+    /// polygon is refused.
+    #[serde(default = "default_memory_limit")]
+    pub memory_limit_gb: f64,
+}
+
+fn default_memory_limit() -> f64 {
+    4.0
+}
+
+/// The triangles of each approximation a polyhedron over the memory limit
+/// is first solved on.
+pub const FALLBACK_TRIANGLES: usize = 4000;
+
+/// The memory a solve will take after its decomposition, from the cells m
+/// and portals P: every one of the P·m edges and m(m+1)/2 nodes costs a
+/// fixed number of bytes over the squeezing and stretching passes.
+///
+/// The figures per edge and node are measured peaks (reports/mesh-benchmark.md:
+/// 104 bytes an edge and 35 a node fit random star polygons and real meshes
+/// to within 15%) rounded up, so the estimate errs high.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MemoryEstimate {
+    pub cells: usize,
+    pub portals: usize,
+    /// Estimated peak bytes.
+    pub bytes: f64,
+    /// The limit it was checked against, in bytes.
+    pub limit: f64,
+}
+
+/// Bytes per edge in [`MemoryEstimate`].
+const EDGE_BYTES: f64 = 120.0;
+/// Bytes per node in [`MemoryEstimate`].
+const NODE_BYTES: f64 = 40.0;
+/// Bytes of everything else (the process, the object, the cells).
+const BASE_BYTES: f64 = 32e6;
+
+impl MemoryEstimate {
+    /// The estimate for `cells` cells meeting in `portals` portals, against
+    /// a limit of `limit` bytes.
+    pub fn new(cells: usize, portals: usize, limit: f64) -> Self {
+        let (m, p) = (cells as f64, portals as f64);
+        MemoryEstimate {
+            cells,
+            portals,
+            bytes: EDGE_BYTES * p * m + NODE_BYTES * m * (m + 1.0) / 2.0 + BASE_BYTES,
+            limit,
+        }
+    }
+
+    /// Whether the estimate is over the limit.
+    pub fn over(&self) -> bool {
+        self.bytes > self.limit
+    }
+}
+
+impl std::fmt::Display for MemoryEstimate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "about {:.1} GB for {} cells and {} portals, over memory_limit_gb = {}",
+            self.bytes / 1e9,
+            self.cells,
+            self.portals,
+            self.limit / 1e9
+        )
+    }
 }
 
 fn default_margin() -> f64 {
@@ -64,6 +138,7 @@ impl Default for SolverOptions {
             chord_tolerance: default_tolerance(),
             sphere_subdivisions: None,
             simplify: None,
+            memory_limit_gb: default_memory_limit(),
         }
     }
 }
@@ -93,6 +168,13 @@ impl SolverOptions {
                 key: "sphere_subdivisions",
                 value: l as f64,
                 why: "must be 0, 1, 2 or 3",
+            });
+        }
+        if !(self.memory_limit_gb.is_finite() && self.memory_limit_gb > 0.0) {
+            return Err(InvalidOption {
+                key: "memory_limit_gb",
+                value: self.memory_limit_gb,
+                why: "must be finite and greater than 0",
             });
         }
         if let Some(k) = self.simplify.filter(|&k| k < BOX_TRIANGLES) {
@@ -128,6 +210,17 @@ pub enum SolveError {
     SpatialDecompose(#[from] SpatialDecomposeError),
     #[error(transparent)]
     Simplify(#[from] SimplifyError),
+    /// The solve would take more memory than allowed (a polygon; a
+    /// polyhedron falls back to simplification first).
+    #[error("the exact solve would need {0}; raise memory_limit_gb if the machine has the memory")]
+    OverMemory(MemoryEstimate),
+    /// A polyhedron over the memory limit whose nested approximations
+    /// could not be solved either.
+    #[error("the exact solve would need {estimate}, and solving nested approximations instead failed: {source}; raise memory_limit_gb if the machine has the memory")]
+    FallbackFailed {
+        estimate: MemoryEstimate,
+        source: Box<SolveError>,
+    },
 }
 
 /// Wall-clock time of each stage.
@@ -137,7 +230,8 @@ pub struct Timings {
     pub simplify: Duration,
     /// Growing the object by the finger radius (both approximations).
     pub grow: Duration,
-    /// The convex decomposition of the free space.
+    /// The convex decomposition of the free space (with, when a polyhedron
+    /// fell back to simplification for memory, the exact attempt).
     pub decompose: Duration,
     /// All edge weights δ_E.
     pub preprocess: Duration,
@@ -298,6 +392,9 @@ pub struct Solution<const D: usize, O, F: FreeSpace<D>> {
     /// Per cage set of `map`, when the radius is positive or the object
     /// was simplified.
     pub brackets: Option<Vec<Bracket>>,
+    /// Set when the object was simplified without being asked because its
+    /// exact solve was over the memory limit: that solve's estimate.
+    pub over_memory: Option<MemoryEstimate>,
     /// The inner and outer approximations the problem was solved on
     /// (`simplify = K`): `grown` and `map` are then on the inner one.
     pub simplification: Option<Simplification>,
@@ -311,18 +408,27 @@ pub type PlanarSolution = Solution<2, PolygonalObject, PlanarFreeSpace>;
 pub type SpatialSolution = Solution<3, PolyhedralObject, SpatialFreeSpace>;
 
 /// Runs the stages from decomposition on, on a free space built by
-/// `decompose`, telling `hook`.
-fn solve_space<const D: usize, F: FreeSpace<D>, E>(
-    decompose: impl FnOnce() -> Result<F, E>,
+/// `decompose`, telling `hook`; refuses (before the edge weights) a free
+/// space whose solve [`MemoryEstimate`] puts over `limit` bytes with
+/// `reserved` bytes already taken (by the answer, for the bracket's pass).
+/// Returns the estimate too.
+fn solve_space<const D: usize, F: FreeSpace<D>>(
+    decompose: impl FnOnce() -> Result<F, SolveError>,
     pass: Pass,
+    (reserved, limit): (f64, f64),
     hook: Hook,
-) -> Result<(CageMap<D, F>, Timings), E> {
+) -> Result<(CageMap<D, F>, Timings, MemoryEstimate), SolveError> {
     let mut t = Timings::default();
     let (space, elapsed) = stage(hook, pass, Stage::Decompose, None, decompose, |r| {
         r.as_ref().ok().map(F::cell_count)
     });
     let space = space?;
     t.decompose = elapsed;
+    let mut estimate = MemoryEstimate::new(space.cell_count(), space.portals().len(), limit);
+    estimate.bytes += reserved;
+    if estimate.over() {
+        return Err(SolveError::OverMemory(estimate));
+    }
     let edges = space.portals().len() * space.cell_count();
     let (graph, elapsed) = stage(
         hook,
@@ -352,7 +458,7 @@ fn solve_space<const D: usize, F: FreeSpace<D>, E>(
         |_| Some(nodes),
     );
     t.report = elapsed;
-    Ok((map, t))
+    Ok((map, t, estimate))
 }
 
 /// The pipeline from growth on, the same in both dimensions: grows the
@@ -396,7 +502,13 @@ fn solve_grown<const D: usize, O: Clone, F: FreeSpace<D>>(
     };
     let reach = bounds_of(outer.as_ref().unwrap_or(&grown));
     let bounds = reach.expanded(options.box_margin * reach.longest_side());
-    let (map, mut timings) = solve_space(|| decompose(&grown, bounds), Pass::Answer, hook)?;
+    let limit = options.memory_limit_gb * 1e9;
+    let (map, mut timings, answer) = solve_space(
+        || decompose(&grown, bounds),
+        Pass::Answer,
+        (0.0, limit),
+        hook,
+    )?;
     timings.grow = grow_time;
     let clock = Instant::now();
     let stretch = StretchMap::new(map.space());
@@ -404,7 +516,12 @@ fn solve_grown<const D: usize, O: Clone, F: FreeSpace<D>>(
     let brackets = match outer {
         None => None,
         Some(outer) => {
-            let (outer_map, t) = solve_space(|| decompose(&outer, bounds), Pass::Bracket, hook)?;
+            let (outer_map, t, _) = solve_space(
+                || decompose(&outer, bounds),
+                Pass::Bracket,
+                (answer.bytes, limit),
+                hook,
+            )?;
             timings.add(&t);
             Some(brackets(&map, &outer_map))
         }
@@ -416,6 +533,7 @@ fn solve_grown<const D: usize, O: Clone, F: FreeSpace<D>>(
         map,
         stretch,
         brackets,
+        over_memory: None,
         simplification: None,
         timings,
     })
@@ -479,6 +597,12 @@ pub fn solve_planar_with_progress(
 /// the exact one (note 12), so a placement it calls stretch-caged is.
 /// A placement between the inner approximation and the object is not a
 /// placement at all; the answer says nothing about it.
+///
+/// When the solve (without `simplify`) would take more than
+/// `options.memory_limit_gb` ([`MemoryEstimate`]), the object is solved as
+/// with `simplify = FALLBACK_TRIANGLES` instead, the budget halved until
+/// the estimate fits, and [`Solution::over_memory`] holds the exact solve's
+/// estimate.
 pub fn solve_spatial(
     object: &PolyhedralObject,
     radius: f64,
@@ -499,7 +623,8 @@ pub fn solve_spatial_with_progress(
         .sphere_subdivisions
         .unwrap_or_else(|| subdivisions_for_tolerance(radius, options.chord_tolerance * size));
     let Some(budget) = options.simplify else {
-        return solve_grown(
+        let clock = Instant::now();
+        let exact = solve_grown(
             object,
             radius,
             radius > 0.0,
@@ -509,7 +634,53 @@ pub fn solve_spatial_with_progress(
             GrownPolyhedron::bounds,
             |grown, bounds| Ok(SpatialFreeSpace::new(grown, bounds)?),
         );
+        let estimate = match exact {
+            Err(SolveError::OverMemory(estimate)) => estimate,
+            other => return other,
+        };
+        let attempt = clock.elapsed();
+        let mut budget = FALLBACK_TRIANGLES;
+        let mut halved = false;
+        loop {
+            match solve_simplified(object, radius, level, budget, options, hook) {
+                Err(SolveError::OverMemory(_)) if budget / 2 >= BOX_TRIANGLES => {
+                    budget /= 2;
+                    halved = true;
+                }
+                // Thin parts: the least budget that has an inside.
+                Err(SolveError::Simplify(SimplifyError::EmptyInner { least, .. }))
+                    if !halved && least > budget =>
+                {
+                    budget = least
+                }
+                Err(e) => {
+                    return Err(SolveError::FallbackFailed {
+                        estimate,
+                        source: Box::new(e),
+                    })
+                }
+                Ok(mut solution) => {
+                    solution.over_memory = Some(estimate);
+                    // The exact attempt's growth and decomposition.
+                    solution.timings.decompose += attempt;
+                    return Ok(solution);
+                }
+            }
+        }
     };
+    solve_simplified(object, radius, level, budget, options, hook)
+}
+
+/// Solves on the inner and outer approximations of at most `budget`
+/// triangles each, the finger's ball subdivided `level` times.
+fn solve_simplified(
+    object: &PolyhedralObject,
+    radius: f64,
+    level: u32,
+    budget: usize,
+    options: &SolverOptions,
+    hook: Hook,
+) -> Result<SpatialSolution, SolveError> {
     let (simplified, elapsed) = stage(
         hook,
         Pass::Answer,

@@ -290,6 +290,38 @@ fn bad_min_depth_is_rejected() {
     assert!(stderr(&out).contains("--sort"), "{}", stderr(&out));
 }
 
+/// A polygon whose solve would need more memory than `--memory-limit-gb`
+/// allows is refused before its edge weights, with the estimate and the
+/// decomposition's size; every subcommand that solves takes the flag.
+#[test]
+fn over_the_memory_limit_a_polygon_is_refused() {
+    let cells = solve_json(&i_beam())["cells"].as_u64().expect("cells");
+    let beam = i_beam();
+    let tiny = ["--memory-limit-gb".as_ref(), "0.001".as_ref()];
+    let solve = [&["solve".as_ref(), beam.as_os_str()][..], &tiny].concat();
+    assert_rejected(
+        &run(&solve),
+        &[
+            "i-beam.toml",
+            &format!("{cells} cells"),
+            "memory_limit_gb = 0.001",
+        ],
+    );
+    let path = [
+        &[
+            "path".as_ref(),
+            beam.as_os_str(),
+            "--a".as_ref(),
+            "-1,0".as_ref(),
+            "--b".as_ref(),
+            "1,0".as_ref(),
+        ][..],
+        &tiny,
+    ]
+    .concat();
+    assert_rejected(&run(&path), &["memory_limit_gb = 0.001"]);
+}
+
 /// Progress is drawn only on a terminal: with stderr piped, a solve writes
 /// nothing there.
 #[test]

@@ -15,11 +15,14 @@
 mod common;
 
 use cagecheck::cage::Placement;
+use cagecheck::free_space::FreeSpace;
 use cagecheck::geometry::orient3d;
 use cagecheck::object::mesh_format::{parse_obj, RawMesh};
 use cagecheck::object::simplify::{simplify, Simplification, SimplifyError};
 use cagecheck::object::space::PolyhedralObject;
-use cagecheck::solve::{solve_spatial, SolveError, SolverOptions, SpatialSolution};
+use cagecheck::solve::{
+    solve_spatial, MemoryEstimate, SolveError, SolverOptions, SpatialSolution, FALLBACK_TRIANGLES,
+};
 use common::cage_cli::*;
 use common::solid::*;
 use common::TempDir;
@@ -441,6 +444,119 @@ fn polygons_are_not_simplified() {
     assert!(e.to_string().contains("polygons are solved exactly"), "{e}");
 }
 
+/// The estimate of the solve of a solution's (answer) free space.
+fn estimate(s: &SpatialSolution, limit: f64) -> MemoryEstimate {
+    let space = s.map.space();
+    MemoryEstimate::new(space.cell_count(), space.portals().len(), limit)
+}
+
+/// The torus's exact solve's estimate, from a solve whose fallback fails
+/// too (nothing fits in a kilobyte).
+fn torus_estimate() -> MemoryEstimate {
+    let tiny = SolverOptions {
+        memory_limit_gb: 1e-6,
+        ..Default::default()
+    };
+    match solve_spatial(&torus(), 0.0, &tiny) {
+        // Halved to a budget whose inner approximation is empty.
+        Err(SolveError::FallbackFailed { estimate, .. }) => estimate,
+        Err(e) => panic!("{e}"),
+        Ok(_) => panic!("solved in 1 kB"),
+    }
+}
+
+#[test]
+fn over_the_memory_limit_a_mesh_is_solved_simplified() {
+    // Just enough: the cup is solved as it is.
+    let cup = moved_cup();
+    let exact = solve(&cup);
+    let e = estimate(&exact, f64::INFINITY);
+    let enough = SolverOptions {
+        memory_limit_gb: e.bytes / 1e9 * 1.0001,
+        ..Default::default()
+    };
+    let s = solve_spatial(&cup, 0.0, &enough).expect("solvable");
+    assert!(s.over_memory.is_none() && s.simplification.is_none());
+    assert_eq!(s.map.cage_sets().len(), exact.map.cage_sets().len());
+    // Just too little for the torus: nested approximations of
+    // FALLBACK_TRIANGLES, halved until their solve fits, exactly as that
+    // `simplify` gives.
+    let o = torus();
+    let full = torus_estimate();
+    assert_eq!((full.cells, full.portals), (1092, 4951));
+    let limit = full.bytes * 0.9999;
+    let short = SolverOptions {
+        memory_limit_gb: limit / 1e9,
+        ..Default::default()
+    };
+    let s = solve_spatial(&o, 0.0, &short).expect("solvable");
+    let e = s.over_memory.expect("the exact solve's estimate");
+    assert_eq!(
+        (e.cells, e.portals, e.bytes),
+        (full.cells, full.portals, full.bytes)
+    );
+    assert!(e.over());
+    let budget = s.simplification.as_ref().expect("simplified").budget;
+    assert!(
+        (0..10).any(|j| budget == FALLBACK_TRIANGLES >> j),
+        "budget {budget}"
+    );
+    assert!(!estimate(&s, limit).over(), "the fallback fits");
+    if budget < FALLBACK_TRIANGLES {
+        // Twice the budget does not fit.
+        let larger = SolverOptions {
+            simplify: Some(2 * budget),
+            ..short
+        };
+        assert!(matches!(
+            solve_spatial(&o, 0.0, &larger),
+            Err(SolveError::OverMemory(_))
+        ));
+    }
+    let asked = SolverOptions {
+        simplify: Some(budget),
+        ..Default::default()
+    };
+    let asked = solve_spatial(&o, 0.0, &asked).expect("solvable");
+    let sets = |s: &SpatialSolution| -> Vec<(u64, Vec<(usize, usize)>)> {
+        s.map
+            .cage_sets()
+            .iter()
+            .map(|c| (c.critical_distance.to_bits(), c.nodes.clone()))
+            .collect()
+    };
+    assert!(!sets(&s).is_empty());
+    assert_eq!(sets(&s), sets(&asked));
+    assert!(asked.over_memory.is_none());
+}
+
+#[test]
+fn a_polygon_over_the_memory_limit_is_refused() {
+    let o = cagecheck::object::plane::PolygonalObject::new(&common::random_star(300, 0.5, 2))
+        .expect("a star");
+    let options = SolverOptions {
+        memory_limit_gb: 1e-3,
+        ..Default::default()
+    };
+    let Err(SolveError::OverMemory(e)) = cagecheck::solve::solve_planar(&o, 0.0, &options) else {
+        panic!("refused for memory");
+    };
+    let exact =
+        cagecheck::solve::solve_planar(&o, 0.0, &SolverOptions::default()).expect("solvable");
+    let space = exact.map.space();
+    assert_eq!(
+        (e.cells, e.portals),
+        (space.cell_count(), space.portals().len())
+    );
+    assert_eq!(e.limit, 1e6);
+    assert!(e.bytes > e.limit);
+    let text = SolveError::OverMemory(e).to_string();
+    assert!(
+        text.contains(&format!("{} cells", e.cells)) && text.contains("memory_limit_gb = 0.001"),
+        "{text}"
+    );
+}
+
 // ---------------------------------------------------------------------------
 // The binary.
 
@@ -505,6 +621,78 @@ fn cli_flag_and_scenario_key_simplify() {
     assert!(
         text.contains("inner: level") && text.contains("outer: level"),
         "{text}"
+    );
+}
+
+#[test]
+fn cli_memory_limit_falls_back_and_says_so() {
+    let dir = TempDir::new("memory-limit");
+    let torus = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/meshes/torus_textured.obj"
+    );
+    let plain = dir.write("plain.toml", &format!("[object]\nmesh = \"{torus}\"\n"));
+    let full = torus_estimate();
+    let limit = format!("{}", full.bytes / 1e9 * 0.9999);
+    let by_flag = run_ok(&[
+        "solve".as_ref(),
+        plain.as_os_str(),
+        "--json".as_ref(),
+        "--memory-limit-gb".as_ref(),
+        limit.as_ref(),
+    ]);
+    let v: serde_json::Value = serde_json::from_str(by_flag.trim()).expect("JSON");
+    let x = &v["over_memory"];
+    assert_eq!(
+        (num(&x["cells"]), num(&x["portals"])),
+        (1092.0, 4951.0),
+        "{x}"
+    );
+    assert_eq!(num(&x["estimated_bytes"]), full.bytes, "{x}");
+    assert!(num(&x["estimated_bytes"]) > num(&x["limit_bytes"]), "{x}");
+    assert!(v["simplification"]["budget"].is_number(), "{v}");
+    // The scenario key does the same; the summary says why.
+    let key = dir.write(
+        "key.toml",
+        &format!("[object]\nmesh = \"{torus}\"\n[solver]\nmemory_limit_gb = {limit}\n"),
+    );
+    assert_eq!(solve_json(&key)["over_memory"], v["over_memory"]);
+    let text = run_ok(&["solve".as_ref(), key.as_os_str()]);
+    assert!(
+        text.contains("the exact solve would need about 0.7 GB for 1092 cells and 4951 portals")
+            && text.contains("solved on nested approximations instead"),
+        "{text}"
+    );
+    // A limit nothing fits is refused, naming both failures.
+    assert_rejected(
+        &run(&[
+            "solve".as_ref(),
+            plain.as_os_str(),
+            "--memory-limit-gb".as_ref(),
+            "1e-6".as_ref(),
+        ]),
+        &[
+            "would need about 0.7 GB",
+            "solving nested approximations instead failed",
+        ],
+    );
+    // Bad limits are bad input.
+    let cup = cup_scenario(&dir, "cup.toml", "");
+    for bad in ["0", "-1", "lots", "inf"] {
+        assert_rejected(
+            &run(&[
+                "solve".as_ref(),
+                cup.as_os_str(),
+                "--memory-limit-gb".as_ref(),
+                bad.as_ref(),
+            ]),
+            &[&format!("--memory-limit-gb {bad}")],
+        );
+    }
+    let zero = cup_scenario(&dir, "zero.toml", "[solver]\nmemory_limit_gb = 0\n");
+    assert_rejected(
+        &run(&["solve".as_ref(), zero.as_os_str()]),
+        &["memory_limit_gb", "greater than 0"],
     );
 }
 

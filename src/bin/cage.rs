@@ -34,6 +34,11 @@ struct Args {
     /// degenerate faces...) instead of repairing it.
     #[arg(long, global = true)]
     strict: bool,
+    /// The most memory a solve may take, in GB (overrides `[solver]
+    /// memory_limit_gb`, 4 by default): a polyhedron that would need more
+    /// is solved on nested approximations, a polygon is refused.
+    #[arg(long, global = true, value_name = "GB", allow_hyphen_values = true)]
+    memory_limit_gb: Option<String>,
 }
 
 #[derive(Subcommand)]
@@ -221,6 +226,22 @@ enum Solved {
     Spatial(Box<SpatialSolution>),
 }
 
+/// `--memory-limit-gb GB`: a positive number; a bad value is bad input.
+fn memory_limit(text: &str) -> Result<f64, Failure> {
+    let gb = text
+        .trim()
+        .parse::<f64>()
+        .map_err(|_| Failure::input(format!("--memory-limit-gb {text}: not a number")))?;
+    let options = cagecheck::solve::SolverOptions {
+        memory_limit_gb: gb,
+        ..Default::default()
+    };
+    options
+        .check()
+        .map_err(|e| Failure::input(format!("--memory-limit-gb {text}: {}", e.why)))?;
+    Ok(gb)
+}
+
 /// `--simplify K`: a whole number of at least 12; a bad value is bad input.
 fn simplify_budget(text: &str) -> Result<usize, Failure> {
     let k = text.trim().parse::<usize>().map_err(|_| {
@@ -238,12 +259,13 @@ fn simplify_budget(text: &str) -> Result<usize, Failure> {
     Ok(k)
 }
 
-/// Solves a scenario (with `simplify` overriding its `[solver] simplify`),
-/// showing progress on a terminal.
+/// Solves a scenario (with `simplify` and `memory_limit_gb` overriding its
+/// `[solver]` keys), showing progress on a terminal.
 fn solve(
     path: &Path,
     strict: bool,
     simplify: Option<usize>,
+    memory_limit_gb: Option<f64>,
 ) -> Result<(Solved, Vec<String>), Failure> {
     let (scenario, object) = load_object(path, strict)?;
     let bad = |e: cagecheck::solve::SolveError| Failure::input(format!("{}: {e}", path.display()));
@@ -252,6 +274,9 @@ fn solve(
     let mut options = scenario.solver;
     if simplify.is_some() {
         options.simplify = simplify;
+    }
+    if let Some(gb) = memory_limit_gb {
+        options.memory_limit_gb = gb;
     }
     let (r, options) = (scenario.fingers.radius, &options);
     let solved = match object {
@@ -644,6 +669,11 @@ fn main() -> ExitCode {
 fn run(args: Args) -> Result<ExitCode, Failure> {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
+    let limit = args
+        .memory_limit_gb
+        .as_deref()
+        .map(memory_limit)
+        .transpose()?;
     match args.command {
         Command::Solve {
             scenario,
@@ -657,7 +687,7 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
         } => {
             let listing = listing(sort, min_depth.as_deref())?;
             let budget = simplify.as_deref().map(simplify_budget).transpose()?;
-            let (s, notes) = solve(&scenario, args.strict, budget)?;
+            let (s, notes) = solve(&scenario, args.strict, budget, limit)?;
             if verbose {
                 for n in &notes {
                     eprintln!("note: {n}");
@@ -723,6 +753,13 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
                         for line in s.object.repairs().lines() {
                             writeln!(out, "repaired: {line}").map_err(Failure::stdout)?;
                         }
+                        if let Some(e) = &s.over_memory {
+                            writeln!(
+                                out,
+                                "the exact solve would need {e}: solved on nested approximations instead (raise memory_limit_gb to solve exactly)"
+                            )
+                            .map_err(Failure::stdout)?;
+                        }
                         if let Some(x) = &s.simplification {
                             write!(out, "{}", simplification(x, s.object.volume()))
                                 .map_err(Failure::stdout)?;
@@ -742,7 +779,7 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
             std::fs::metadata(&placements).map_err(|e| {
                 Failure::input(format!("{}: cannot read: {e}", placements.display()))
             })?;
-            match solve(&scenario, args.strict, None)?.0 {
+            match solve(&scenario, args.strict, None, limit)?.0 {
                 Solved::Planar(s) => query(&s, &placements, &mut out)?,
                 Solved::Spatial(s) => query(&s, &placements, &mut out)?,
             }
@@ -755,7 +792,11 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
             stretch,
             fixed,
             samples,
-        } => match (solve(&scenario, args.strict, None)?.0, stretch, fixed) {
+        } => match (
+            solve(&scenario, args.strict, None, limit)?.0,
+            stretch,
+            fixed,
+        ) {
             (Solved::Planar(s), false, false) => path(&s, &a, &b, as_json, &mut out)?,
             (Solved::Spatial(s), false, false) => path(&s, &a, &b, as_json, &mut out)?,
             (Solved::Planar(s), true, _) => stretch_path(&s, &a, &b, as_json, &mut out)?,

@@ -9,7 +9,7 @@ use crate::free_space::FreeSpace;
 use crate::graph::Graph;
 use crate::object::repair::Repairs;
 use crate::object::simplify::{Approximation, Simplification};
-use crate::solve::{Bracket, PlanarSolution, Solution, SpatialSolution, Timings};
+use crate::solve::{Bracket, MemoryEstimate, PlanarSolution, Solution, SpatialSolution, Timings};
 use crate::stretch::{StretchAnswer, StretchPath, StretchingSet};
 
 /// A distance as JSON: a number, or `"inf"`.
@@ -436,9 +436,21 @@ fn spatial_frame(s: &SpatialSolution) -> Value {
             "components": stats.components,
             "repairs": repairs(s.object.repairs()),
             "simplification": s.simplification.as_ref().map_or(Value::Null, |x| simplification(x, s.object.volume())),
+            "over_memory": s.over_memory.as_ref().map_or(Value::Null, over_memory),
         }),
     );
     v
+}
+
+/// The estimate that made a solve fall back to simplification: cells,
+/// portals, estimated bytes and the limit in bytes.
+pub fn over_memory(e: &MemoryEstimate) -> Value {
+    json!({
+        "cells": e.cells,
+        "portals": e.portals,
+        "estimated_bytes": e.bytes,
+        "limit_bytes": e.limit,
+    })
 }
 
 /// The budget and both approximations (level, cell side, boxes,
