@@ -376,3 +376,38 @@ fn record_writes_rrd_and_mcap_beside_the_report() {
     );
     assert!(dir.path("recordings/rec/seed-1.mcap").exists());
 }
+
+/// A polyhedron solved on nested approximations (here asked for with
+/// `simplify`; the same holds over the memory limit) says so in report.json,
+/// report.md and the summary: its predictions are the inner object's.
+#[test]
+fn a_simplified_answer_is_named_in_the_report() {
+    let dir = TempDir::new("validate-simplified");
+    let cup = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/meshes/cup.obj"
+    ))
+    .expect("the cup mesh");
+    dir.write("cup.obj", &cup);
+    dir.write(
+        "cup.toml",
+        "[object]\nmesh = \"cup.obj\"\n[solver]\nsimplify = 200\n\
+         [trials]\nper_placement = 1\nuniform = 2\nsweep = 2\nsweep_sets = 1\n",
+    );
+    let out = validate(&["cup.toml", "--out", "out", "--quick"], &dir.path(""));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("predictions from an inner approximation of ≤ 200 triangles"),
+        "{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v = report(&dir.path("out"), "cup");
+    assert_eq!(v["simplified"]["budget"], 200, "{}", v["simplified"]);
+    assert!(v["simplified"]["over_memory_bytes"].is_null());
+    let md = std::fs::read_to_string(dir.path("out").join("cup").join("report.md"))
+        .expect("report.md");
+    assert!(
+        md.contains("predictions from the inner approximation of at most 200 triangles"),
+        "{md}"
+    );
+}

@@ -387,12 +387,19 @@ fn screen(v: &Validation, dir: &Path) -> String {
 /// so a point-finger scenario is solved and run with small round ones.
 fn radius_note(v: &Validation) -> String {
     let r = v.finger_radius;
-    if v.scenario_finger_radius == Some(0.0) {
+    let note = if v.scenario_finger_radius == Some(0.0) {
         format!(
             "δ* for round fingers of radius {r:.4} (simulated; for the scenario's point fingers: cage solve)"
         )
     } else {
         format!("δ* for round fingers of radius {r:.4}")
+    };
+    match &v.simplified {
+        Some(x) => format!(
+            "{note}\n  predictions from an inner approximation of ≤ {} triangles",
+            x.budget
+        ),
+        None => note,
     }
 }
 

@@ -177,6 +177,10 @@ pub struct Validation {
     /// with `finger_radius`), when the caller knows it.
     #[serde(default)]
     pub scenario_finger_radius: Option<f64>,
+    /// Set when the predictions are an inner approximation's (polyhedra:
+    /// `simplify = K`, or an exact solve over the memory limit).
+    #[serde(default)]
+    pub simplified: Option<Simplified>,
     /// The classification band τ.
     pub tau: f64,
     pub physics: PhysicsParams,
@@ -195,6 +199,18 @@ pub struct Validation {
     /// Recording files of this run, as written by the caller.
     #[serde(default)]
     pub recordings: Vec<String>,
+}
+
+/// The approximation the predictions come from: a clearly caged
+/// prediction is still safe, a clearly free one may hold (the real object
+/// is larger than the inner approximation).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Simplified {
+    /// The most triangles of each approximation.
+    pub budget: usize,
+    /// When the mesh was simplified because its exact solve was over the
+    /// memory limit: that solve's estimated bytes.
+    pub over_memory_bytes: Option<f64>,
 }
 
 /// The band τ: the widest round-finger bracket plus the engine's contact
@@ -431,6 +447,10 @@ pub fn validate<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
         dimension: D,
         finger_radius: engine.radius(),
         scenario_finger_radius: Some(settings.radius),
+        simplified: solution.simplification.as_ref().map(|x| Simplified {
+            budget: x.budget,
+            over_memory_bytes: solution.over_memory.map(|e| e.bytes),
+        }),
         tau,
         physics: *physics,
         options: options.clone(),

@@ -38,6 +38,21 @@ pub fn markdown(v: &Validation, links: &[(&str, &str)]) -> String {
         "- dimension {}, finger radius {}{points}, band τ = {:.3e}",
         v.dimension, v.finger_radius, v.tau
     );
+    if let Some(x) = &v.simplified {
+        let why = match x.over_memory_bytes {
+            Some(b) => format!(
+                ", because the exact solve would need about {:.1} GB (over `memory_limit_gb`)",
+                b / 1e9
+            ),
+            None => String::new(),
+        };
+        let _ = writeln!(
+            out,
+            "- predictions from the inner approximation of at most {} triangles{why}: a clearly caged \
+             prediction is still safe, a clearly free one may hold",
+            x.budget
+        );
+    }
     let _ = writeln!(
         out,
         "- {} trials ({} valid, {} invalid: share {:.2}%), {} escaped, {} held, {} borderline",
