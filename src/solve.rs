@@ -112,10 +112,14 @@ impl MemoryEstimate {
 
 impl std::fmt::Display for MemoryEstimate {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let size = if self.bytes >= 1e9 {
+            format!("{:.1} GB", self.bytes / 1e9)
+        } else {
+            format!("{:.0} MB", self.bytes / 1e6)
+        };
         write!(
             f,
-            "about {:.1} GB for {} cells and {} portals, over memory_limit_gb = {}",
-            self.bytes / 1e9,
+            "about {size} for {} cells and {} portals, over memory_limit_gb = {}",
             self.cells,
             self.portals,
             self.limit / 1e9

@@ -659,7 +659,7 @@ fn cli_memory_limit_falls_back_and_says_so() {
     assert_eq!(solve_json(&key)["over_memory"], v["over_memory"]);
     let text = run_ok(&["solve".as_ref(), key.as_os_str()]);
     assert!(
-        text.contains("the exact solve would need about 0.7 GB for 1092 cells and 4951 portals")
+        text.contains("the exact solve would need about 705 MB for 1092 cells and 4951 portals")
             && text.contains("solved on nested approximations instead"),
         "{text}"
     );
@@ -672,7 +672,7 @@ fn cli_memory_limit_falls_back_and_says_so() {
             "1e-6".as_ref(),
         ]),
         &[
-            "would need about 0.7 GB",
+            "would need about 705 MB",
             "solving nested approximations instead failed",
         ],
     );

@@ -404,8 +404,8 @@ fn a_simplified_answer_is_named_in_the_report() {
     let v = report(&dir.path("out"), "cup");
     assert_eq!(v["simplified"]["budget"], 200, "{}", v["simplified"]);
     assert!(v["simplified"]["over_memory_bytes"].is_null());
-    let md = std::fs::read_to_string(dir.path("out").join("cup").join("report.md"))
-        .expect("report.md");
+    let md =
+        std::fs::read_to_string(dir.path("out").join("cup").join("report.md")).expect("report.md");
     assert!(
         md.contains("predictions from the inner approximation of at most 200 triangles"),
         "{md}"
