@@ -310,13 +310,35 @@ impl<'a, const D: usize> Skeleton<'a, D> {
                 saddles: Vec::new(),
             };
         }
-        let mut edges: Vec<SkeletonEdge> = Vec::new();
-        self.for_each_edge(|u, v, _, _, w| edges.push((u as u32, v as u32, w())));
+        // Edges keyed so that one integer order is (weight descending, then
+        // the ends ascending), and vertices (separation, then index, both
+        // descending): weights and separations are distances, never −0 or
+        // NaN, so their bits order like the values and the orders are those
+        // of `total_cmp`.
+        let mut keys: Vec<u128> = Vec::new();
+        self.for_each_edge(|u, v, _, _, w| {
+            let w = w();
+            debug_assert!(w.is_sign_positive() && !w.is_nan());
+            keys.push(((!w.to_bits()) as u128) << 64 | (u as u128) << 32 | v as u128)
+        });
+        keys.sort_unstable();
+        let edges: Vec<SkeletonEdge> = keys
+            .iter()
+            .map(|&k| {
+                (
+                    ((k >> 32) as u32),
+                    k as u32,
+                    f64::from_bits(!((k >> 64) as u64)),
+                )
+            })
+            .collect();
         // Both orders are total (ties only between equal items): unstable
         // sorts give the stable order.
-        edges.sort_unstable_by(|x, y| y.2.total_cmp(&x.2).then(x.0.cmp(&y.0)).then(x.1.cmp(&y.1)));
-        let mut order: Vec<usize> = (0..n).collect();
-        order.sort_unstable_by(|&u, &v| f[v].total_cmp(&f[u]).then(v.cmp(&u)));
+        let mut order: Vec<u128> = (0..n)
+            .map(|v| !((f[v].to_bits() as u128) << 64 | v as u128))
+            .collect();
+        order.sort_unstable();
+        let order: Vec<usize> = order.iter().map(|&k| !k as u64 as usize).collect();
         let above = |u: usize, v: usize| f[u] > f[v] || (f[u] == f[v] && u > v);
         let mut sets = DisjointSets::new(n);
         // The highest vertex of each set, at its root.
