@@ -698,7 +698,8 @@ impl<const D: usize> StretchMap<D> {
             let mut out = Vec::new();
             for j in 0..m {
                 let (n1, n2) = (node_index(i, j), node_index(k, j));
-                if map.split_of(n1).is_none() && map.split_of(n2).is_none() {
+                let (s1, s2) = (map.split_of(n1), map.split_of(n2));
+                if s1.is_none() && s2.is_none() {
                     // Every edge of the face joins the two nodes' only
                     // refined nodes; to the descending sweep all but the
                     // widest are no-ops, and the widest is the face's
@@ -713,11 +714,11 @@ impl<const D: usize> StretchMap<D> {
                     let a = space.portal_vertices(p)[r];
                     let b = space.cell_vertices(j)[q];
                     // A node that is one refined node needs no ascent.
-                    let at = |c: usize, node: usize| match map.split_of(node) {
+                    let at = |c: usize, node: usize, split: Option<&Split>| match split {
                         None => node as u32,
-                        Some(_) => map.refined_at(space, c, a, j, b),
+                        Some(sp) => map.refined_in_split(space, c, a, j, b, sp),
                     };
-                    let (u, u2) = (at(i, n1), at(k, n2));
+                    let (u, u2) = (at(i, n1, s1), at(k, n2, s2));
                     if u != u2 {
                         out.push((distance(a, b), u.min(u2), u.max(u2)));
                     }
@@ -786,9 +787,29 @@ impl<const D: usize> StretchMap<D> {
         cb: usize,
         b: Point<D>,
     ) -> u32 {
+        match self.split_of(node_index(ca, cb)) {
+            None => node_index(ca, cb) as u32,
+            Some(split) => self.refined_in_split(space, ca, a, cb, b, split),
+        }
+    }
+
+    /// [`Self::refined_at`] where the node is known to be split as `split`
+    /// says.
+    fn refined_in_split<F: FreeSpace<D>>(
+        &self,
+        space: &F,
+        ca: usize,
+        a: Point<D>,
+        cb: usize,
+        b: Point<D>,
+        split: &Split,
+    ) -> u32 {
         let (p, q) = ascend(space, ca, a, cb, b);
         let v = node_vertex(space, ca, p, cb, q);
-        self.refined_of_vertex(node_index(ca, cb), v)
+        match self.maps[split.map as usize + v] {
+            0 => split.node,
+            l => split.base + l - 1,
+        }
     }
 
     /// The node of a refined id and its local index.
