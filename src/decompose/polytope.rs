@@ -422,6 +422,23 @@ pub fn closest_on_polygon(p: P3, poly: &[P3], normal: P3) -> P3 {
     best
 }
 
+/// The projection of `p` onto the plane of a convex polygon
+/// (counter-clockwise about `normal`) when it falls in the polygon, as
+/// [`closest_on_polygon`] gives it then (a polygon of one or two points:
+/// its closest point to `p`, always).
+fn projection_inside(p: P3, poly: &[P3], normal: P3) -> Option<P3> {
+    let n = poly.len();
+    if n <= 2 {
+        return Some(closest_on_polygon(p, poly, normal));
+    }
+    (0..n)
+        .all(|i| {
+            let (a, b) = (poly[i], poly[(i + 1) % n]);
+            dot(cross(sub(b, a), sub(p, a)), normal) >= 0.0
+        })
+        .then(|| add_scaled(p, -dot(sub(p, poly[0]), normal), normal))
+}
+
 /// Closest pair of two segments in 3-D.
 pub fn segment_segment(a0: P3, a1: P3, b0: P3, b1: P3) -> Closest<3> {
     let d1 = sub(a1, a0);
@@ -618,17 +635,19 @@ fn closest_vertices(a: &[P3], b: &[P3]) -> Closest<3> {
 }
 
 /// Exact closest pair of two convex sets with disjoint interiors, from
-/// their features: the nearest of vertex–face pairs both ways and
-/// edge–edge pairs (which the vertex–face pairs alone would miss).
+/// their features: the nearest of vertex pairs, vertex–face pairs both ways
+/// where the vertex projects into the face, and edge–edge pairs (which hold
+/// every vertex–edge pair, a vertex being an end of its edges). A closest
+/// pair of convex polytopes is one of these: a vertex whose nearest point
+/// of a face lies on the face's boundary is nearest to one of its edges.
 ///
 /// Pairs are skipped only on a valid lower bound, against the best pair so
 /// far: a vertex or an edge farther from the other set's box, or wholly
 /// beyond one of its face planes by more (less the slack by which its own
 /// points stick out of those planes); a face facing away from the vertex
 /// or farther by its plane (less that slack) or its box; an edge pair whose
-/// boxes are farther apart. The
-/// distance is that of the unpruned minimum over every pair; the points
-/// are a pair at that distance.
+/// boxes are farther apart. The distance is that of the unpruned minimum
+/// over every candidate pair; the points are a pair at that distance.
 pub fn closest_features(a: &Features, b: &Features) -> Closest<3> {
     let mut best = closest_vertices(&a.vertices, &b.vertices);
     if best.distance == 0.0 {
@@ -649,10 +668,15 @@ pub fn closest_features(a: &Features, b: &Features) -> Closest<3> {
                 if h < 0.0 || h - other.slack >= best.distance || box_gap(fb, v) >= best.distance {
                     continue;
                 }
+                // Off the face's interior the nearest point is on its
+                // boundary: a vertex–edge pair, which the edge pairs hold.
+                let Some(q) = projection_inside(v, poly, *n) else {
+                    continue;
+                };
                 let c = if flip {
-                    Closest::between(closest_on_polygon(v, poly, *n), v)
+                    Closest::between(q, v)
                 } else {
-                    Closest::between(v, closest_on_polygon(v, poly, *n))
+                    Closest::between(v, q)
                 };
                 *best = best.min(c);
             }
@@ -757,9 +781,24 @@ mod tests {
         assert!(distance(c.on_first, [0.0, 0.0, 0.0]) < 1e-15);
     }
 
-    /// The unpruned minimum: every vertex pair, every vertex–face pair
-    /// (faces facing the vertex), every edge pair.
+    /// The unpruned minimum over the candidates `closest_features` takes:
+    /// every vertex pair, every vertex–face pair (faces facing the vertex)
+    /// whose projection falls in the face, every edge pair.
     fn unpruned(a: &Features, b: &Features) -> f64 {
+        unpruned_with(a, b, |v, poly, n| projection_inside(v, poly, n))
+    }
+
+    /// The same with every vertex–face pair, the vertex's nearest point of
+    /// the face wherever it lies: in exact arithmetic the same minimum.
+    fn every_pair(a: &Features, b: &Features) -> f64 {
+        unpruned_with(a, b, |v, poly, n| Some(closest_on_polygon(v, poly, n)))
+    }
+
+    fn unpruned_with(
+        a: &Features,
+        b: &Features,
+        on_face: impl Fn(P3, &[P3], P3) -> Option<P3>,
+    ) -> f64 {
         let mut best = f64::INFINITY;
         for &v in &a.vertices {
             for &w in &b.vertices {
@@ -770,7 +809,9 @@ mod tests {
             for &v in verts {
                 for (poly, n) in &other.faces {
                     if dot(*n, sub(v, poly[0])) >= 0.0 {
-                        best = best.min(distance(v, closest_on_polygon(v, poly, *n)));
+                        if let Some(q) = on_face(v, poly, *n) {
+                            best = best.min(distance(v, q));
+                        }
                     }
                 }
             }
@@ -858,6 +899,14 @@ mod tests {
                 assert!(
                     (got.distance - want).abs() <= 1e-12 * (1.0 + want),
                     "trial {trial}: {} vs {want}",
+                    got.distance
+                );
+                // Leaving out the vertex–face pairs off the faces' interiors
+                // loses nothing.
+                let all = every_pair(x, y);
+                assert!(
+                    (got.distance - all).abs() <= 1e-12 * (1.0 + all),
+                    "trial {trial}: {} vs {all} over every pair",
                     got.distance
                 );
                 // The pair is a pair of points at that distance.
