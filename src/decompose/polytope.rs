@@ -785,7 +785,7 @@ mod tests {
     /// every vertex pair, every vertex–face pair (faces facing the vertex)
     /// whose projection falls in the face, every edge pair.
     fn unpruned(a: &Features, b: &Features) -> f64 {
-        unpruned_with(a, b, |v, poly, n| projection_inside(v, poly, n))
+        unpruned_with(a, b, projection_inside)
     }
 
     /// The same with every vertex–face pair, the vertex's nearest point of
