@@ -294,6 +294,11 @@ fn bad_input_exits_2_naming_the_problem() {
             BEAM.replace("sweep = 4", "sweep = 4\nmodes = [\"wobble\"]"),
             "wobble",
         ),
+        // A polygon whose solve would need more memory than allowed.
+        (
+            format!("{BEAM}\n[solver]\nmemory_limit_gb = 0.001\n"),
+            "memory_limit_gb = 0.001",
+        ),
     ];
     for (i, (text, needle)) in cases.iter().enumerate() {
         let name = format!("bad{i}.toml");
