@@ -71,9 +71,11 @@ pub const FALLBACK_TRIANGLES: usize = 4000;
 /// and portals P: every one of the P·m edges and m(m+1)/2 nodes costs a
 /// fixed number of bytes over the squeezing and stretching passes.
 ///
-/// The figures per edge and node are measured peaks (reports/mesh-benchmark.md:
-/// 104 bytes an edge and 35 a node fit random star polygons and real meshes
-/// to within 15%) rounded up, so the estimate errs high.
+/// The figures per edge and node are measured peaks rounded up, so the
+/// estimate errs high: 104 bytes an edge and 35 a node fit the peak
+/// resident memory of `cage solve` on a 4,000-vertex random star and on
+/// the 1,002-triangle torus of the mesh corpus, and `tests/memory.rs`
+/// checks that the estimate stays above the peak.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MemoryEstimate {
     pub cells: usize,
