@@ -46,7 +46,7 @@ pub struct Placement<const D: usize> {
 }
 
 impl<const D: usize> Placement<D> {
-    /// The separation [x] = ‖a − b‖.
+    /// The separation \[x\] = ‖a − b‖.
     pub fn separation(&self) -> f64 {
         distance(self.a, self.b)
     }
@@ -127,13 +127,13 @@ pub enum PlacementError {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Answer {
     pub separation: f64,
-    /// δ*(x) = max([x], δ*_ν).
+    /// δ*(x) = max(\[x\], δ*_ν).
     pub critical_distance: f64,
     /// δ*_ν of the node holding x: x is caged exactly when its separation is
     /// below this.
     pub node_critical_distance: f64,
-    /// [x] < δ*_ν (by more than the tie tolerance): no motion keeping the
-    /// separation at most [x] frees the object.
+    /// \[x\] < δ*_ν (by more than the tie tolerance): no motion keeping the
+    /// separation at most \[x\] frees the object.
     pub caged: bool,
     /// The cage set holding x, when caged.
     pub cage_set: Option<usize>,

@@ -5,7 +5,7 @@
 //! kept at or below δ, can the object escape? Working in the object's frame,
 //! the fingers move in the free space 𝕎 (the plane or space outside the
 //! object) and a placement x = (a, b) is caged when no motion with
-//! separation never above [x] = ‖a − b‖ brings the fingers together
+//! separation never above \[x\] = ‖a − b‖ brings the fingers together
 //! (Pipattanasomporn & Sudsang's squeezing caging).
 //!
 //! The solver follows the paper's stages, the same in 2-D and 3-D:

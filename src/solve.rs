@@ -594,7 +594,7 @@ pub fn solve_planar_with_progress(
 ///
 /// With `options.simplify = Some(K)` the object is first replaced by its
 /// inner and outer approximations of at most K triangles
-/// ([`simplify`](crate::object::simplify::simplify)): the answer is solved
+/// ([`simplify`]): the answer is solved
 /// on the inner one (grown by the inscribed ball), each cage set's bracket
 /// comes from the outer one (grown by the circumscribed ball). Since inner
 /// ⊆ object ⊆ outer, a placement free in the object that the answer calls
