@@ -186,7 +186,7 @@ fn child(path: &str) {
             say(format!("answer simplified, K = {k}"));
         }
         None => {
-            let e = MemoryEstimate::new(space.cell_count(), space.portals().len(), 0.0);
+            let e = MemoryEstimate::of(space, 0.0);
             say(format!("estimate_gb {:.2}", e.bytes / 1e9));
             say("answer exact".into());
         }

@@ -106,6 +106,11 @@ impl MemoryEstimate {
         }
     }
 
+    /// The estimate for a decomposed free space.
+    pub fn of<const D: usize, F: FreeSpace<D>>(space: &F, limit: f64) -> Self {
+        Self::new(space.cell_count(), space.portals().len(), limit)
+    }
+
     /// Whether the estimate is over the limit.
     pub fn over(&self) -> bool {
         self.bytes > self.limit
@@ -430,7 +435,7 @@ fn solve_space<const D: usize, F: FreeSpace<D>>(
     });
     let space = space?;
     t.decompose = elapsed;
-    let mut estimate = MemoryEstimate::new(space.cell_count(), space.portals().len(), limit);
+    let mut estimate = MemoryEstimate::of(&space, limit);
     estimate.bytes += reserved;
     if estimate.over() {
         return Err(SolveError::OverMemory(estimate));
@@ -646,16 +651,13 @@ pub fn solve_spatial_with_progress(
         };
         let attempt = clock.elapsed();
         let mut budget = FALLBACK_TRIANGLES;
-        let mut halved = false;
         loop {
             match solve_simplified(object, radius, level, budget, options, hook) {
-                Err(SolveError::OverMemory(_)) if budget / 2 >= BOX_TRIANGLES => {
-                    budget /= 2;
-                    halved = true;
-                }
-                // Thin parts: the least budget that has an inside.
+                Err(SolveError::OverMemory(_)) if budget / 2 >= BOX_TRIANGLES => budget /= 2,
+                // Thin parts, on the first try: the least budget that has
+                // an inside.
                 Err(SolveError::Simplify(SimplifyError::EmptyInner { least, .. }))
-                    if !halved && least > budget =>
+                    if budget == FALLBACK_TRIANGLES && least > budget =>
                 {
                     budget = least
                 }

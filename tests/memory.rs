@@ -10,7 +10,6 @@ mod common;
 
 use std::process::Command;
 
-use cagecheck::free_space::FreeSpace;
 use cagecheck::object::mesh_format::parse_obj;
 use cagecheck::object::plane::PolygonalObject;
 use cagecheck::object::space::PolyhedralObject;
@@ -35,10 +34,6 @@ fn peak_bytes() -> f64 {
     kb * 1024.0
 }
 
-fn estimate<const D: usize, F: FreeSpace<D>>(space: &F) -> MemoryEstimate {
-    MemoryEstimate::new(space.cell_count(), space.portals().len(), f64::INFINITY)
-}
-
 /// In a child: solves the named object and prints `peak P estimate E
 /// edges N`.
 #[test]
@@ -51,7 +46,10 @@ fn child() {
         "star" => {
             let star = PolygonalObject::new(&random_star(3000, 0.5, 4)).expect("a simple polygon");
             let s = solve_planar(&star, 0.0, &options).expect("solvable");
-            (estimate(s.map.space()), s.map.graph().edge_count())
+            (
+                MemoryEstimate::of(s.map.space(), f64::INFINITY),
+                s.map.graph().edge_count(),
+            )
         }
         "torus" => {
             let path = concat!(
@@ -64,7 +62,10 @@ fn child() {
                 .0;
             let s = solve_spatial(&torus, 0.0, &options).expect("solvable");
             assert!(s.over_memory.is_none() && s.simplification.is_none());
-            (estimate(s.map.space()), s.map.graph().edge_count())
+            (
+                MemoryEstimate::of(s.map.space(), f64::INFINITY),
+                s.map.graph().edge_count(),
+            )
         }
         other => panic!("no solve {other}"),
     };

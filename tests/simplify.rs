@@ -446,8 +446,7 @@ fn polygons_are_not_simplified() {
 
 /// The estimate of the solve of a solution's (answer) free space.
 fn estimate(s: &SpatialSolution, limit: f64) -> MemoryEstimate {
-    let space = s.map.space();
-    MemoryEstimate::new(space.cell_count(), space.portals().len(), limit)
+    MemoryEstimate::of(s.map.space(), limit)
 }
 
 /// The torus's exact solve's estimate, from a solve whose fallback fails
