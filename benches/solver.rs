@@ -14,6 +14,7 @@ use cagecheck::cage::{CageMap, Placement};
 use cagecheck::critical::CriticalDistances;
 use cagecheck::decompose::plane::PlanarFreeSpace;
 use cagecheck::free_space::FreeSpace;
+use cagecheck::geometry::Aabb;
 use cagecheck::graph::Graph;
 use cagecheck::object::plane::PolygonalObject;
 use cagecheck::report::json;
@@ -142,6 +143,48 @@ fn bandwidth_floor(edges: usize, nodes: usize) -> f64 {
     best
 }
 
+/// Extra back-to-back runs of the squeezing pipeline per size.
+const REPEATS: usize = 9;
+/// Fewer from this size on.
+const LARGE: usize = 10_000;
+const REPEATS_LARGE: usize = 3;
+
+/// The squeezing pipeline (decompose and its three stages) run again
+/// back to back: a table row with the first run's total, then the least,
+/// median and largest totals and the median of each stage.
+fn repeated(object: &PolygonalObject, bounds: Aabb<2>, first: Duration) -> String {
+    let n = object.vertex_count();
+    let runs = if n >= LARGE { REPEATS_LARGE } else { REPEATS };
+    let mut stages: Vec<[f64; 5]> = (0..runs)
+        .map(|_| {
+            let clock = Instant::now();
+            let space = PlanarFreeSpace::new(object, bounds).expect("decomposable");
+            let decompose = clock.elapsed();
+            let (map, t) = squeeze(space);
+            drop(map);
+            let d = [decompose, t.preprocess, t.search, t.cage_sets].map(ms);
+            [d[0], d[1], d[2], d[3], d.iter().sum()]
+        })
+        .collect();
+    let median = |stages: &mut Vec<[f64; 5]>, i: usize| {
+        stages.sort_by(|x, y| x[i].total_cmp(&y[i]));
+        stages[stages.len() / 2][i]
+    };
+    let m: Vec<f64> = (0..5).map(|i| median(&mut stages, i)).collect();
+    // Sorted by the total last.
+    format!(
+        "| {n} | {:.1} | {runs} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
+        ms(first),
+        stages[0][4],
+        m[4],
+        stages[runs - 1][4],
+        m[0],
+        m[1],
+        m[2],
+        m[3]
+    )
+}
+
 fn main() {
     let sizes: Vec<usize> = std::env::args()
         .skip(1)
@@ -153,6 +196,7 @@ fn main() {
         sizes
     };
     let (mut rows, mut reference_rows, mut extra_rows) = (Vec::new(), Vec::new(), Vec::new());
+    let mut repeat_rows = Vec::new();
     for n in sizes {
         let object = PolygonalObject::new(&[star(n, n as u64)]).expect("star polygons are simple");
         // The box `solve_planar` uses for point fingers by default.
@@ -165,6 +209,7 @@ fn main() {
         let (map, t) = squeeze(space);
         let peak = peak_rss_mb();
         let squeezing = decompose + t.preprocess + t.search + t.cage_sets;
+        repeat_rows.push(repeated(&object, bounds, squeezing));
         let space = map.space();
         let graph = map.graph();
         let b = space.bounds();
@@ -275,6 +320,12 @@ fn main() {
     println!("| n | preprocess ms | search ms | cage sets ms | squeezing total ms | queries/s | same edges, δ*, cage sets and answers |");
     println!("|---:|---:|---:|---:|---:|---:|---:|");
     for r in &reference_rows {
+        println!("{r}");
+    }
+    println!("\nThe squeezing pipeline alone, run again back to back in the same process (the first run above, then {REPEATS} more, or {REPEATS_LARGE} from n = {LARGE}): the spread a single run falls in, and the figure a caller solving many shapes sees:\n");
+    println!("| n | first run ms | runs | min ms | median ms | max ms | median decompose ms | median preprocess ms | median search ms | median cage sets ms |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for r in &repeat_rows {
         println!("{r}");
     }
     println!("\nQueries, output, stretching and the bandwidth floor:\n");

@@ -202,13 +202,18 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
     /// Only some nodes need an exact distance: a placement lighter than the
     /// group's lightest internal edge cannot lie on a portal (every edge at
     /// a group node lighter than δ* is internal), so apart from that edge's
-    /// two nodes only nodes whose walls come closer count.
+    /// two nodes only nodes whose walls come closer count (tested exactly
+    /// where the search's lower bounds on wall distances allow it).
     ///
     /// # Panics
     /// When `critical` is not fresh from [`CriticalDistances::search`] (its
     /// groups were taken).
     pub fn new(space: F, graph: Graph, mut critical: CriticalDistances) -> Self {
-        let Groups { root, lightest } = critical
+        let Groups {
+            root,
+            lightest,
+            wall_gaps,
+        } = critical
             .take_groups()
             .expect("the groups of a fresh search");
         let m = graph.cell_count();
@@ -219,7 +224,7 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
         let walls: Vec<(u32, u32)> = (0..m)
             .into_par_iter()
             .flat_map_iter(|hi| {
-                let (space, root, critical) = (&space, &root, &critical);
+                let (space, root, critical, gaps) = (&space, &root, &critical, &wall_gaps);
                 (0..=hi).filter_map(move |lo| {
                     let v = node_index(lo, hi);
                     let entry = critical.node(v);
@@ -228,12 +233,15 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
                         return None;
                     }
                     let below = (d - tie).min(entry.lightest_bound() as f64);
-                    (space.cell_gap_lower_bound(lo, hi) <= below
+                    let gap = gaps.get(v).map_or(f64::NEG_INFINITY, |&g| g as f64);
+                    (gap <= below
+                        && space.cell_gap_lower_bound(lo, hi) <= below
                         && space.walls_within(lo, hi, below))
                     .then_some((root[v], v as u32))
                 })
             })
             .collect();
+        drop(wall_gaps);
         // Candidates per group: the lightest edge's two nodes and the nodes
         // with close walls, in order of group then node.
         let mut candidates: Vec<(u32, u32)> = (0..root.len())
@@ -480,5 +488,63 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
             waypoints,
             max_separation,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::critical::all_wall_gaps;
+    use crate::decompose::plane::PlanarFreeSpace;
+    use crate::object::plane::PolygonalObject;
+
+    /// A star-shaped polygon of `n` vertices, evenly spaced in angle, at
+    /// radii in [0.5, 1) scrambled by `seed`.
+    fn star(n: usize, seed: u64) -> Vec<Point<2>> {
+        (0..n)
+            .map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / n as f64;
+                let h = ((k as f64 + 0.5) * (12.9898 + seed as f64)).sin() * 43_758.545;
+                let r = 0.5 + 0.5 * (h - h.floor());
+                [r * t.cos(), r * t.sin()]
+            })
+            .collect()
+    }
+
+    /// The wall-distance bounds found while the sweep runs only spare exact
+    /// wall tests: with bounds for every node or for none, every cage set
+    /// and every node's set are the same.
+    #[test]
+    fn wall_bounds_change_no_cage_set() {
+        for seed in 1..6u64 {
+            let object = PolygonalObject::new(&[star(60, seed)]).expect("star polygons are simple");
+            let reach = object.bounds();
+            let bounds = reach.expanded(0.5 * reach.longest_side());
+            let maps: Vec<_> = [true, false]
+                .into_iter()
+                .map(|all| {
+                    let space = PlanarFreeSpace::new(&object, bounds).expect("decomposable");
+                    let graph = Graph::build(&space);
+                    let gaps = if all {
+                        all_wall_gaps(&space)
+                    } else {
+                        Vec::new()
+                    };
+                    let critical = CriticalDistances::search(&space, &graph).with_wall_gaps(gaps);
+                    CageMap::new(space, graph, critical)
+                })
+                .collect();
+            let (a, b) = (&maps[0], &maps[1]);
+            assert!(!a.cage_sets().is_empty(), "seed {seed}");
+            assert_eq!(a.cage_sets().len(), b.cage_sets().len(), "seed {seed}");
+            for (x, y) in a.cage_sets().iter().zip(b.cage_sets()) {
+                assert_eq!(x.critical_distance.to_bits(), y.critical_distance.to_bits());
+                assert_eq!(x.nodes, y.nodes);
+                assert_eq!(x.tightest, y.tightest);
+            }
+            for v in 0..a.graph().node_count() {
+                assert_eq!(a.critical().node(v).set(), b.critical().node(v).set());
+            }
+        }
     }
 }

@@ -30,11 +30,17 @@
 //! no heavier than the node's δ*, and leads to a node frozen earlier or in
 //! the same batch, so following steps reaches an escapable node along a
 //! path whose heaviest edge is δ*.
+//!
+//! The sweep is one thread's work. While it runs, another core bounds the
+//! distance between the two cells' walls of node after node, for the cage
+//! sets' wall test ([`crate::cage::CageMap::new`]), and stops when the sweep
+//! does.
 
 use std::collections::VecDeque;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::free_space::{FreeSpace, Portal};
-use crate::graph::{node_cells, node_index, Edge, Graph};
+use crate::graph::{node_cells, node_count, node_index, Edge, Graph};
 
 /// How the search reached a node: from `from` through `portal`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,6 +58,9 @@ const AHEAD: usize = 8;
 /// Batches with up to this many joins of live sets resolve their freezes
 /// by rescanning; larger ones by a search over the sets they join.
 const SMALL_BATCH: usize = 32;
+/// Crossings held between the two prefetch stages and the edge's turn:
+/// more than the 2·[`AHEAD`] + 1 edges from the first stage to the turn.
+const RING: usize = 32;
 
 /// One node's entry, 16 bytes (four to a cache line, never straddling
 /// one): everything a query reads, and the escape step.
@@ -106,6 +115,9 @@ pub(crate) struct Groups {
     /// At a root: the position in [`Graph::edges`] of the group's lightest
     /// internal edge, `u32::MAX` for a lone node.
     pub(crate) lightest: Vec<u32>,
+    /// For the first nodes (as many as were reached while the sweep ran),
+    /// a lower bound on the distance between the two cells' walls.
+    pub(crate) wall_gaps: Vec<f32>,
 }
 
 /// δ*_ν for every node, the critical-path tree, and (until the cage sets
@@ -153,7 +165,7 @@ fn follow(portals: &[[u32; 2]], node: u32, code: u32) -> (u32, u32) {
 
 /// One edge of the sweep: the nodes it joins and, for each, the cell whose
 /// finger crosses the portal.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Default)]
 struct Crossing {
     pos: u32,
     portal: u32,
@@ -388,7 +400,9 @@ impl Sweep<'_> {
         let edges = self.graph.edges();
         // Two prefetch stages: the endpoints' entries 2·AHEAD edges ahead,
         // and AHEAD edges ahead (by then in cache) their links' targets,
-        // which are the roots of all but deep sets.
+        // which are the roots of all but deep sets. Each edge's crossing is
+        // worked out once, at the first stage, into a ring.
+        let mut ring = [Crossing::default(); RING];
         let (mut near, mut far) = (0, 0);
         let mut i = 0;
         while i < edges.len() {
@@ -397,26 +411,38 @@ impl Sweep<'_> {
             while j < edges.len() && edges[j].key() == key {
                 j += 1;
             }
+            let near_end = (j + AHEAD).min(edges.len());
             while far < (j + 2 * AHEAD).min(edges.len()) {
-                for v in self.graph.endpoints(&edges[far]) {
-                    prefetch(&self.nodes, v);
+                let c = self.crossing(far, &edges[far]);
+                for v in c.node {
+                    prefetch(&self.nodes, v as usize);
                 }
+                ring[far % RING] = c;
                 far += 1;
-            }
-            while near < (j + AHEAD).min(edges.len()) {
-                for v in self.graph.endpoints(&edges[near]) {
-                    let up = self.nodes[v].tag & !FROZEN;
-                    prefetch(&self.nodes, up as usize);
+                while near + AHEAD < far && near < near_end {
+                    self.prefetch_links(&ring[near % RING]);
+                    near += 1;
                 }
+            }
+            while near < near_end {
+                self.prefetch_links(&ring[near % RING]);
                 near += 1;
             }
             if j == i + 1 {
-                let c = self.crossing(i, &edges[i]);
+                let c = ring[i % RING];
                 self.single(&c, edges[i].weight());
             } else {
                 self.batch(i, &edges[i..j]);
             }
             i = j;
+        }
+    }
+
+    /// Prefetches the entries the links of `c`'s endpoints lead to.
+    fn prefetch_links(&self, c: &Crossing) {
+        for v in c.node {
+            let up = self.nodes[v as usize].tag & !FROZEN;
+            prefetch(&self.nodes, up as usize);
         }
     }
 
@@ -465,7 +491,41 @@ impl Sweep<'_> {
                 nodes[v].tag = r.tag;
             }
         }
-        (nodes, Groups { root, lightest })
+        let groups = Groups {
+            root,
+            lightest,
+            wall_gaps: Vec::new(),
+        };
+        (nodes, groups)
+    }
+}
+
+/// How often [`wall_gaps`] looks for the end of the sweep, in nodes.
+const GAP_CHECK: usize = 64;
+
+/// For nodes in order, [`FreeSpace::wall_to_wall`] rounded down to `f32`
+/// (a lower bound), for as many nodes as it reaches before `stop`.
+fn wall_gaps<const D: usize, F: FreeSpace<D>>(space: &F, m: usize, stop: &AtomicBool) -> Vec<f32> {
+    let mut gaps = Vec::with_capacity(node_count(m));
+    for hi in 0..m {
+        for lo in 0..=hi {
+            if gaps.len() % GAP_CHECK == 0 && stop.load(Ordering::Relaxed) {
+                return gaps;
+            }
+            gaps.push(f32_below(space.wall_to_wall(lo, hi)));
+        }
+    }
+    gaps
+}
+
+/// The largest `f32` at most `w` (`w` ≥ 0 or ∞).
+fn f32_below(w: f64) -> f32 {
+    let f = w as f32;
+    if f as f64 > w {
+        // f > w ≥ 0, so f is positive and has a predecessor.
+        f32::from_bits(f.to_bits() - 1)
+    } else {
+        f
     }
 }
 
@@ -508,8 +568,18 @@ impl CriticalDistances {
         for (i, j) in space.coincident_pairs() {
             sweep.freeze(node_index(i, j) as u32, 0.0);
         }
-        sweep.run();
-        let (nodes, groups) = sweep.finish();
+        // The sweep is one thread's work; meanwhile the other core bounds
+        // the nodes' wall distances for the cage sets, until the sweep ends.
+        let stop = AtomicBool::new(false);
+        let ((), wall_gaps) = rayon::join(
+            || {
+                sweep.run();
+                stop.store(true, Ordering::Relaxed);
+            },
+            || wall_gaps(space, graph.cell_count(), &stop),
+        );
+        let (nodes, mut groups) = sweep.finish();
+        groups.wall_gaps = wall_gaps;
         CriticalDistances {
             nodes,
             portals,
@@ -553,5 +623,57 @@ impl CriticalDistances {
     /// The groups, once (the cage sets are built from them).
     pub(crate) fn take_groups(&mut self) -> Option<Groups> {
         self.groups.take()
+    }
+}
+
+#[cfg(test)]
+impl CriticalDistances {
+    /// The same search with its wall-distance bounds replaced by `gaps`.
+    pub(crate) fn with_wall_gaps(mut self, gaps: Vec<f32>) -> Self {
+        if let Some(g) = self.groups.as_mut() {
+            g.wall_gaps = gaps;
+        }
+        self
+    }
+}
+
+/// Wall-distance bounds for every node.
+#[cfg(test)]
+pub(crate) fn all_wall_gaps<const D: usize, F: FreeSpace<D>>(space: &F) -> Vec<f32> {
+    wall_gaps(space, space.cell_count(), &AtomicBool::new(false))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn f32_below_is_the_largest_f32_not_above() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(32);
+        let mut values = vec![
+            0.0,
+            1.0,
+            0.1,
+            1e-45,
+            1e-50,
+            f64::from(f32::MAX),
+            1e39,
+            f64::INFINITY,
+        ];
+        // Every non-negative finite f64, by its bits.
+        values.extend(
+            (0..10_000)
+                .map(|_| f64::from_bits(rng.random::<u64>() >> 1))
+                .filter(|w| w.is_finite()),
+        );
+        for w in values {
+            let f = f32_below(w);
+            assert!(f as f64 <= w, "{w}: {f}");
+            if f.is_finite() {
+                let up = f32::from_bits(f.to_bits() + 1);
+                assert!(up as f64 > w, "{w}: {f} is not the largest");
+            }
+        }
     }
 }

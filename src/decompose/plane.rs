@@ -380,7 +380,7 @@ impl FreeSpace<2> for PlanarFreeSpace {
         let mut best = f64::INFINITY;
         for p in &self.walls[a] {
             for q in &self.walls[b] {
-                best = best.min(convex_convex(p, q).distance);
+                best = best.min(segment_segment_distance(p, q));
             }
         }
         best
