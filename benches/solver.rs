@@ -1,8 +1,9 @@
 //! Solver benchmark: the squeezing pipeline's stage timings, sizes, query
 //! throughput and output cost for random star-shaped polygons, checked in
 //! the same run against a reference pipeline (the exact closest pairs with
-//! their points for every edge weight, wall distances computed in full,
-//! point location through the R-tree), and a memory-bandwidth floor. Prints
+//! their points for every edge weight, the edge table sorted whole before
+//! the sweep, wall distances computed in full, point location through the
+//! R-tree), and a memory-bandwidth floor. Prints
 //! Markdown tables.
 //!
 //! `cargo bench --no-default-features --bench solver [-- N ...]` (default
@@ -15,7 +16,7 @@ use cagecheck::critical::CriticalDistances;
 use cagecheck::decompose::plane::PlanarFreeSpace;
 use cagecheck::free_space::FreeSpace;
 use cagecheck::geometry::Aabb;
-use cagecheck::graph::Graph;
+use cagecheck::graph::Bucketed;
 use cagecheck::object::plane::PolygonalObject;
 use cagecheck::report::json;
 use cagecheck::solve::{Solution, Timings};
@@ -50,13 +51,25 @@ struct Stages {
     cage_sets: Duration,
 }
 
-fn squeeze<F: FreeSpace<2>>(space: F) -> (CageMap<2, F>, Stages) {
+/// The pipeline after decomposition; `overlapped`: the edge buckets sorted
+/// while the sweep takes them ([`CriticalDistances::sort_and_search`], as
+/// the solver does), else the table sorted whole, then the sweep (the
+/// reference's way).
+fn squeeze<F: FreeSpace<2>>(space: F, overlapped: bool) -> (CageMap<2, F>, Stages) {
     let clock = Instant::now();
-    let graph = Graph::build(&space);
-    let preprocess = clock.elapsed();
-    let clock = Instant::now();
-    let critical = CriticalDistances::search(&space, &graph);
-    let search = clock.elapsed();
+    let bucketed = Bucketed::build(&space);
+    let (graph, critical, preprocess, search) = if overlapped {
+        let preprocess = clock.elapsed();
+        let clock = Instant::now();
+        let (graph, critical) = CriticalDistances::sort_and_search(&space, bucketed);
+        (graph, critical, preprocess, clock.elapsed())
+    } else {
+        let graph = bucketed.sorted();
+        let preprocess = clock.elapsed();
+        let clock = Instant::now();
+        let critical = CriticalDistances::search(&space, &graph);
+        (graph, critical, preprocess, clock.elapsed())
+    };
     let clock = Instant::now();
     let map = CageMap::new(space, graph, critical);
     let cage_sets = clock.elapsed();
@@ -160,7 +173,7 @@ fn repeated(object: &PolygonalObject, bounds: Aabb<2>, first: Duration) -> Strin
             let clock = Instant::now();
             let space = PlanarFreeSpace::new(object, bounds).expect("decomposable");
             let decompose = clock.elapsed();
-            let (map, t) = squeeze(space);
+            let (map, t) = squeeze(space, true);
             drop(map);
             let d = [decompose, t.preprocess, t.search, t.cage_sets].map(ms);
             [d[0], d[1], d[2], d[3], d.iter().sum()]
@@ -206,7 +219,7 @@ fn main() {
         let clock = Instant::now();
         let space = PlanarFreeSpace::new(&object, bounds).expect("decomposable");
         let decompose = clock.elapsed();
-        let (map, t) = squeeze(space);
+        let (map, t) = squeeze(space, true);
         let peak = peak_rss_mb();
         let squeezing = decompose + t.preprocess + t.search + t.cage_sets;
         repeat_rows.push(repeated(&object, bounds, squeezing));
@@ -235,7 +248,7 @@ fn main() {
         let locate_share = clock.elapsed().as_secs_f64() * qps / xs.len() as f64;
         std::hint::black_box(found);
         // The reference pipeline on the same free space.
-        let (reference, r) = squeeze(Plain(space));
+        let (reference, r) = squeeze(Plain(space), false);
         let (reference_qps, reference_caged) = query_rate(&reference, &xs);
         let agree = same(&map, &reference)
             && caged == reference_caged

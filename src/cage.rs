@@ -17,10 +17,10 @@
 
 use rayon::prelude::*;
 
-use crate::critical::{CriticalDistances, Groups, NO_SET};
+use crate::critical::{CriticalDistances, Groups, NodeState, NO_SET};
 use crate::free_space::FreeSpace;
 use crate::geometry::{distance, Closest, Point};
-use crate::graph::{node_cells, node_index, Graph};
+use crate::graph::{node_cells, node_count, node_index, Graph};
 
 /// Which finger.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -306,24 +306,12 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
         drop(candidates);
         // Deterministic order: strongest cage first, then by first node.
         groups.sort_by(|x, y| y.delta.total_cmp(&x.delta).then(x.root.cmp(&y.root)));
-        let mut members: Vec<Vec<(usize, usize)>> = groups.iter().map(|_| Vec::new()).collect();
-        // A set id per root, then one ascending pass labels every node.
+        // A set id per root, then every node labelled.
         let mut set_of_root = vec![NO_SET; root.len()];
         for (id, g) in groups.iter().enumerate() {
             set_of_root[g.root] = id as u32;
         }
-        let nodes = critical.nodes_mut();
-        let mut v = 0;
-        for hi in 0..m {
-            for lo in 0..=hi {
-                let set = set_of_root[root[v] as usize];
-                nodes[v].set_set(set);
-                if set != NO_SET {
-                    members[set as usize].push((lo, hi));
-                }
-                v += 1;
-            }
-        }
+        let members = label(critical.nodes_mut(), &root, &set_of_root, m, groups.len());
         drop(root);
         drop(lightest);
         let cage_sets = groups
@@ -491,25 +479,112 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
     }
 }
 
+/// Labels every node of `m` cells with its set (the set of its group's
+/// root), and lists each of the `sets` sets' cell pairs in node order.
+/// The nodes are split into runs of whole rows, one per thread: each run
+/// is labelled and its members counted, then listed into vectors of exact
+/// size, which join in run order.
+fn label(
+    nodes: &mut [NodeState],
+    root: &[u32],
+    set_of_root: &[u32],
+    m: usize,
+    sets: usize,
+) -> Vec<Vec<(usize, usize)>> {
+    let runs = rayon::current_num_threads().clamp(1, 8);
+    // First row of each run: about equal node counts.
+    let total = node_count(m);
+    let mut rows: Vec<usize> = (0..runs)
+        .map(|r| {
+            let target = total * r / runs;
+            let mut hi = ((2 * target) as f64).sqrt() as usize;
+            while hi > 0 && node_count(hi) > target {
+                hi -= 1;
+            }
+            while node_count(hi + 1) <= target {
+                hi += 1;
+            }
+            hi.min(m)
+        })
+        .collect();
+    rows.push(m);
+    rows.dedup();
+    let mut slices: Vec<&mut [NodeState]> = Vec::with_capacity(rows.len());
+    let mut rest = &mut *nodes;
+    for w in rows.windows(2) {
+        let (run, tail) = rest.split_at_mut(node_count(w[1]) - node_count(w[0]));
+        slices.push(run);
+        rest = tail;
+    }
+    let counts: Vec<Vec<u32>> = slices
+        .into_par_iter()
+        .zip(rows.par_windows(2))
+        .map(|(run, w)| {
+            let first = node_count(w[0]);
+            let mut count = vec![0u32; sets];
+            for (entry, &r) in run.iter_mut().zip(&root[first..]) {
+                let set = set_of_root[r as usize];
+                entry.set_set(set);
+                if set != NO_SET {
+                    count[set as usize] += 1;
+                }
+            }
+            count
+        })
+        .collect();
+    let nodes = &*nodes;
+    // Each run's lists; a set's list in the first run holding any of its
+    // nodes has room for all of them.
+    let lists: Vec<Vec<Vec<(usize, usize)>>> = rows
+        .par_windows(2)
+        .enumerate()
+        .map(|(r, w)| {
+            let mut lists: Vec<Vec<(usize, usize)>> = (0..sets)
+                .map(|s| {
+                    let earlier = counts[..r].iter().any(|c| c[s] > 0);
+                    let room = if earlier {
+                        counts[r][s] as usize
+                    } else if counts[r][s] > 0 {
+                        counts[r..].iter().map(|c| c[s] as usize).sum()
+                    } else {
+                        0
+                    };
+                    Vec::with_capacity(room)
+                })
+                .collect();
+            let mut v = node_count(w[0]);
+            for hi in w[0]..w[1] {
+                for lo in 0..=hi {
+                    let set = nodes[v].set();
+                    if set != NO_SET {
+                        lists[set as usize].push((lo, hi));
+                    }
+                    v += 1;
+                }
+            }
+            lists
+        })
+        .collect();
+    let mut lists = lists.into_iter();
+    let mut members = lists.next().unwrap_or_else(|| vec![Vec::new(); sets]);
+    for later in lists {
+        for (list, part) in members.iter_mut().zip(later) {
+            if list.is_empty() {
+                *list = part;
+            } else {
+                list.extend_from_slice(&part);
+            }
+        }
+    }
+    members
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::critical::all_wall_gaps;
     use crate::decompose::plane::PlanarFreeSpace;
-    use crate::object::plane::PolygonalObject;
-
-    /// A star-shaped polygon of `n` vertices, evenly spaced in angle, at
-    /// radii in [0.5, 1) scrambled by `seed`.
-    fn star(n: usize, seed: u64) -> Vec<Point<2>> {
-        (0..n)
-            .map(|k| {
-                let t = std::f64::consts::TAU * k as f64 / n as f64;
-                let h = ((k as f64 + 0.5) * (12.9898 + seed as f64)).sin() * 43_758.545;
-                let r = 0.5 + 0.5 * (h - h.floor());
-                [r * t.cos(), r * t.sin()]
-            })
-            .collect()
-    }
+    use crate::object::plane::{scrambled_star, PolygonalObject};
 
     /// The wall-distance bounds found while the sweep runs only spare exact
     /// wall tests: with bounds for every node or for none, every cage set
@@ -517,7 +592,8 @@ mod tests {
     #[test]
     fn wall_bounds_change_no_cage_set() {
         for seed in 1..6u64 {
-            let object = PolygonalObject::new(&[star(60, seed)]).expect("star polygons are simple");
+            let object = PolygonalObject::new(&[scrambled_star(60, seed)])
+                .expect("star polygons are simple");
             let reach = object.bounds();
             let bounds = reach.expanded(0.5 * reach.longest_side());
             let maps: Vec<_> = [true, false]
@@ -544,6 +620,54 @@ mod tests {
             }
             for v in 0..a.graph().node_count() {
                 assert_eq!(a.critical().node(v).set(), b.critical().node(v).set());
+            }
+        }
+    }
+
+    /// Labelling in runs gives every node the set of its root and lists
+    /// each set's nodes in node order, as one ascending pass would, for
+    /// any number of threads (runs of one row or less included).
+    #[test]
+    fn labelling_in_runs_is_one_ascending_pass() {
+        use rand::{Rng, SeedableRng};
+        let object = PolygonalObject::new(&[scrambled_star(40, 3)]).expect("simple");
+        let reach = object.bounds();
+        let bounds = reach.expanded(0.5 * reach.longest_side());
+        let space = PlanarFreeSpace::new(&object, bounds).expect("decomposable");
+        let graph = Graph::build(&space);
+        let m = graph.cell_count();
+        let n = graph.node_count();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        for sets in [0usize, 1, 7, 300] {
+            // Any root at or below its node; about half the roots in a set.
+            let root: Vec<u32> = (0..n).map(|v| rng.random_range(0..=v) as u32).collect();
+            let set_of_root: Vec<u32> = (0..n)
+                .map(|_| match rng.random_range(0..2 * sets.max(1)) {
+                    s if s < sets => s as u32,
+                    _ => NO_SET,
+                })
+                .collect();
+            let mut want = vec![Vec::new(); sets];
+            let mut want_sets = Vec::with_capacity(n);
+            for v in 0..n {
+                let set = set_of_root[root[v] as usize];
+                want_sets.push(set);
+                if set != NO_SET {
+                    want[set as usize].push(node_cells(v));
+                }
+            }
+            for threads in [1, 2, 3, 5] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .expect("a thread pool");
+                let mut critical = CriticalDistances::search(&space, &graph);
+                let got =
+                    pool.install(|| label(critical.nodes_mut(), &root, &set_of_root, m, sets));
+                assert_eq!(got, want, "{sets} sets, {threads} threads");
+                for (v, &set) in want_sets.iter().enumerate() {
+                    assert_eq!(critical.node(v).set(), set);
+                }
             }
         }
     }

@@ -31,16 +31,17 @@
 //! the same batch, so following steps reaches an escapable node along a
 //! path whose heaviest edge is δ*.
 //!
-//! The sweep is one thread's work. While it runs, another core bounds the
-//! distance between the two cells' walls of node after node, for the cage
-//! sets' wall test ([`crate::cage::CageMap::new`]), and stops when the sweep
-//! does.
+//! The sweep is one thread's work. While it runs, another core sorts the
+//! edge buckets ahead of it ([`CriticalDistances::sort_and_search`]), then
+//! bounds the distance between the two cells' walls of node after node, for
+//! the cage sets' wall test ([`crate::cage::CageMap::new`]), and stops when
+//! the sweep does.
 
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::free_space::{FreeSpace, Portal};
-use crate::graph::{node_cells, node_count, node_index, Edge, Graph};
+use crate::graph::{node_cells, node_count, node_index, Bucketed, Edge, Graph};
 
 /// How the search reached a node: from `from` through `portal`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -189,8 +190,9 @@ struct Join {
 /// towards the smaller index as there, so every link points at or below
 /// its node and one ascending pass resolves all roots at the end.
 struct Sweep<'a> {
-    graph: &'a Graph,
     portals: &'a [[u32; 2]],
+    /// As [`Graph::id_shift`].
+    shift: u32,
     nodes: Vec<NodeState>,
     /// Lightest internal edge of frozen sets of more than one node, at
     /// their roots.
@@ -202,9 +204,43 @@ fn live_root(size: u32, lightest: u32) -> u64 {
     (size as u64) << 32 | lightest as u64
 }
 
-impl Sweep<'_> {
+impl<'a> Sweep<'a> {
+    /// Every node alone and live, except the escapable ones of `space`
+    /// (diagonal nodes and [`FreeSpace::coincident_pairs`]), frozen at 0.
+    fn new<const D: usize, F: FreeSpace<D>>(
+        space: &F,
+        portals: &'a [[u32; 2]],
+        shift: u32,
+    ) -> Self {
+        let m = space.cell_count();
+        let n = node_count(m);
+        let mut sweep = Sweep {
+            portals,
+            shift,
+            nodes: (0..n as u32)
+                .map(|v| NodeState {
+                    value: live_root(1, NONE),
+                    tag: v,
+                    step: NONE,
+                })
+                .collect(),
+            lightest: vec![NONE; n],
+            joins: Vec::new(),
+        };
+        for k in 0..m {
+            if space.is_escapable(k) {
+                let v = node_index(k, k) as u32;
+                sweep.freeze(v, 0.0);
+            }
+        }
+        for (i, j) in space.coincident_pairs() {
+            sweep.freeze(node_index(i, j) as u32, 0.0);
+        }
+        sweep
+    }
+
     fn crossing(&self, pos: usize, e: &Edge) -> Crossing {
-        let (p, k) = self.graph.portal_and_cell(e);
+        let (p, k) = e.portal_and_cell(self.shift);
         let [a, b] = self.portals[p];
         let k = k as u32;
         Crossing {
@@ -396,8 +432,10 @@ impl Sweep<'_> {
         }
     }
 
-    fn run(&mut self) {
-        let edges = self.graph.edges();
+    /// Takes `edges`, which follow every edge taken so far in ascending
+    /// weight and start at position `offset` of the table; an edge of
+    /// their last weight is the last of that weight.
+    fn run(&mut self, offset: usize, edges: &[Edge]) {
         // Two prefetch stages: the endpoints' entries 2·AHEAD edges ahead,
         // and AHEAD edges ahead (by then in cache) their links' targets,
         // which are the roots of all but deep sets. Each edge's crossing is
@@ -413,7 +451,7 @@ impl Sweep<'_> {
             }
             let near_end = (j + AHEAD).min(edges.len());
             while far < (j + 2 * AHEAD).min(edges.len()) {
-                let c = self.crossing(far, &edges[far]);
+                let c = self.crossing(offset + far, &edges[far]);
                 for v in c.node {
                     prefetch(&self.nodes, v as usize);
                 }
@@ -432,7 +470,7 @@ impl Sweep<'_> {
                 let c = ring[i % RING];
                 self.single(&c, edges[i].weight());
             } else {
-                self.batch(i, &edges[i..j]);
+                self.batch(offset + i, &edges[i..j]);
             }
             i = j;
         }
@@ -451,14 +489,12 @@ impl Sweep<'_> {
     /// Each node's tag is left holding its group's lightest internal edge
     /// weight rounded up to f32 (∞ for a lone node), for
     /// [`crate::cage::CageMap::new`] to read in order.
-    fn finish(self) -> (Vec<NodeState>, Groups) {
+    fn finish(self, edges: &[Edge]) -> (Vec<NodeState>, Groups) {
         let Sweep {
-            graph,
             mut nodes,
             mut lightest,
             ..
         } = self;
-        let edges = graph.edges();
         let bound = |l: u32| match l {
             NONE => f32::INFINITY,
             l => {
@@ -529,6 +565,11 @@ fn f32_below(w: f64) -> f32 {
     }
 }
 
+/// Each portal's two cells.
+fn portal_cells(portals: &[Portal]) -> Vec<[u32; 2]> {
+    portals.iter().map(|p| p.cells.map(|c| c as u32)).collect()
+}
+
 impl CriticalDistances {
     /// Runs the sweep over `graph` from the escapable nodes of `space`
     /// (diagonal nodes and [`FreeSpace::coincident_pairs`]).
@@ -540,45 +581,55 @@ impl CriticalDistances {
     /// a group exactly when they share a δ* > 0 and are joined by a path of
     /// edges lighter than it, or are both unreached and joined at all.
     pub fn search<const D: usize, F: FreeSpace<D>>(space: &F, graph: &Graph) -> Self {
-        let n = graph.node_count();
-        let portals: Vec<[u32; 2]> = graph
-            .portals()
-            .iter()
-            .map(|p: &Portal| p.cells.map(|c| c as u32))
-            .collect();
-        let mut sweep = Sweep {
-            graph,
-            portals: &portals,
-            nodes: (0..n as u32)
-                .map(|v| NodeState {
-                    value: live_root(1, NONE),
-                    tag: v,
-                    step: NONE,
-                })
-                .collect(),
-            lightest: vec![NONE; n],
-            joins: Vec::new(),
-        };
-        for k in 0..graph.cell_count() {
-            if space.is_escapable(k) {
-                let v = node_index(k, k) as u32;
-                sweep.freeze(v, 0.0);
-            }
-        }
-        for (i, j) in space.coincident_pairs() {
-            sweep.freeze(node_index(i, j) as u32, 0.0);
-        }
+        let portals = portal_cells(graph.portals());
+        let mut sweep = Sweep::new(space, &portals, graph.id_shift());
         // The sweep is one thread's work; meanwhile the other core bounds
         // the nodes' wall distances for the cage sets, until the sweep ends.
         let stop = AtomicBool::new(false);
         let ((), wall_gaps) = rayon::join(
             || {
-                sweep.run();
+                sweep.run(0, graph.edges());
                 stop.store(true, Ordering::Relaxed);
             },
             || wall_gaps(space, graph.cell_count(), &stop),
         );
-        let (nodes, mut groups) = sweep.finish();
+        let (nodes, groups) = sweep.finish(graph.edges());
+        Self::new(nodes, portals, groups, wall_gaps)
+    }
+
+    /// [`Graph::build`] and [`Self::search`] on the bucketed graph, with
+    /// the buckets sorted one by one on the other core while the sweep
+    /// takes them, instead of all before it: the same graph and the same
+    /// distances, steps and groups.
+    pub fn sort_and_search<const D: usize, F: FreeSpace<D>>(
+        space: &F,
+        graph: Bucketed,
+    ) -> (Graph, Self) {
+        let portals = portal_cells(graph.portals());
+        let mut sweep = Sweep::new(space, &portals, graph.id_shift());
+        let m = graph.cell_count();
+        let stop = AtomicBool::new(false);
+        let (graph, (), wall_gaps) = graph.sorted_while(
+            |buckets| {
+                for (at, bucket) in buckets {
+                    sweep.run(at, bucket);
+                }
+                stop.store(true, Ordering::Relaxed);
+            },
+            || wall_gaps(space, m, &stop),
+        );
+        let (nodes, groups) = sweep.finish(graph.edges());
+        let critical = Self::new(nodes, portals, groups, wall_gaps);
+        (graph, critical)
+    }
+
+    /// The sweep's result, with the wall bounds in its groups.
+    fn new(
+        nodes: Vec<NodeState>,
+        portals: Vec<[u32; 2]>,
+        mut groups: Groups,
+        wall_gaps: Vec<f32>,
+    ) -> Self {
         groups.wall_gaps = wall_gaps;
         CriticalDistances {
             nodes,
@@ -646,6 +697,57 @@ pub(crate) fn all_wall_gaps<const D: usize, F: FreeSpace<D>>(space: &F) -> Vec<f
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::decompose::plane::PlanarFreeSpace;
+    use crate::object::plane::{scrambled_star, PolygonalObject};
+
+    /// Sorting the buckets while the sweep takes them gives the graph and
+    /// the search of sorting first: every edge in order, every δ*, step and
+    /// group, on shapes with many cage sets and on a regular polygon (whose
+    /// symmetry makes many equal weights), with two threads or one.
+    #[test]
+    fn sorting_during_the_sweep_changes_nothing() {
+        let regular: Vec<[f64; 2]> = (0..48)
+            .map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / 48.0;
+                let r = if k % 2 == 0 { 1.0 } else { 0.6 };
+                [r * t.cos(), r * t.sin()]
+            })
+            .collect();
+        let shapes = [scrambled_star(80, 1), scrambled_star(300, 2), regular];
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .expect("a thread pool");
+        for (s, ring) in shapes.iter().enumerate() {
+            let object = PolygonalObject::new(std::slice::from_ref(ring)).expect("simple");
+            let reach = object.bounds();
+            let bounds = reach.expanded(0.5 * reach.longest_side());
+            let space = PlanarFreeSpace::new(&object, bounds).expect("decomposable");
+            let graph = Graph::build(&space);
+            let want = CriticalDistances::search(&space, &graph);
+            let runs = [
+                CriticalDistances::sort_and_search(&space, Bucketed::build(&space)),
+                one.install(|| CriticalDistances::sort_and_search(&space, Bucketed::build(&space))),
+            ];
+            let ties = graph
+                .edges()
+                .windows(2)
+                .filter(|w| w[0].key() == w[1].key())
+                .count();
+            assert!(s < 2 || ties > graph.edge_count() / 4, "{ties} ties");
+            for (got_graph, got) in &runs {
+                assert_eq!(got_graph.edges(), graph.edges(), "shape {s}");
+                for v in 0..graph.node_count() {
+                    assert_eq!(got.delta(v).to_bits(), want.delta(v).to_bits(), "shape {s}");
+                    assert_eq!(got.step(v), want.step(v), "shape {s}");
+                }
+                let (g, w) = (got.groups.as_ref(), want.groups.as_ref());
+                let (g, w) = (g.expect("groups"), w.expect("groups"));
+                assert_eq!(g.root, w.root, "shape {s}");
+                assert_eq!(g.lightest, w.lightest, "shape {s}");
+            }
+        }
+    }
 
     #[test]
     fn f32_below_is_the_largest_f32_not_above() {

@@ -10,8 +10,9 @@
 //! The edges are stored once, in ascending order of weight (ties by portal,
 //! then cell), which is the order the Kruskal sweep of [`crate::critical`]
 //! reads them in: one sequential pass. They are sorted by a counting scatter
-//! into buckets of about sixteen thousand edges by weight, then each bucket
-//! on its own, in cache, by a radix sort.
+//! into buckets of about sixteen thousand edges by weight ([`Bucketed`]),
+//! then each bucket on its own, in cache, by a radix sort: all of them in
+//! parallel, or one after another while the sweep reads the sorted ones.
 
 use rayon::prelude::*;
 
@@ -64,6 +65,15 @@ impl Edge {
     pub fn weight(&self) -> f64 {
         f64::from_bits(self.key())
     }
+
+    /// The portal crossed and the cell the other finger stays in, for a
+    /// graph whose ids put the portal `shift` bits up.
+    pub(crate) fn portal_and_cell(&self, shift: u32) -> (usize, usize) {
+        (
+            (self.id >> shift) as usize,
+            (self.id & ((1 << shift) - 1)) as usize,
+        )
+    }
 }
 
 /// The graph: portals and every edge, sorted by weight.
@@ -94,24 +104,7 @@ impl Graph {
     /// When an edge or node index does not fit 32 bits: more than about
     /// 65,000 cells, or portals.
     pub fn build<const D: usize, F: FreeSpace<D>>(space: &F) -> Self {
-        let m = space.cell_count();
-        let portals = space.portals().to_vec();
-        let shift = usize::BITS - m.max(1).leading_zeros();
-        assert!(
-            (portals.len() as u64) << shift <= u32::MAX as u64 && node_count(m) < 1 << 31,
-            "too many cells for 32-bit edge and node indices"
-        );
-        let edges = if m == 0 || portals.is_empty() {
-            Vec::new()
-        } else {
-            sorted_edges(space, &portals, shift)
-        };
-        Graph {
-            cells: m,
-            portals,
-            shift,
-            edges,
-        }
+        Bucketed::build(space).sorted()
     }
 
     /// Number of cells, m.
@@ -142,10 +135,12 @@ impl Graph {
 
     /// The portal an edge crosses and the cell the other finger stays in.
     pub fn portal_and_cell(&self, e: &Edge) -> (usize, usize) {
-        (
-            (e.id >> self.shift) as usize,
-            (e.id & ((1 << self.shift) - 1)) as usize,
-        )
+        e.portal_and_cell(self.shift)
+    }
+
+    /// How far up an edge's id holds its portal.
+    pub(crate) fn id_shift(&self) -> u32 {
+        self.shift
     }
 
     /// The two nodes an edge joins: the crossing finger on either side of
@@ -157,16 +152,132 @@ impl Graph {
     }
 }
 
-/// All edges sorted by (weight, id): weights row by row in parallel with a
-/// histogram of fine bins per chunk of rows; fine bins grouped into buckets
-/// of about [`BUCKET`] edges; each chunk scattered to its share of every
-/// bucket (so each bucket holds its edges in id order); buckets sorted in
-/// parallel.
-fn sorted_edges<const D: usize, F: FreeSpace<D>>(
+/// The graph before its last sorting step: every edge weight computed and
+/// the edges scattered into buckets of ascending weight (every edge of a
+/// bucket lighter than every edge of the next; equal weights share a
+/// bucket), each bucket in id order but not yet sorted.
+pub struct Bucketed {
+    graph: Graph,
+    /// Edges per bucket, in table order.
+    bucket_len: Vec<usize>,
+}
+
+impl Bucketed {
+    /// Computes every edge weight (in parallel) and scatters the edges into
+    /// their buckets.
+    ///
+    /// # Panics
+    /// As [`Graph::build`].
+    pub fn build<const D: usize, F: FreeSpace<D>>(space: &F) -> Self {
+        let m = space.cell_count();
+        let portals = space.portals().to_vec();
+        let shift = usize::BITS - m.max(1).leading_zeros();
+        assert!(
+            (portals.len() as u64) << shift <= u32::MAX as u64 && node_count(m) < 1 << 31,
+            "too many cells for 32-bit edge and node indices"
+        );
+        let (edges, bucket_len) = if m == 0 || portals.is_empty() {
+            (Vec::new(), Vec::new())
+        } else {
+            bucketed_edges(space, &portals, shift)
+        };
+        Bucketed {
+            graph: Graph {
+                cells: m,
+                portals,
+                shift,
+                edges,
+            },
+            bucket_len,
+        }
+    }
+
+    /// Number of cells, m.
+    pub fn cell_count(&self) -> usize {
+        self.graph.cells
+    }
+
+    /// Number of edges, one per (portal, cell).
+    pub fn edge_count(&self) -> usize {
+        self.graph.edges.len()
+    }
+
+    /// The portals.
+    pub fn portals(&self) -> &[Portal] {
+        &self.graph.portals
+    }
+
+    /// As [`Graph::id_shift`].
+    pub(crate) fn id_shift(&self) -> u32 {
+        self.graph.shift
+    }
+
+    /// The graph, its buckets sorted in parallel.
+    pub fn sorted(mut self) -> Graph {
+        buckets(&mut self.graph.edges, &self.bucket_len)
+            .into_par_iter()
+            .for_each_init(Vec::new, |scratch, bucket| sort_bucket(bucket, scratch));
+        self.graph
+    }
+
+    /// The graph, its buckets sorted one after another on the calling
+    /// thread while `read` takes each, once sorted, in table order (on
+    /// another thread when one is free, else afterwards), with the position
+    /// of its first edge in [`Graph::edges`]; once the last bucket is
+    /// sorted, `then` runs on the calling thread. Returns the sorted graph
+    /// and both results.
+    pub fn sorted_while<A: Send, B: Send>(
+        mut self,
+        read: impl FnOnce(&mut dyn Iterator<Item = (usize, &[Edge])>) -> A + Send,
+        then: impl FnOnce() -> B + Send,
+    ) -> (Graph, A, B) {
+        let (sent, received) = std::sync::mpsc::channel::<(usize, &[Edge])>();
+        let parts = buckets(&mut self.graph.edges, &self.bucket_len);
+        // The sorting half goes first: it never waits, so the reading half,
+        // which waits for it, always finishes.
+        let (b, a) = rayon::join(
+            move || {
+                let mut scratch = Vec::new();
+                let mut at = 0;
+                for bucket in parts {
+                    sort_bucket(bucket, &mut scratch);
+                    let len = bucket.len();
+                    // The reader has gone only if it panicked, which the
+                    // join passes on.
+                    let _ = sent.send((at, bucket));
+                    at += len;
+                }
+                drop(sent);
+                drop(scratch);
+                then()
+            },
+            move || read(&mut received.iter()),
+        );
+        (self.graph, a, b)
+    }
+}
+
+/// The table split into its buckets.
+fn buckets<'e>(mut edges: &'e mut [Edge], lens: &[usize]) -> Vec<&'e mut [Edge]> {
+    let mut parts = Vec::with_capacity(lens.len());
+    for &len in lens {
+        let (bucket, rest) = edges.split_at_mut(len);
+        parts.push(bucket);
+        edges = rest;
+    }
+    parts
+}
+
+/// All edges in buckets of ascending weight, and the buckets' lengths:
+/// weights row by row in parallel with a histogram of fine bins per chunk
+/// of rows; fine bins grouped into buckets of about [`BUCKET`] edges; each
+/// chunk scattered to its share of every bucket (so each bucket holds its
+/// edges in id order).
+fn bucketed_edges<const D: usize, F: FreeSpace<D>>(
     space: &F,
     portals: &[Portal],
     shift: u32,
-) -> Vec<Edge> {
+) -> (Vec<Edge>, Vec<usize>) {
     let m = space.cell_count();
     let count = portals.len() * m;
     let b = space.bounds();
@@ -236,7 +347,6 @@ fn sorted_edges<const D: usize, F: FreeSpace<D>>(
     let mut targets: Vec<Vec<&mut [Edge]>> = (0..shares.len())
         .map(|_| Vec::with_capacity(buckets))
         .collect();
-    let mut bucket_slices: Vec<&mut [Edge]> = Vec::with_capacity(buckets);
     {
         let mut rest = edges.as_mut_slice();
         for (bk, &len) in bucket_len.iter().enumerate() {
@@ -286,19 +396,7 @@ fn sorted_edges<const D: usize, F: FreeSpace<D>>(
             }
         });
     drop(targets);
-    drop(weights);
-    {
-        let mut rest = edges.as_mut_slice();
-        for &len in &bucket_len {
-            let (bucket, tail) = rest.split_at_mut(len);
-            rest = tail;
-            bucket_slices.push(bucket);
-        }
-    }
-    bucket_slices
-        .into_par_iter()
-        .for_each_init(Vec::new, |scratch, bucket| sort_bucket(bucket, scratch));
-    edges
+    (edges, bucket_len)
 }
 
 /// Sorts a bucket by weight, stably (its edges arrive in id order, so ties

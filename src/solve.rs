@@ -18,7 +18,7 @@ use crate::decompose::plane::{DecomposeError, PlanarFreeSpace};
 use crate::decompose::space::{SpatialDecomposeError, SpatialFreeSpace};
 use crate::free_space::FreeSpace;
 use crate::geometry::Aabb;
-use crate::graph::Graph;
+use crate::graph::Bucketed;
 use crate::object::plane::{sides_for_tolerance, PolygonError, PolygonalObject};
 use crate::object::simplify::{simplify, Simplification, SimplifyError, BOX_TRIANGLES};
 use crate::object::space::{
@@ -244,9 +244,9 @@ pub struct Timings {
     /// The convex decomposition of the free space (with, when a polyhedron
     /// fell back to simplification for memory, the exact attempt).
     pub decompose: Duration,
-    /// All edge weights δ_E.
+    /// All edge weights δ_E, scattered into buckets of ascending weight.
     pub preprocess: Duration,
-    /// The bottleneck search.
+    /// The bottleneck search, with the buckets' sort that feeds it.
     pub search: Duration,
     /// Grouping nodes into cage sets.
     pub report: Duration,
@@ -446,17 +446,18 @@ fn solve_space<const D: usize, F: FreeSpace<D>>(
         pass,
         Stage::Graph,
         Some(edges),
-        || Graph::build(&space),
+        || Bucketed::build(&space),
         |g| Some(g.edge_count()),
     );
     t.preprocess = elapsed;
-    let (critical, elapsed) = stage(
+    let edges = graph.edge_count();
+    let ((graph, critical), elapsed) = stage(
         hook,
         pass,
         Stage::Search,
-        Some(graph.edge_count()),
-        || CriticalDistances::search(&space, &graph),
-        |_| Some(graph.edge_count()),
+        Some(edges),
+        || CriticalDistances::sort_and_search(&space, graph),
+        |_| Some(edges),
     );
     t.search = elapsed;
     let nodes = graph.node_count();

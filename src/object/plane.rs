@@ -345,6 +345,20 @@ pub fn sides_for_tolerance(radius: f64, tolerance: f64) -> usize {
     ((std::f64::consts::PI / half).ceil() as usize).max(8)
 }
 
+/// A star-shaped polygon of `n` vertices, evenly spaced in angle, at radii
+/// in [0.5, 1) scrambled by `seed`: a test shape with many cage sets.
+#[cfg(test)]
+pub(crate) fn scrambled_star(n: usize, seed: u64) -> Vec<Point<2>> {
+    (0..n)
+        .map(|k| {
+            let t = std::f64::consts::TAU * k as f64 / n as f64;
+            let h = ((k as f64 + 0.5) * (12.9898 + seed as f64)).sin() * 43_758.545;
+            let r = 0.5 + 0.5 * (h - h.floor());
+            [r * t.cos(), r * t.sin()]
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
