@@ -481,9 +481,9 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
 
 /// Labels every node of `m` cells with its set (the set of its group's
 /// root), and lists each of the `sets` sets' cell pairs in node order.
-/// The nodes are split into runs of whole rows, one per thread: each run
-/// is labelled and its members counted, then listed into vectors of exact
-/// size, which join in run order.
+/// The nodes are split into runs of whole rows, one per thread (at most
+/// eight): each run is labelled and its members counted, then listed into
+/// vectors of exact size, which join in run order.
 fn label(
     nodes: &mut [NodeState],
     root: &[u32],
@@ -635,38 +635,42 @@ mod tests {
         let bounds = reach.expanded(0.5 * reach.longest_side());
         let space = PlanarFreeSpace::new(&object, bounds).expect("decomposable");
         let graph = Graph::build(&space);
-        let m = graph.cell_count();
-        let n = graph.node_count();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
-        for sets in [0usize, 1, 7, 300] {
-            // Any root at or below its node; about half the roots in a set.
-            let root: Vec<u32> = (0..n).map(|v| rng.random_range(0..=v) as u32).collect();
-            let set_of_root: Vec<u32> = (0..n)
-                .map(|_| match rng.random_range(0..2 * sets.max(1)) {
-                    s if s < sets => s as u32,
-                    _ => NO_SET,
-                })
-                .collect();
-            let mut want = vec![Vec::new(); sets];
-            let mut want_sets = Vec::with_capacity(n);
-            for v in 0..n {
-                let set = set_of_root[root[v] as usize];
-                want_sets.push(set);
-                if set != NO_SET {
-                    want[set as usize].push(node_cells(v));
+        // The first m cells' nodes are the first node_count(m) entries.
+        for m in [0, 1, 2, 5, graph.cell_count()] {
+            let n = node_count(m);
+            for sets in [0usize, 1, 7, 300] {
+                // Any root at or below its node; about half the roots in a
+                // set.
+                let root: Vec<u32> = (0..n).map(|v| rng.random_range(0..=v) as u32).collect();
+                let set_of_root: Vec<u32> = (0..n)
+                    .map(|_| match rng.random_range(0..2 * sets.max(1)) {
+                        s if s < sets => s as u32,
+                        _ => NO_SET,
+                    })
+                    .collect();
+                let mut want = vec![Vec::new(); sets];
+                let mut want_sets = Vec::with_capacity(n);
+                for v in 0..n {
+                    let set = set_of_root[root[v] as usize];
+                    want_sets.push(set);
+                    if set != NO_SET {
+                        want[set as usize].push(node_cells(v));
+                    }
                 }
-            }
-            for threads in [1, 2, 3, 5] {
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .expect("a thread pool");
-                let mut critical = CriticalDistances::search(&space, &graph);
-                let got =
-                    pool.install(|| label(critical.nodes_mut(), &root, &set_of_root, m, sets));
-                assert_eq!(got, want, "{sets} sets, {threads} threads");
-                for (v, &set) in want_sets.iter().enumerate() {
-                    assert_eq!(critical.node(v).set(), set);
+                for threads in [1, 2, 3, 5, 8] {
+                    let pool = rayon::ThreadPoolBuilder::new()
+                        .num_threads(threads)
+                        .build()
+                        .expect("a thread pool");
+                    let mut critical = CriticalDistances::search(&space, &graph);
+                    let nodes = &mut critical.nodes_mut()[..n];
+                    let got = pool.install(|| label(nodes, &root, &set_of_root, m, sets));
+                    let what = format!("{m} cells, {sets} sets, {threads} threads");
+                    assert_eq!(got, want, "{what}");
+                    for (v, &set) in want_sets.iter().enumerate() {
+                        assert_eq!(critical.node(v).set(), set, "{what}");
+                    }
                 }
             }
         }

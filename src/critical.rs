@@ -536,6 +536,15 @@ impl<'a> Sweep<'a> {
     }
 }
 
+/// Raises its flag when dropped: at the sweep's end, even by a panic.
+struct SweepEnd<'a>(&'a AtomicBool);
+
+impl Drop for SweepEnd<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+}
+
 /// How often [`wall_gaps`] looks for the end of the sweep, in nodes.
 const GAP_CHECK: usize = 64;
 
@@ -588,8 +597,8 @@ impl CriticalDistances {
         let stop = AtomicBool::new(false);
         let ((), wall_gaps) = rayon::join(
             || {
+                let _end = SweepEnd(&stop);
                 sweep.run(0, graph.edges());
-                stop.store(true, Ordering::Relaxed);
             },
             || wall_gaps(space, graph.cell_count(), &stop),
         );
@@ -608,15 +617,24 @@ impl CriticalDistances {
         let portals = portal_cells(graph.portals());
         let mut sweep = Sweep::new(space, &portals, graph.id_shift());
         let m = graph.cell_count();
-        let stop = AtomicBool::new(false);
+        let (started, stop) = (AtomicBool::new(false), AtomicBool::new(false));
         let (graph, (), wall_gaps) = graph.sorted_while(
             |buckets| {
+                started.store(true, Ordering::Relaxed);
+                let _end = SweepEnd(&stop);
                 for (at, bucket) in buckets {
                     sweep.run(at, bucket);
                 }
-                stop.store(true, Ordering::Relaxed);
             },
-            || wall_gaps(space, m, &stop),
+            // Without a second thread the sweep has not begun: bounds
+            // worked out before it would only delay it.
+            || {
+                if started.load(Ordering::Relaxed) {
+                    wall_gaps(space, m, &stop)
+                } else {
+                    Vec::new()
+                }
+            },
         );
         let (nodes, groups) = sweep.finish(graph.edges());
         let critical = Self::new(nodes, portals, groups, wall_gaps);
@@ -703,21 +721,24 @@ mod tests {
     /// Sorting the buckets while the sweep takes them gives the graph and
     /// the search of sorting first: every edge in order, every δ*, step and
     /// group, on shapes with many cage sets and on a regular polygon (whose
-    /// symmetry makes many equal weights), with two threads or one.
+    /// symmetry makes many equal weights), over one bucket and several,
+    /// with two threads or one.
     #[test]
     fn sorting_during_the_sweep_changes_nothing() {
-        let regular: Vec<[f64; 2]> = (0..48)
+        let regular: Vec<[f64; 2]> = (0..240)
             .map(|k| {
-                let t = std::f64::consts::TAU * k as f64 / 48.0;
+                let t = std::f64::consts::TAU * k as f64 / 240.0;
                 let r = if k % 2 == 0 { 1.0 } else { 0.6 };
                 [r * t.cos(), r * t.sin()]
             })
             .collect();
         let shapes = [scrambled_star(80, 1), scrambled_star(300, 2), regular];
-        let one = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .expect("a thread pool");
+        let pools = [1, 2].map(|threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("a thread pool")
+        });
         for (s, ring) in shapes.iter().enumerate() {
             let object = PolygonalObject::new(std::slice::from_ref(ring)).expect("simple");
             let reach = object.bounds();
@@ -725,10 +746,11 @@ mod tests {
             let space = PlanarFreeSpace::new(&object, bounds).expect("decomposable");
             let graph = Graph::build(&space);
             let want = CriticalDistances::search(&space, &graph);
-            let runs = [
-                CriticalDistances::sort_and_search(&space, Bucketed::build(&space)),
-                one.install(|| CriticalDistances::sort_and_search(&space, Bucketed::build(&space))),
-            ];
+            let buckets = Bucketed::build(&space).bucket_count();
+            assert!(s == 0 || buckets > 1, "shape {s}: {buckets} buckets");
+            let runs = pools.each_ref().map(|pool| {
+                pool.install(|| CriticalDistances::sort_and_search(&space, Bucketed::build(&space)))
+            });
             let ties = graph
                 .edges()
                 .windows(2)

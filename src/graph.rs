@@ -212,6 +212,12 @@ impl Bucketed {
         self.graph.shift
     }
 
+    /// How many buckets.
+    #[cfg(test)]
+    pub(crate) fn bucket_count(&self) -> usize {
+        self.bucket_len.len()
+    }
+
     /// The graph, its buckets sorted in parallel.
     pub fn sorted(mut self) -> Graph {
         buckets(&mut self.graph.edges, &self.bucket_len)
@@ -221,11 +227,12 @@ impl Bucketed {
     }
 
     /// The graph, its buckets sorted one after another on the calling
-    /// thread while `read` takes each, once sorted, in table order (on
-    /// another thread when one is free, else afterwards), with the position
-    /// of its first edge in [`Graph::edges`]; once the last bucket is
-    /// sorted, `then` runs on the calling thread. Returns the sorted graph
-    /// and both results.
+    /// thread while `read` takes each, once sorted, in table order, with
+    /// the position of its first edge in [`Graph::edges`] (`read` sees
+    /// every edge by draining its iterator); once the last bucket is
+    /// sorted, `then` runs on the calling thread. `read` runs on another
+    /// thread when one is free, else after `then`, so `then` must not wait
+    /// for it. Returns the sorted graph and both results.
     pub fn sorted_while<A: Send, B: Send>(
         mut self,
         read: impl FnOnce(&mut dyn Iterator<Item = (usize, &[Edge])>) -> A + Send,
@@ -242,8 +249,9 @@ impl Bucketed {
                 for bucket in parts {
                     sort_bucket(bucket, &mut scratch);
                     let len = bucket.len();
-                    // The reader has gone only if it panicked, which the
-                    // join passes on.
+                    // A reader that stopped early (or panicked, which the
+                    // join passes on) leaves the rest to be sorted all the
+                    // same.
                     let _ = sent.send((at, bucket));
                     at += len;
                 }

@@ -288,7 +288,7 @@ pub enum Stage {
     Decompose,
     /// Every edge weight δ_E; counts edges.
     Graph,
-    /// The bottleneck search over the sorted edges; counts edges.
+    /// The bottleneck search, with the edges' sort beside it; counts edges.
     Search,
     /// Grouping nodes into cage sets; counts nodes.
     CageSets,
