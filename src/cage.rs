@@ -492,20 +492,11 @@ fn label(
     sets: usize,
 ) -> Vec<Vec<(usize, usize)>> {
     let runs = rayon::current_num_threads().clamp(1, 8);
-    // First row of each run: about equal node counts.
+    // First row of each run: the row of node r·total/runs, so runs hold
+    // about equal node counts.
     let total = node_count(m);
     let mut rows: Vec<usize> = (0..runs)
-        .map(|r| {
-            let target = total * r / runs;
-            let mut hi = ((2 * target) as f64).sqrt() as usize;
-            while hi > 0 && node_count(hi) > target {
-                hi -= 1;
-            }
-            while node_count(hi + 1) <= target {
-                hi += 1;
-            }
-            hi.min(m)
-        })
+        .map(|r| node_cells(total * r / runs).1.min(m))
         .collect();
     rows.push(m);
     rows.dedup();
