@@ -639,6 +639,11 @@ fn closest_vertices(a: &[P3], b: &[P3]) -> Closest<3> {
     best
 }
 
+/// How far behind a face's plane, relative to the largest coordinate of
+/// either set, a vertex still counts as facing the face: far above the
+/// rounding of a point computed on the plane.
+const ROUNDING: f64 = 1e-14;
+
 /// Exact closest pair of two convex sets with disjoint interiors, from
 /// their features: the nearest of vertex pairs, vertex–face pairs both ways
 /// where the vertex projects into the face, and edge–edge pairs (which hold
@@ -650,14 +655,21 @@ fn closest_vertices(a: &[P3], b: &[P3]) -> Closest<3> {
 /// far: a vertex or an edge farther from the other set's box, or wholly
 /// beyond one of its face planes by more (less the slack by which its own
 /// points stick out of those planes); a face facing away from the vertex
-/// or farther by its plane (less that slack) or its box; an edge pair whose
-/// boxes are farther apart. The distance is that of the unpruned minimum
-/// over every candidate pair; the points are a pair at that distance.
+/// by more than [`ROUNDING`] (a vertex on the face's plane touches it,
+/// wherever rounding puts it), or farther by its plane (less that slack)
+/// or its box; an edge pair whose boxes are farther apart. The distance is
+/// that of the unpruned minimum over every candidate pair; the points are
+/// a pair at that distance.
 pub fn closest_features(a: &Features, b: &Features) -> Closest<3> {
     let mut best = closest_vertices(&a.vertices, &b.vertices);
     if best.distance == 0.0 {
         return best;
     }
+    let scale = [a.bounds.min, a.bounds.max, b.bounds.min, b.bounds.max]
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    let rounding = ROUNDING * scale;
     let vertex_faces = |verts: &[P3], other: &Features, best: &mut Closest<3>, flip: bool| {
         for &v in verts {
             if box_gap(&other.bounds, v) >= best.distance || other.gap_to(v) >= best.distance {
@@ -670,7 +682,10 @@ pub fn closest_features(a: &Features, b: &Features) -> Closest<3> {
                 .zip(&other.face_bounds);
             for (((poly, n), &off), fb) in faces {
                 let h = dot(*n, v) - off;
-                if h < 0.0 || h - other.slack >= best.distance || box_gap(fb, v) >= best.distance {
+                if h < -rounding
+                    || h - other.slack >= best.distance
+                    || box_gap(fb, v) >= best.distance
+                {
                     continue;
                 }
                 // Off the face's interior the nearest point is on its
@@ -829,6 +844,35 @@ mod tests {
         best
     }
 
+    /// Every point of the features.
+    fn points(f: &Features) -> impl Iterator<Item = P3> + '_ {
+        (f.vertices.iter())
+            .chain(f.edges.iter().flatten())
+            .chain(f.faces.iter().flat_map(|(poly, _)| poly))
+            .copied()
+    }
+
+    /// Whether two convex polytopes lie apart: some face normal or cross
+    /// product of edge directions separates their points by more than
+    /// 1e-9 (the separating axis theorem).
+    fn apart(a: &Features, b: &Features) -> bool {
+        let mut axes: Vec<P3> = a.faces.iter().chain(&b.faces).map(|f| f.1).collect();
+        for [p, q] in &a.edges {
+            for [r, s] in &b.edges {
+                axes.push(cross(sub(*q, *p), sub(*s, *r)));
+            }
+        }
+        axes.iter().filter_map(|&n| normalized(n)).any(|n| {
+            let span = |f: &Features| {
+                points(f)
+                    .map(|x| dot(n, x))
+                    .fold((f64::MAX, f64::MIN), |(lo, hi), h| (lo.min(h), hi.max(h)))
+            };
+            let ((alo, ahi), (blo, bhi)) = (span(a), span(b));
+            alo > bhi + 1e-9 || blo > ahi + 1e-9
+        })
+    }
+
     /// A random convex polytope: a box of random size and place cut by
     /// `cuts` random planes through points near its centre, keeping the
     /// side holding the centre.
@@ -871,12 +915,9 @@ mod tests {
             let a = Features::of_polytope(&pa, &planes_a, 1e-12);
             let b = Features::of_polytope(&pb, &planes_b, 1e-12);
             // Interiors may overlap: keep the disjoint pairs, where the
-            // routine is exact (a centre outside the other polytope is not
-            // enough; test the vertices of each against the other).
-            let apart = |x: &Polytope, px: &[Plane], y: &Features| {
-                y.vertices.iter().all(|&v| x.outside_by(v, px) > 0.0)
-            };
-            if !(apart(&pa, &planes_a, &b) && apart(&pb, &planes_b, &a)) {
+            // routine is exact (vertices outside each other are not
+            // enough: edges may still cross faces).
+            if !apart(&a, &b) {
                 continue;
             }
             // A face of the first as a portal polygon against the second.
@@ -920,6 +961,51 @@ mod tests {
             }
         }
         assert!(checked > 200, "{checked}");
+    }
+
+    #[test]
+    fn a_vertex_touching_a_face_is_at_distance_zero() {
+        // A triangle with one vertex inside a face of a random polytope (a
+        // convex combination of the face's points, so off its plane by
+        // rounding, behind it about half the time) and the others above
+        // it: the two touch, as a cell touches a portal at a T-junction of
+        // the decomposition. A face facing away by rounding is not skipped.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+        let mut behind = 0;
+        for trial in 0..300 {
+            let (pa, planes) = random_polytope(&mut rng, 3 + trial % 6);
+            let cell = Features::of_polytope(&pa, &planes, 1e-12);
+            let face = &pa.faces[trial % pa.faces.len()];
+            let n = face.normal(&planes);
+            let weights: Vec<f64> = face
+                .points
+                .iter()
+                .map(|_| rng.random::<f64>() + 0.1)
+                .collect();
+            let total: f64 = weights.iter().sum();
+            let q: P3 = std::array::from_fn(|k| {
+                face.points
+                    .iter()
+                    .zip(&weights)
+                    .map(|(p, w)| p[k] * w)
+                    .sum::<f64>()
+                    / total
+            });
+            let tangent = normalized(cross(n, [0.3, -0.5, 0.7])).expect("not parallel");
+            let up = |t: f64| -> P3 { std::array::from_fn(|k| q[k] + 0.7 * n[k] + t * tangent[k]) };
+            let tri = [q, up(0.5), up(-0.5)];
+            let poly = Features::of_polygon(&tri, polygon_normal(&tri));
+            if dot(n, q) < dot(n, face.points[0]) {
+                behind += 1;
+            }
+            for (x, y) in [(&poly, &cell), (&cell, &poly)] {
+                let got = closest_features(x, y).distance;
+                assert!(got <= 1e-12, "trial {trial}: {got}");
+            }
+        }
+        // The hazard is real: rounding put the vertex behind the plane.
+        assert!(behind > 30, "{behind}");
     }
 
     #[test]
