@@ -4,9 +4,11 @@
 //! Delaunay triangulation and Hertel–Mehlhorn merging); [`space`] the space
 //! around a polyhedral one (the free leaves of an [`partition`] of the box
 //! by facet planes, merged while convex), with [`polytope`] the
-//! convex-polytope geometry it rests on. Both hand their cells to the
+//! convex-polytope geometry it rests on (its closest pairs bounded by a
+//! slab across the [`gjk`] direction). Both hand their cells to the
 //! dimension-free [`crate::free_space::CellTable`].
 
+mod gjk;
 pub mod partition;
 pub mod plane;
 pub mod polytope;

@@ -5,6 +5,7 @@
 //! the face's outward normal either along the plane's normal (`outward =
 //! true`) or against it. Points closer than `eps` to a plane count as on it.
 
+use super::gjk::nearest_in_hulls;
 use crate::geometry::{
     add_scaled, closest_on_segment, cross, distance, dot, lerp, normalized, sub, Aabb, Closest,
     Point,
@@ -499,6 +500,14 @@ pub struct Features {
     /// most (0 when every point is within them): every point of the
     /// features lies in the face planes' half-spaces moved out by it.
     slack: f64,
+    /// How far a face's own points lie off its plane, at most.
+    flatness: f64,
+    /// Every distinct point of the features; the vertices, the edges' ends
+    /// and the faces' points as indices into it.
+    points: Vec<P3>,
+    vertex_ids: Vec<u32>,
+    edge_ids: Vec<[u32; 2]>,
+    face_ids: Vec<Vec<u32>>,
 }
 
 impl Features {
@@ -508,7 +517,7 @@ impl Features {
     }
 
     fn new(vertices: Vec<P3>, edges: Vec<[P3; 2]>, faces: Vec<(Vec<P3>, P3)>) -> Self {
-        let offsets = faces.iter().map(|(poly, n)| dot(*n, poly[0])).collect();
+        let offsets: Vec<f64> = faces.iter().map(|(poly, n)| dot(*n, poly[0])).collect();
         let edge_bounds = edges
             .iter()
             .map(|e| Aabb::of_points(e.iter().copied()).expect("edge has points"))
@@ -529,6 +538,30 @@ impl Features {
                 .copied(),
         )
         .unwrap_or(empty);
+        let flatness = faces
+            .iter()
+            .zip(&offsets)
+            .flat_map(|((poly, n), off)| poly.iter().map(move |p| (dot(*n, *p) - off).abs()))
+            .fold(0.0, f64::max);
+        let mut points: Vec<P3> = (vertices.iter())
+            .chain(edges.iter().flatten())
+            .chain(faces.iter().flat_map(|(poly, _)| poly))
+            .copied()
+            .collect();
+        let bits = |p: &P3| p.map(f64::to_bits);
+        points.sort_unstable_by_key(bits);
+        points.dedup_by_key(|p| bits(p));
+        let id = |p: &P3| {
+            points
+                .binary_search_by_key(&bits(p), bits)
+                .expect("every point is listed") as u32
+        };
+        let vertex_ids = vertices.iter().map(id).collect();
+        let edge_ids = edges.iter().map(|e| e.each_ref().map(id)).collect();
+        let face_ids = faces
+            .iter()
+            .map(|(poly, _)| poly.iter().map(id).collect())
+            .collect();
         let mut f = Features {
             vertices,
             edges,
@@ -538,6 +571,11 @@ impl Features {
             face_bounds,
             bounds,
             slack: 0.0,
+            flatness,
+            points,
+            vertex_ids,
+            edge_ids,
+            face_ids,
         };
         f.slack = (f.vertices.iter())
             .chain(f.edges.iter().flatten())
@@ -644,6 +682,88 @@ fn closest_vertices(a: &[P3], b: &[P3]) -> Closest<3> {
 /// rounding of a point computed on the plane.
 const ROUNDING: f64 = 1e-14;
 
+/// How much a slab bound must exceed the best distance so far, relative to
+/// the largest coordinate (besides the faces' flatness), for the pair it
+/// bounds to be left out: far above the rounding of either.
+const SLAB_MARGIN: f64 = 1e-12;
+
+/// Heights of a feature set's points along a direction, above the lowest
+/// of them, and the least height of each edge and face.
+#[derive(Default)]
+struct Heights {
+    points: Vec<f64>,
+    edges: Vec<f64>,
+    faces: Vec<f64>,
+}
+
+impl Heights {
+    /// Fills the heights of `f` along `dir`; returns the lowest point's
+    /// `dir · p`.
+    fn fill(&mut self, f: &Features, dir: P3) -> f64 {
+        self.points.clear();
+        self.points.extend(f.points.iter().map(|&p| dot(dir, p)));
+        let low = self.points.iter().copied().fold(f64::INFINITY, f64::min);
+        for h in &mut self.points {
+            *h -= low;
+        }
+        let h = &self.points;
+        self.edges.clear();
+        self.edges.extend(
+            f.edge_ids
+                .iter()
+                .map(|&[i, j]| h[i as usize].min(h[j as usize])),
+        );
+        self.faces.clear();
+        self.faces.extend(f.face_ids.iter().map(|ids| {
+            ids.iter()
+                .map(|&i| h[i as usize])
+                .fold(f64::INFINITY, f64::min)
+        }));
+        low
+    }
+}
+
+/// Lower bounds on the distance of a feature of one set to a feature of
+/// the other, from a slab between them: along a unit direction `u`, every
+/// point x of the first and y of the second have `u · (x − y)` at least
+/// `gap` plus x's height above the first set's lowest point plus y's depth
+/// below the second set's highest.
+struct Slab {
+    first: Heights,
+    second: Heights,
+    gap: f64,
+    /// Buffers: the edges of each set that may come near the other.
+    near: [Vec<u32>; 2],
+}
+
+thread_local! {
+    /// Each thread's buffers for [`closest_features`].
+    static SLAB: std::cell::RefCell<Slab> = std::cell::RefCell::new(Slab {
+        first: Heights::default(),
+        second: Heights::default(),
+        gap: 0.0,
+        near: [Vec::new(), Vec::new()],
+    });
+}
+
+impl Slab {
+    /// The slab of `a` and `b` across unit direction `u` (from `b`
+    /// towards `a`).
+    fn fill(&mut self, a: &Features, b: &Features, u: P3) {
+        let low = self.first.fill(a, u);
+        let high = -self.second.fill(b, [-u[0], -u[1], -u[2]]);
+        self.gap = low - high;
+    }
+}
+
+/// The largest coordinate of two feature sets, in magnitude.
+fn scale(a: &Features, b: &Features) -> f64 {
+    [a.bounds.min, a.bounds.max, b.bounds.min, b.bounds.max]
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
 /// Exact closest pair of two convex sets with disjoint interiors, from
 /// their features: the nearest of vertex pairs, vertex–face pairs both ways
 /// where the vertex projects into the face, and edge–edge pairs (which hold
@@ -652,35 +772,85 @@ const ROUNDING: f64 = 1e-14;
 /// of a face lies on the face's boundary is nearest to one of its edges.
 ///
 /// Pairs are skipped only on a valid lower bound, against the best pair so
-/// far: a vertex or an edge farther from the other set's box, or wholly
-/// beyond one of its face planes by more (less the slack by which its own
-/// points stick out of those planes); a face facing away from the vertex
-/// by more than [`ROUNDING`] (a vertex on the face's plane touches it,
-/// wherever rounding puts it), or farther by its plane (less that slack)
-/// or its box; an edge pair whose boxes are farther apart. The distance is
-/// that of the unpruned minimum over every candidate pair; the points are
-/// a pair at that distance.
+/// far: first a slab across the direction of the nearest pair of the sets'
+/// vertex hulls (by GJK, [`nearest_in_hulls`]), which leaves out at a few
+/// operations each the features far from the other set, then a vertex or
+/// an edge farther from the other set's box, or wholly beyond one of its
+/// face planes by more (less the slack by which its own points stick out
+/// of those planes); a face facing away from the vertex by more than
+/// [`ROUNDING`] (a vertex on the face's plane touches it, wherever
+/// rounding puts it), or farther by its plane (less that slack) or its box;
+/// an edge pair whose boxes are farther apart. A slab leaves out only pairs
+/// farther than the best so far by [`SLAB_MARGIN`], so the answer is the
+/// one the other bounds alone give, bit for bit. The distance is that of
+/// the unpruned minimum over every candidate pair; the points are a pair
+/// at that distance.
 pub fn closest_features(a: &Features, b: &Features) -> Closest<3> {
-    let mut best = closest_vertices(&a.vertices, &b.vertices);
-    if best.distance == 0.0 {
-        return best;
+    let nearest = closest_vertices(&a.vertices, &b.vertices);
+    if nearest.distance == 0.0 {
+        return nearest;
     }
-    let scale = [a.bounds.min, a.bounds.max, b.bounds.min, b.bounds.max]
-        .iter()
-        .flatten()
-        .fold(0.0f64, |m, x| m.max(x.abs()));
-    let rounding = ROUNDING * scale;
-    let vertex_faces = |verts: &[P3], other: &Features, best: &mut Closest<3>, flip: bool| {
-        for &v in verts {
-            if box_gap(&other.bounds, v) >= best.distance || other.gap_to(v) >= best.distance {
+    let scale = scale(a, b);
+    let hulls = nearest_in_hulls(
+        &a.vertices,
+        &b.vertices,
+        (nearest.on_first, nearest.on_second),
+    );
+    // Any direction gives valid bounds; the hulls' nearest pair's the
+    // tightest.
+    let towards_a = normalized(sub(hulls.on_first, hulls.on_second))
+        .or_else(|| normalized(sub(nearest.on_first, nearest.on_second)))
+        .unwrap_or([1.0, 0.0, 0.0]);
+    let margin = SLAB_MARGIN * scale + a.flatness + b.flatness;
+    SLAB.with_borrow_mut(|slab| {
+        slab.fill(a, b, towards_a);
+        nearest_pair(a, b, nearest, ROUNDING * scale, slab, margin)
+    })
+}
+
+/// The nearest of `start` and the candidate pairs of [`closest_features`],
+/// leaving out pairs whose slab bound exceeds the best so far by more than
+/// `margin`.
+fn nearest_pair(
+    a: &Features,
+    b: &Features,
+    start: Closest<3>,
+    rounding: f64,
+    slab: &mut Slab,
+    margin: f64,
+) -> Closest<3> {
+    let mut best = start;
+    let Slab {
+        first: ha,
+        second: hb,
+        gap,
+        near: [near_a, near_b],
+    } = slab;
+    let (ha, hb, gap) = (&*ha, &*hb, *gap);
+    let far = |bound: f64, best: &Closest<3>| gap + bound > best.distance + margin;
+    let vertex_faces = |(verts, ids): (&[P3], &[u32]),
+                        (heights, other_heights): (&Heights, &Heights),
+                        other: &Features,
+                        best: &mut Closest<3>,
+                        flip: bool| {
+        for (&v, &id) in verts.iter().zip(ids) {
+            let hv = heights.points[id as usize];
+            if far(hv, best)
+                || box_gap(&other.bounds, v) >= best.distance
+                || other.gap_to(v) >= best.distance
+            {
                 continue;
             }
             let faces = other
                 .faces
                 .iter()
                 .zip(&other.offsets)
-                .zip(&other.face_bounds);
-            for (((poly, n), &off), fb) in faces {
+                .zip(&other.face_bounds)
+                .zip(&other_heights.faces);
+            for ((((poly, n), &off), fb), &hf) in faces {
+                if far(hv + hf, best) {
+                    continue;
+                }
                 let h = dot(*n, v) - off;
                 if h < -rounding
                     || h - other.slack >= best.distance
@@ -702,53 +872,42 @@ pub fn closest_features(a: &Features, b: &Features) -> Closest<3> {
             }
         }
     };
-    vertex_faces(&a.vertices, b, &mut best, false);
-    vertex_faces(&b.vertices, a, &mut best, true);
-    let near_a = EdgeMask::near(a, b, best.distance);
-    let near_b = EdgeMask::near(b, a, best.distance);
-    for (i, ([p, q], ba)) in a.edges.iter().zip(&a.edge_bounds).enumerate() {
-        if !near_a.has(i) {
-            continue;
-        }
-        for (j, ([r, s], bb)) in b.edges.iter().zip(&b.edge_bounds).enumerate() {
-            if !near_b.has(j) || ba.distance(bb) >= best.distance {
+    vertex_faces((&a.vertices, &a.vertex_ids), (ha, hb), b, &mut best, false);
+    vertex_faces((&b.vertices, &b.vertex_ids), (hb, ha), a, &mut best, true);
+    near_edges(a, b, best.distance, |i| !far(ha.edges[i], &best), near_a);
+    near_edges(b, a, best.distance, |i| !far(hb.edges[i], &best), near_b);
+    for &i in near_a.iter() {
+        let ([p, q], ba, hi) = (
+            a.edges[i as usize],
+            &a.edge_bounds[i as usize],
+            ha.edges[i as usize],
+        );
+        for &j in near_b.iter() {
+            let ([r, s], bb) = (b.edges[j as usize], &b.edge_bounds[j as usize]);
+            if far(hi + hb.edges[j as usize], &best) || ba.distance(bb) >= best.distance {
                 continue;
             }
-            best = best.min(segment_segment(*p, *q, *r, *s));
+            best = best.min(segment_segment(p, q, r, s));
         }
     }
     best
 }
 
-/// The edges of one feature set that may come nearer the other than a
-/// bound (all of them past [`EdgeMask::WORDS`] × 64 edges).
-struct EdgeMask {
-    bits: [u64; EdgeMask::WORDS],
-    all: bool,
-}
-
-impl EdgeMask {
-    const WORDS: usize = 8;
-
-    /// The edges of `of` whose box and face-plane lower bounds on their
-    /// distance to `other` are below `bound`.
-    fn near(of: &Features, other: &Features, bound: f64) -> Self {
-        let mut m = EdgeMask {
-            bits: [0; Self::WORDS],
-            all: of.edges.len() > Self::WORDS * 64,
-        };
-        if !m.all {
-            for (i, ([p, q], eb)) in of.edges.iter().zip(&of.edge_bounds).enumerate() {
-                if eb.distance(&other.bounds) < bound && other.gap_to_segment(*p, *q) < bound {
-                    m.bits[i / 64] |= 1 << (i % 64);
-                }
-            }
+/// Into `out`, in order, the edges of `of` that `keep` keeps and whose box
+/// and face-plane lower bounds on their distance to `other` are below
+/// `bound`.
+fn near_edges(
+    of: &Features,
+    other: &Features,
+    bound: f64,
+    keep: impl Fn(usize) -> bool,
+    out: &mut Vec<u32>,
+) {
+    out.clear();
+    for (i, ([p, q], eb)) in of.edges.iter().zip(&of.edge_bounds).enumerate() {
+        if keep(i) && eb.distance(&other.bounds) < bound && other.gap_to_segment(*p, *q) < bound {
+            out.push(i as u32);
         }
-        m
-    }
-
-    fn has(&self, i: usize) -> bool {
-        self.all || self.bits[i / 64] & 1 << (i % 64) != 0
     }
 }
 
@@ -904,16 +1063,26 @@ mod tests {
         (p, planes)
     }
 
+    /// Trial `trial`'s two random polytopes, with their planes and
+    /// features.
+    fn random_pair(
+        rng: &mut impl rand::Rng,
+        trial: usize,
+    ) -> [(Polytope, Vec<Plane>, Features); 2] {
+        [trial % 9, (trial / 3) % 9].map(|cuts| {
+            let (p, planes) = random_polytope(rng, cuts);
+            let f = Features::of_polytope(&p, &planes, 1e-12);
+            (p, planes, f)
+        })
+    }
+
     #[test]
     fn pruning_keeps_the_unpruned_distance() {
         use rand::SeedableRng;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let mut checked = 0;
         for trial in 0..400 {
-            let (pa, planes_a) = random_polytope(&mut rng, trial % 9);
-            let (pb, planes_b) = random_polytope(&mut rng, (trial / 3) % 9);
-            let a = Features::of_polytope(&pa, &planes_a, 1e-12);
-            let b = Features::of_polytope(&pb, &planes_b, 1e-12);
+            let [(pa, planes_a, a), (pb, planes_b, b)] = random_pair(&mut rng, trial);
             // Interiors may overlap: keep the disjoint pairs, where the
             // routine is exact (vertices outside each other are not
             // enough: edges may still cross faces).
@@ -961,6 +1130,63 @@ mod tests {
             }
         }
         assert!(checked > 200, "{checked}");
+    }
+
+    /// [`closest_features`] without the slab: every pair the other bounds
+    /// let through.
+    fn without_slab(a: &Features, b: &Features) -> Closest<3> {
+        let nearest = closest_vertices(&a.vertices, &b.vertices);
+        if nearest.distance == 0.0 {
+            return nearest;
+        }
+        SLAB.with_borrow_mut(|slab| {
+            slab.fill(a, b, [1.0, 0.0, 0.0]);
+            slab.gap = f64::NEG_INFINITY;
+            nearest_pair(a, b, nearest, ROUNDING * scale(a, b), slab, 0.0)
+        })
+    }
+
+    #[test]
+    fn the_slab_changes_no_bit_of_the_answer() {
+        // Random polytopes apart, touching and overlapping, faces of them
+        // as portal polygons, points jittered off their planes: the pair
+        // with the slab is the pair without it, to the last bit.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(14);
+        let mut pruned = 0;
+        for trial in 0..400 {
+            let [(pa, planes_a, a), (_, _, b)] = random_pair(&mut rng, trial);
+            let face = &pa.faces[trial % pa.faces.len()];
+            let poly = Features::of_polygon(&face.points, face.normal(&planes_a));
+            let jitter = 1e-6 * (trial % 2) as f64;
+            let moved = |f: &Features, rng: &mut rand_chacha::ChaCha8Rng| {
+                let mut shift =
+                    |p: P3| -> P3 { std::array::from_fn(|i| p[i] + jitter * rng.random::<f64>()) };
+                Features::new(
+                    f.vertices.iter().map(|&p| shift(p)).collect(),
+                    f.edges.iter().map(|e| e.map(&mut shift)).collect(),
+                    f.faces
+                        .iter()
+                        .map(|(poly, n)| (poly.iter().map(|&p| shift(p)).collect(), *n))
+                        .collect(),
+                )
+            };
+            let (a, b) = (moved(&a, &mut rng), moved(&b, &mut rng));
+            for (x, y) in [(&a, &b), (&b, &a), (&poly, &b), (&b, &poly), (&a, &poly)] {
+                let (got, want) = (closest_features(x, y), without_slab(x, y));
+                assert_eq!(
+                    got.distance.to_bits(),
+                    want.distance.to_bits(),
+                    "trial {trial}"
+                );
+                assert_eq!(got.on_first, want.on_first, "trial {trial}");
+                assert_eq!(got.on_second, want.on_second, "trial {trial}");
+                if got.distance > 0.0 {
+                    pruned += 1;
+                }
+            }
+        }
+        assert!(pruned > 1000, "{pruned}");
     }
 
     #[test]
