@@ -11,8 +11,8 @@ use super::polytope::P3;
 
 /// Iterations at most; each one moves the simplex to a support point.
 const ITERATIONS: usize = 64;
-/// The iteration stops once the squared gap between the current distance
-/// and the support plane's is below this fraction of the squared distance.
+/// The iteration stops once the gap between the current distance and the
+/// support plane's is below this fraction of the distance.
 const GAP: f64 = 1e-14;
 
 /// A point of the Minkowski difference, as a point of each set.

@@ -5,7 +5,7 @@
 //! around a polyhedral one (the free leaves of an [`partition`] of the box
 //! by facet planes, merged while convex), with [`polytope`] the
 //! convex-polytope geometry it rests on (its closest pairs bounded by a
-//! slab across the [`gjk`] direction). Both hand their cells to the
+//! slab across a GJK direction, `gjk`). Both hand their cells to the
 //! dimension-free [`crate::free_space::CellTable`].
 
 mod gjk;

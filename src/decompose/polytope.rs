@@ -773,16 +773,17 @@ fn scale(a: &Features, b: &Features) -> f64 {
 ///
 /// Pairs are skipped only on a valid lower bound, against the best pair so
 /// far: first a slab across the direction of the nearest pair of the sets'
-/// vertex hulls (by GJK, [`nearest_in_hulls`]), which leaves out at a few
-/// operations each the features far from the other set, then a vertex or
-/// an edge farther from the other set's box, or wholly beyond one of its
-/// face planes by more (less the slack by which its own points stick out
-/// of those planes); a face facing away from the vertex by more than
-/// [`ROUNDING`] (a vertex on the face's plane touches it, wherever
-/// rounding puts it), or farther by its plane (less that slack) or its box;
-/// an edge pair whose boxes are farther apart. A slab leaves out only pairs
-/// farther than the best so far by [`SLAB_MARGIN`], so the answer is the
-/// one the other bounds alone give, bit for bit. The distance is that of
+/// vertex hulls (by GJK), which leaves out at a few operations each the
+/// features far from the other set, then a vertex or an edge farther from
+/// the other set's box, or wholly beyond one of its face planes by more
+/// (less the slack by which its own points stick out of those planes); a
+/// face facing away from the vertex by more than the rounding (`ROUNDING`
+/// of the largest coordinate) and the faces' own flatness (a vertex on a
+/// face touches it, wherever rounding puts it), or farther by its plane
+/// (less that slack) or its box; an edge pair whose boxes are farther
+/// apart. A slab leaves out only pairs farther than the best so far by
+/// `SLAB_MARGIN` of the largest coordinate plus both sets' flatness, so
+/// the answer is the one the other bounds alone give, bit for bit. The distance is that of
 /// the unpruned minimum over every candidate pair; the points are a pair
 /// at that distance.
 pub fn closest_features(a: &Features, b: &Features) -> Closest<3> {
@@ -798,8 +799,12 @@ pub fn closest_features(a: &Features, b: &Features) -> Closest<3> {
     );
     // Any direction gives valid bounds; the hulls' nearest pair's the
     // tightest.
-    let towards_a = normalized(sub(hulls.on_first, hulls.on_second))
-        .or_else(|| normalized(sub(nearest.on_first, nearest.on_second)))
+    let unit = |c: &Closest<3>| {
+        let d = sub(c.on_first, c.on_second);
+        (c.distance > 0.0 && c.distance.is_finite()).then(|| d.map(|x| x / c.distance))
+    };
+    let towards_a = unit(&hulls)
+        .or_else(|| unit(&nearest))
         .unwrap_or([1.0, 0.0, 0.0]);
     let margin = SLAB_MARGIN * scale + a.flatness + b.flatness;
     SLAB.with_borrow_mut(|slab| {
@@ -827,7 +832,12 @@ fn nearest_pair(
         near: [near_a, near_b],
     } = slab;
     let (ha, hb, gap) = (&*ha, &*hb, *gap);
-    let far = |bound: f64, best: &Closest<3>| gap + bound > best.distance + margin;
+    let far = |bound: f64, best: &Closest<3>| {
+        let far = gap + bound > best.distance + margin;
+        #[cfg(test)]
+        tests::SLAB_SKIPS.with(|n| n.set(n.get() + far as usize));
+        far
+    };
     let vertex_faces = |(verts, ids): (&[P3], &[u32]),
                         (heights, other_heights): (&Heights, &Heights),
                         other: &Features,
@@ -852,7 +862,7 @@ fn nearest_pair(
                     continue;
                 }
                 let h = dot(*n, v) - off;
-                if h < -rounding
+                if h < -(rounding + other.flatness)
                     || h - other.slack >= best.distance
                     || box_gap(fb, v) >= best.distance
                 {
@@ -961,8 +971,9 @@ mod tests {
     }
 
     /// The unpruned minimum over the candidates `closest_features` takes:
-    /// every vertex pair, every vertex–face pair (faces facing the vertex)
-    /// whose projection falls in the face, every edge pair.
+    /// every vertex pair, every vertex–face pair (faces facing the vertex,
+    /// to within the rounding and their flatness) whose projection falls in
+    /// the face, every edge pair.
     fn unpruned(a: &Features, b: &Features) -> f64 {
         unpruned_with(a, b, projection_inside)
     }
@@ -984,10 +995,11 @@ mod tests {
                 best = best.min(distance(v, w));
             }
         }
+        let behind = ROUNDING * scale(a, b);
         for (verts, other) in [(&a.vertices, b), (&b.vertices, a)] {
             for &v in verts {
                 for (poly, n) in &other.faces {
-                    if dot(*n, sub(v, poly[0])) >= 0.0 {
+                    if dot(*n, sub(v, poly[0])) >= -(behind + other.flatness) {
                         if let Some(q) = on_face(v, poly, *n) {
                             best = best.min(distance(v, q));
                         }
@@ -1132,6 +1144,11 @@ mod tests {
         assert!(checked > 200, "{checked}");
     }
 
+    thread_local! {
+        /// How many times a slab bound left a feature or a pair out.
+        pub(super) static SLAB_SKIPS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    }
+
     /// [`closest_features`] without the slab: every pair the other bounds
     /// let through.
     fn without_slab(a: &Features, b: &Features) -> Closest<3> {
@@ -1153,12 +1170,14 @@ mod tests {
         // with the slab is the pair without it, to the last bit.
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(14);
-        let mut pruned = 0;
+        SLAB_SKIPS.with(|n| n.set(0));
         for trial in 0..400 {
             let [(pa, planes_a, a), (_, _, b)] = random_pair(&mut rng, trial);
             let face = &pa.faces[trial % pa.faces.len()];
             let poly = Features::of_polygon(&face.points, face.normal(&planes_a));
-            let jitter = 1e-6 * (trial % 2) as f64;
+            // Half the trials exact, a quarter moved by up to 1e-6 and a
+            // quarter by up to 0.05, far off their faces' planes.
+            let jitter = [0.0, 1e-6, 0.0, 0.05][trial % 4];
             let moved = |f: &Features, rng: &mut rand_chacha::ChaCha8Rng| {
                 let mut shift =
                     |p: P3| -> P3 { std::array::from_fn(|i| p[i] + jitter * rng.random::<f64>()) };
@@ -1181,12 +1200,43 @@ mod tests {
                 );
                 assert_eq!(got.on_first, want.on_first, "trial {trial}");
                 assert_eq!(got.on_second, want.on_second, "trial {trial}");
-                if got.distance > 0.0 {
-                    pruned += 1;
-                }
             }
         }
-        assert!(pruned > 1000, "{pruned}");
+        // The slab did leave features and pairs out (the search without
+        // it never does).
+        let skipped = SLAB_SKIPS.with(|n| n.get());
+        assert!(skipped > 10_000, "{skipped}");
+    }
+
+    #[test]
+    fn a_polygon_of_many_edges_against_polytopes() {
+        // 600 edges, more than any cell: the edge filter still keeps the
+        // nearest pair.
+        use rand::SeedableRng;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(15);
+        let ring: Vec<P3> = (0..600)
+            .map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / 600.0;
+                [8.0 + 2.0 * t.cos(), 2.0 * t.sin(), 0.3 * t.cos()]
+            })
+            .collect();
+        let poly = Features::of_polygon(&ring, polygon_normal(&ring));
+        let mut checked = 0;
+        for trial in 0..60 {
+            let [(_, _, cell), _] = random_pair(&mut rng, trial);
+            if !apart(&poly, &cell) {
+                continue;
+            }
+            checked += 1;
+            for (x, y) in [(&poly, &cell), (&cell, &poly)] {
+                let (got, want) = (closest_features(x, y).distance, unpruned(x, y));
+                assert!(
+                    (got - want).abs() <= 1e-12 * (1.0 + want),
+                    "trial {trial}: {got} vs {want}"
+                );
+            }
+        }
+        assert!(checked > 40, "{checked}");
     }
 
     #[test]
