@@ -19,6 +19,18 @@ pub fn add_scaled<const D: usize>(a: Point<D>, s: f64, d: Point<D>) -> Point<D> 
     std::array::from_fn(|i| a[i] + s * d[i])
 }
 
+/// The vertex of `points` farthest along `dir` (the first of ties).
+pub fn farthest<const D: usize>(points: &[Point<D>], dir: Point<D>) -> usize {
+    let mut best = (f64::NEG_INFINITY, 0);
+    for (i, &p) in points.iter().enumerate() {
+        let h = dot(p, dir);
+        if h > best.0 {
+            best = (h, i);
+        }
+    }
+    best.1
+}
+
 /// Dot product.
 pub fn dot<const D: usize>(a: Point<D>, b: Point<D>) -> f64 {
     (0..D).map(|i| a[i] * b[i]).sum()

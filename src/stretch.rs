@@ -35,7 +35,7 @@ use rayon::prelude::*;
 
 use crate::cage::{Finger, Placement, PlacementError};
 use crate::free_space::FreeSpace;
-use crate::geometry::{closest_on_segment, distance, dot, is_finite, sub, Point};
+use crate::geometry::{closest_on_segment, distance, dot, farthest, is_finite, sub, Point};
 use crate::graph::{node_cells, node_index};
 use crate::union_find::DisjointSets;
 
@@ -424,18 +424,6 @@ impl Local {
             self.of_vertex[v]
         }
     }
-}
-
-/// The vertex of `points` farthest along `dir` (the first of ties).
-fn farthest<const D: usize>(points: &[Point<D>], dir: Point<D>) -> usize {
-    let mut best = (f64::NEG_INFINITY, 0);
-    for (i, &p) in points.iter().enumerate() {
-        let h = dot(p, dir);
-        if h > best.0 {
-            best = (h, i);
-        }
-    }
-    best.1
 }
 
 /// The ascent from a placement with finger `a` in cell `ca` and `b` in

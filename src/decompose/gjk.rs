@@ -5,7 +5,7 @@
 //! [`crate::decompose::polytope::closest_features`] takes from it only a
 //! direction, whose slab bounds the feature pairs it need not try.
 
-use crate::geometry::{cross, dot, sub, Closest};
+use crate::geometry::{cross, dot, farthest, sub, Closest};
 
 use super::polytope::P3;
 
@@ -67,20 +67,6 @@ impl Simplex {
     fn point(&self) -> P3 {
         self.points()[0]
     }
-}
-
-/// The vertex of `points` farthest along `dir`.
-fn support(points: &[P3], dir: P3) -> P3 {
-    let mut best = points[0];
-    let mut most = dot(best, dir);
-    for &p in &points[1..] {
-        let h = dot(p, dir);
-        if h > most {
-            most = h;
-            best = p;
-        }
-    }
-    best
 }
 
 /// The sub-simplex of segment `[x, y]` nearest the origin.
@@ -189,7 +175,7 @@ pub fn nearest_in_hulls(a: &[P3], b: &[P3], start: (P3, P3)) -> Closest<3> {
         if vv == 0.0 {
             break;
         }
-        let w = Vertex::new(support(a, [-v[0], -v[1], -v[2]]), support(b, v));
+        let w = Vertex::new(a[farthest(a, [-v[0], -v[1], -v[2]])], b[farthest(b, v)]);
         if vv - dot(v, w.w) <= GAP * vv
             || simplex.vertices[..simplex.len].iter().any(|x| x.w == w.w)
         {

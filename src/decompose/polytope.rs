@@ -530,14 +530,6 @@ impl Features {
             .iter()
             .map(|(poly, _)| Aabb::of_points(poly.iter().copied()).unwrap_or(empty))
             .collect();
-        let bounds = Aabb::of_points(
-            vertices
-                .iter()
-                .chain(edges.iter().flatten())
-                .chain(faces.iter().flat_map(|(poly, _)| poly))
-                .copied(),
-        )
-        .unwrap_or(empty);
         let flatness = faces
             .iter()
             .zip(&offsets)
@@ -556,6 +548,7 @@ impl Features {
                 .binary_search_by_key(&bits(p), bits)
                 .expect("every point is listed") as u32
         };
+        let bounds = Aabb::of_points(points.iter().copied()).unwrap_or(empty);
         let vertex_ids = vertices.iter().map(id).collect();
         let edge_ids = edges.iter().map(|e| e.each_ref().map(id)).collect();
         let face_ids = faces
@@ -577,9 +570,7 @@ impl Features {
             edge_ids,
             face_ids,
         };
-        f.slack = (f.vertices.iter())
-            .chain(f.edges.iter().flatten())
-            .chain(f.faces.iter().flat_map(|(poly, _)| poly))
+        f.slack = (f.points.iter())
             .map(|&p| f.beyond_planes(p))
             .fold(0.0, f64::max);
         f
@@ -783,9 +774,9 @@ fn scale(a: &Features, b: &Features) -> f64 {
 /// (less that slack) or its box; an edge pair whose boxes are farther
 /// apart. A slab leaves out only pairs farther than the best so far by
 /// `SLAB_MARGIN` of the largest coordinate plus both sets' flatness, so
-/// the answer is the one the other bounds alone give, bit for bit. The distance is that of
-/// the unpruned minimum over every candidate pair; the points are a pair
-/// at that distance.
+/// the answer is the one the other bounds alone give, bit for bit. The
+/// distance is that of the unpruned minimum over every candidate pair; the
+/// points are a pair at that distance.
 pub fn closest_features(a: &Features, b: &Features) -> Closest<3> {
     let nearest = closest_vertices(&a.vertices, &b.vertices);
     if nearest.distance == 0.0 {
