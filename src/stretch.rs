@@ -115,10 +115,11 @@ pub struct StretchStats {
 pub struct StretchMap<const D: usize> {
     /// Nodes with more than one refined node, ascending by node.
     split: Vec<Split>,
-    /// One bit per node: set for the nodes in `split`.
-    split_bits: Vec<u64>,
+    /// One bit per node, set for the nodes in `split`, 64 nodes a word,
+    /// each word with the count of split nodes before it.
+    split_bits: Vec<(u64, u32)>,
     /// Local refined index of every skeleton vertex of the split nodes.
-    maps: Vec<u32>,
+    maps: VertexMaps,
     /// The peak (separation, skeleton vertex) of every refined node of
     /// the split nodes.
     peaks: Vec<(f64, u32)>,
@@ -137,8 +138,10 @@ struct Split {
     node: u32,
     /// The refined id of its local refined node 1 (0 is the node's id).
     base: u32,
-    /// Where its skeleton vertices start in [`StretchMap::maps`].
+    /// Where its skeleton vertices start in [`StretchMap::maps`] (among
+    /// the wide maps when `wide`).
     map: u32,
+    wide: bool,
     /// Where its refined nodes' peaks start in [`StretchMap::peaks`].
     peaks: u32,
 }
@@ -156,6 +159,23 @@ struct Skeleton<'a, const D: usize> {
 
 /// A skeleton edge: its two vertices and its least separation.
 type SkeletonEdge = (u32, u32, f64);
+
+/// A skeleton edge's least separation, worked out when asked for.
+#[derive(Clone, Copy)]
+enum Least<const D: usize> {
+    /// From the moving finger's segment (the last two) to the fixed one.
+    Segment(Point<D>, Point<D>, Point<D>),
+    Value(f64),
+}
+
+impl<const D: usize> Least<D> {
+    fn value(self) -> f64 {
+        match self {
+            Least::Segment(p, a, b) => distance(p, closest_on_segment(p, a, b)),
+            Least::Value(w) => w,
+        }
+    }
+}
 
 impl<'a, const D: usize> Skeleton<'a, D> {
     fn of_node<F: FreeSpace<D>>(space: &'a F, lo: usize, hi: usize) -> Self {
@@ -206,36 +226,40 @@ impl<'a, const D: usize> Skeleton<'a, D> {
     /// is non-decreasing from it along the edge (then the edge's weight is
     /// that end's separation). Swap edges of a diagonal node join (p, q)
     /// and (q, p) at their common separation.
-    fn for_each_edge(&self, mut visit: impl FnMut(usize, usize, bool, bool, &dyn Fn() -> f64)) {
+    fn for_each_edge(&self, mut visit: impl FnMut(usize, usize, bool, bool, Least<D>)) {
         for &[p, p2] in self.ea {
             let (p, p2) = (p as usize, p2 as usize);
-            let d = sub(self.va[p2], self.va[p]);
+            let (a0, a1) = (self.va[p], self.va[p2]);
+            let d = sub(a1, a0);
             for (q, &b) in self.vb.iter().enumerate() {
-                let up0 = dot(d, sub(self.va[p], b)) >= 0.0;
-                let up1 = dot(d, sub(b, self.va[p2])) >= 0.0;
-                let (va, p0, p1) = (self.va, p, p2);
-                visit(self.index(p, q), self.index(p2, q), up0, up1, &move || {
-                    distance(b, closest_on_segment(b, va[p0], va[p1]))
-                });
+                let up0 = dot(d, sub(a0, b)) >= 0.0;
+                let up1 = dot(d, sub(b, a1)) >= 0.0;
+                let least = Least::Segment(b, a0, a1);
+                visit(self.index(p, q), self.index(p2, q), up0, up1, least);
             }
         }
         for &[q, q2] in self.eb {
             let (q, q2) = (q as usize, q2 as usize);
-            let d = sub(self.vb[q2], self.vb[q]);
+            let (b0, b1) = (self.vb[q], self.vb[q2]);
+            let d = sub(b1, b0);
             for (p, &a) in self.va.iter().enumerate() {
-                let up0 = dot(d, sub(self.vb[q], a)) >= 0.0;
-                let up1 = dot(d, sub(a, self.vb[q2])) >= 0.0;
-                let (vb, q0, q1) = (self.vb, q, q2);
-                visit(self.index(p, q), self.index(p, q2), up0, up1, &move || {
-                    distance(a, closest_on_segment(a, vb[q0], vb[q1]))
-                });
+                let up0 = dot(d, sub(b0, a)) >= 0.0;
+                let up1 = dot(d, sub(a, b1)) >= 0.0;
+                let least = Least::Segment(a, b0, b1);
+                visit(self.index(p, q), self.index(p, q2), up0, up1, least);
             }
         }
         if self.diagonal {
             for p in 0..self.va.len() {
                 for q in p + 1..self.va.len() {
                     let w = distance(self.va[p], self.va[q]);
-                    visit(self.index(p, q), self.index(q, p), true, true, &move || w);
+                    visit(
+                        self.index(p, q),
+                        self.index(q, p),
+                        true,
+                        true,
+                        Least::Value(w),
+                    );
                 }
             }
         }
@@ -247,44 +271,34 @@ impl<'a, const D: usize> Skeleton<'a, D> {
     /// raises the key, never lowers the separation, and ends at one.
     /// Written to `out`, with `has_up` as scratch.
     fn local_maxima(&self, f: &[f64], has_up: &mut Vec<bool>, out: &mut Vec<usize>) {
-        // The edges of `for_each_edge` with the same tests, written out:
-        // this runs on every node and every portal face. An edge between
-        // two vertices already known not to be maxima is skipped.
-        let key_above = |u: usize, v: usize| f[u] > f[v] || (f[u] == f[v] && u > v);
+        // The edges of `for_each_edge` with the same tests, written out
+        // without branches: this runs on every node and every portal face.
+        // Of two distinct vertices exactly one has the greater key.
         has_up.clear();
         has_up.resize(self.len(), false);
         let mark = |u: usize, v: usize, up0: bool, up1: bool, has_up: &mut Vec<bool>| {
-            if up0 && key_above(v, u) {
-                has_up[u] = true;
-            }
-            if up1 && key_above(u, v) {
-                has_up[v] = true;
-            }
+            let v_above = (f[v] > f[u]) | ((f[v] == f[u]) & (v > u));
+            has_up[u] |= up0 & v_above;
+            has_up[v] |= up1 & !v_above;
         };
         for &[p, p2] in self.ea {
             let (p, p2) = (p as usize, p2 as usize);
-            let d = sub(self.va[p2], self.va[p]);
+            let (a0, a1) = (self.va[p], self.va[p2]);
+            let d = sub(a1, a0);
             for (q, &b) in self.vb.iter().enumerate() {
-                let (u, v) = (self.index(p, q), self.index(p2, q));
-                if has_up[u] && has_up[v] {
-                    continue;
-                }
-                let up0 = dot(d, sub(self.va[p], b)) >= 0.0;
-                let up1 = dot(d, sub(b, self.va[p2])) >= 0.0;
-                mark(u, v, up0, up1, has_up);
+                let up0 = dot(d, sub(a0, b)) >= 0.0;
+                let up1 = dot(d, sub(b, a1)) >= 0.0;
+                mark(self.index(p, q), self.index(p2, q), up0, up1, has_up);
             }
         }
         for &[q, q2] in self.eb {
             let (q, q2) = (q as usize, q2 as usize);
-            let d = sub(self.vb[q2], self.vb[q]);
+            let (b0, b1) = (self.vb[q], self.vb[q2]);
+            let d = sub(b1, b0);
             for (p, &a) in self.va.iter().enumerate() {
-                let (u, v) = (self.index(p, q), self.index(p, q2));
-                if has_up[u] && has_up[v] {
-                    continue;
-                }
-                let up0 = dot(d, sub(self.vb[q], a)) >= 0.0;
-                let up1 = dot(d, sub(a, self.vb[q2])) >= 0.0;
-                mark(u, v, up0, up1, has_up);
+                let up0 = dot(d, sub(b0, a)) >= 0.0;
+                let up1 = dot(d, sub(a, b1)) >= 0.0;
+                mark(self.index(p, q), self.index(p, q2), up0, up1, has_up);
             }
         }
         if self.diagonal {
@@ -325,38 +339,48 @@ impl<'a, const D: usize> Skeleton<'a, D> {
         // descending): weights and separations are distances, never −0 or
         // NaN, so their bits order like the values and the orders are those
         // of `total_cmp`.
-        let mut keys: Vec<u128> = Vec::new();
-        self.for_each_edge(|u, v, _, _, w| {
-            let w = w();
+        let Scratch {
+            keys,
+            order,
+            sets,
+            top,
+            rec,
+            local,
+            ..
+        } = scratch;
+        keys.clear();
+        self.for_each_edge(|u, v, up0, _, w| {
+            // Along an edge where the separation does not decrease from u,
+            // the closest point is u's end exactly: `w.value()` would give f[u]
+            // bit for bit.
+            let w = if up0 { f[u] } else { w.value() };
             debug_assert!(w.is_sign_positive() && !w.is_nan());
             keys.push(((!w.to_bits()) as u128) << 64 | (u as u128) << 32 | v as u128)
         });
         keys.sort_unstable();
-        let edges: Vec<SkeletonEdge> = keys
-            .iter()
-            .map(|&k| {
-                (
-                    ((k >> 32) as u32),
-                    k as u32,
-                    f64::from_bits(!((k >> 64) as u64)),
-                )
-            })
-            .collect();
+        let edge = |k: u128| -> SkeletonEdge {
+            (
+                ((k >> 32) as u32),
+                k as u32,
+                f64::from_bits(!((k >> 64) as u64)),
+            )
+        };
         // Both orders are total (ties only between equal items): unstable
         // sorts give the stable order.
-        let mut order: Vec<u128> = (0..n)
-            .map(|v| !((f[v].to_bits() as u128) << 64 | v as u128))
-            .collect();
+        order.clear();
+        order.extend((0..n).map(|v| !((f[v].to_bits() as u128) << 64 | v as u128)));
         order.sort_unstable();
-        let order: Vec<usize> = order.iter().map(|&k| !k as u64 as usize).collect();
+        let vertex = |k: u128| !k as u64 as usize;
         let above = |u: usize, v: usize| f[u] > f[v] || (f[u] == f[v] && u > v);
-        let mut sets = DisjointSets::new(n);
+        sets.reset(n);
         // The highest vertex of each set, at its root.
-        let mut top: Vec<u32> = (0..n as u32).collect();
-        let mut rec = vec![NONE; n];
+        top.clear();
+        top.extend(0..n as u32);
+        rec.clear();
+        rec.resize(n, NONE);
         let mut saddles = Vec::new();
         let mut next = 0;
-        let mut merge = |e: &SkeletonEdge, sets: &mut DisjointSets, top: &mut Vec<u32>| {
+        let mut merge = |e: SkeletonEdge, sets: &mut DisjointSets, top: &mut Vec<u32>| {
             let (ru, rv) = (sets.find(e.0 as usize), sets.find(e.1 as usize));
             if ru == rv {
                 return;
@@ -369,21 +393,24 @@ impl<'a, const D: usize> Skeleton<'a, D> {
             let (keep, _) = sets.union(ru, rv).expect("two sets");
             top[keep] = hi as u32;
         };
-        for &v in &order {
-            while next < edges.len() && edges[next].2 >= f[v] {
-                merge(&edges[next], &mut sets, &mut top);
+        for &k in order.iter() {
+            let v = vertex(k);
+            while next < keys.len() && edge(keys[next]).2 >= f[v] {
+                merge(edge(keys[next]), sets, top);
                 next += 1;
             }
             rec[v] = top[sets.find(v)];
         }
-        for e in &edges[next..] {
-            merge(e, &mut sets, &mut top);
+        for &k in &keys[next..] {
+            merge(edge(k), sets, top);
         }
         // Births (vertices heading their set when they entered), highest
         // first, numbered locally.
-        let mut local = vec![NONE; n];
+        local.clear();
+        local.resize(n, NONE);
         let mut births = Vec::new();
-        for &v in &order {
+        for &k in order.iter() {
+            let v = vertex(k);
             if rec[v] as usize == v {
                 local[v] = births.len() as u32;
                 births.push(v as u32);
@@ -495,12 +522,20 @@ fn portal_ring(n: usize) -> Vec<[u32; 2]> {
     }
 }
 
-/// Buffers reused across faces.
+/// Buffers reused across nodes and faces.
 #[derive(Default)]
 struct Scratch {
     f: Vec<f64>,
     has_up: Vec<bool>,
     maxima: Vec<usize>,
+    /// Skeleton edges as sort keys.
+    keys: Vec<u128>,
+    /// Skeleton vertices as sort keys.
+    order: Vec<u128>,
+    sets: DisjointSets,
+    top: Vec<u32>,
+    rec: Vec<u32>,
+    local: Vec<u32>,
 }
 
 /// The local maxima of the face skeleton of portal × cell, as (portal
@@ -573,10 +608,61 @@ struct NodeFacts {
     split: Option<SplitFacts>,
 }
 
+/// The local refined index of every skeleton vertex of a split node: a
+/// byte each for a node of at most 256 refined nodes.
+enum VertexMap {
+    Narrow(Vec<u8>),
+    Wide(Vec<u32>),
+}
+
+impl VertexMap {
+    /// The map of local indices `of_vertex`, below `refined`.
+    fn new(of_vertex: Vec<u32>, refined: usize) -> Self {
+        if refined <= 256 {
+            VertexMap::Narrow(of_vertex.iter().map(|&l| l as u8).collect())
+        } else {
+            VertexMap::Wide(of_vertex)
+        }
+    }
+}
+
+/// Every split node's [`VertexMap`], one after another.
+#[derive(Default)]
+struct VertexMaps {
+    narrow: Vec<u8>,
+    wide: Vec<u32>,
+}
+
+impl VertexMaps {
+    /// Appends `map`; returns where it starts and whether it is wide.
+    fn push(&mut self, map: &VertexMap) -> (u32, bool) {
+        match map {
+            VertexMap::Narrow(l) => {
+                self.narrow.extend_from_slice(l);
+                ((self.narrow.len() - l.len()) as u32, false)
+            }
+            VertexMap::Wide(l) => {
+                self.wide.extend_from_slice(l);
+                ((self.wide.len() - l.len()) as u32, true)
+            }
+        }
+    }
+
+    /// Entry `v` of the map starting at `at`.
+    fn get(&self, at: u32, wide: bool, v: usize) -> u32 {
+        let i = at as usize + v;
+        if wide {
+            self.wide[i]
+        } else {
+            u32::from(self.narrow[i])
+        }
+    }
+}
+
 /// What a split node keeps: the local index of every vertex, the saddles,
 /// and the peak (separation, vertex) of each refined node.
 struct SplitFacts {
-    of_vertex: Vec<u32>,
+    of_vertex: VertexMap,
     saddles: Vec<SkeletonEdge>,
     peaks: Vec<(f64, u32)>,
 }
@@ -621,7 +707,7 @@ impl<const D: usize> StretchMap<D> {
                             .map(|&v| (local.f[v as usize], v))
                             .collect();
                         SplitFacts {
-                            of_vertex: local.of_vertex,
+                            of_vertex: VertexMap::new(local.of_vertex, local.births.len()),
                             saddles: local.saddles,
                             peaks,
                         }
@@ -635,7 +721,7 @@ impl<const D: usize> StretchMap<D> {
             })
             .collect();
         let mut split = Vec::new();
-        let mut maps = Vec::new();
+        let mut maps = VertexMaps::default();
         let mut peaks = Vec::new();
         let mut next = n_nodes as u32;
         for nf in &facts {
@@ -645,22 +731,28 @@ impl<const D: usize> StretchMap<D> {
                 ..
             }) = &nf.split
             {
+                let (at, wide) = maps.push(map);
                 split.push(Split {
                     node: nf.node,
                     base: next,
-                    map: maps.len() as u32,
+                    map: at,
+                    wide,
                     peaks: peaks.len() as u32,
                 });
-                maps.extend_from_slice(map);
                 peaks.extend_from_slice(node_peaks);
                 next += node_peaks.len() as u32 - 1;
             }
         }
         let total = next as usize;
         let target = total as u32;
-        let mut split_bits = vec![0u64; n_nodes.div_ceil(64)];
+        let mut split_bits = vec![(0u64, 0u32); n_nodes.div_ceil(64)];
         for sp in &split {
-            split_bits[sp.node as usize / 64] |= 1 << (sp.node % 64);
+            split_bits[sp.node as usize / 64].0 |= 1 << (sp.node % 64);
+        }
+        let mut before = 0;
+        for word in &mut split_bits {
+            word.1 = before;
+            before += word.0.count_ones();
         }
         let mut map = StretchMap {
             split,
@@ -764,13 +856,18 @@ impl<const D: usize> StretchMap<D> {
     }
 
     fn split_of(&self, node: usize) -> Option<&Split> {
-        if self.split_bits[node / 64] & 1 << (node % 64) == 0 {
+        let (bits, before) = self.split_bits[node / 64];
+        let bit = 1u64 << (node % 64);
+        if bits & bit == 0 {
             return None;
         }
-        self.split
-            .binary_search_by_key(&(node as u32), |s| s.node)
-            .ok()
-            .map(|i| &self.split[i])
+        let at = before + (bits & (bit - 1)).count_ones();
+        Some(&self.split[at as usize])
+    }
+
+    /// The local refined index of skeleton vertex `v` of split node `s`.
+    fn local_of(&self, s: &Split, v: usize) -> u32 {
+        self.maps.get(s.map, s.wide, v)
     }
 
     /// The refined node of a skeleton vertex.
@@ -778,7 +875,7 @@ impl<const D: usize> StretchMap<D> {
         match self.split_of(node) {
             None => node as u32,
             Some(s) => {
-                let l = self.maps[s.map as usize + v];
+                let l = self.local_of(s, v);
                 if l == 0 {
                     node as u32
                 } else {
@@ -817,7 +914,7 @@ impl<const D: usize> StretchMap<D> {
     ) -> u32 {
         let (p, q) = ascend(space, ca, a, cb, b);
         let v = node_vertex(space, ca, p, cb, q);
-        match self.maps[split.map as usize + v] {
+        match self.local_of(split, v) {
             0 => split.node,
             l => split.base + l - 1,
         }
@@ -1386,7 +1483,7 @@ impl<const D: usize, F: FreeSpace<D>> Walk<'_, D, F> {
         let mut adjacent: Vec<Vec<u32>> = vec![Vec::new(); n];
         let level = self.level;
         s.for_each_edge(|u, v, _, _, w| {
-            if w() >= level {
+            if w.value() >= level {
                 adjacent[u].push(v as u32);
                 adjacent[v].push(u as u32);
             }
@@ -1510,6 +1607,30 @@ mod tests {
         assert_eq!(sigma[4], f64::NEG_INFINITY);
         assert!(root[0] != root[1] && root[1] != root[2] && root[0] != root[2]);
         assert_eq!(root[3], root[4]);
+    }
+
+    /// Narrow and wide vertex maps, one after another, give back every
+    /// local index; a node of 257 refined nodes is stored wide.
+    #[test]
+    fn vertex_maps_give_back_every_local_index() {
+        let mut maps = VertexMaps::default();
+        let lists: Vec<(Vec<u32>, usize)> = vec![
+            ((0..40).map(|v| v % 3).collect(), 3),
+            ((0..600).map(|v| (v * 7) % 257).collect(), 257),
+            ((0..300).map(|v| 255 - v % 256).collect(), 256),
+            ((0..5).collect(), 300),
+        ];
+        let mut stored = Vec::new();
+        for (of_vertex, refined) in &lists {
+            let map = VertexMap::new(of_vertex.clone(), *refined);
+            assert_eq!(matches!(map, VertexMap::Wide(_)), *refined > 256);
+            stored.push(maps.push(&map));
+        }
+        for ((of_vertex, _), &(at, wide)) in lists.iter().zip(&stored) {
+            for (v, &l) in of_vertex.iter().enumerate() {
+                assert_eq!(maps.get(at, wide, v), l);
+            }
+        }
     }
 
     /// The local maxima by the definition: every skeleton edge of

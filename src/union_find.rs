@@ -6,7 +6,7 @@
 //! (for the same final partition). Paths are halved on every `find`.
 
 /// A partition of `0..n` into disjoint sets.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct DisjointSets {
     parent: Vec<u32>,
 }
@@ -21,6 +21,16 @@ impl DisjointSets {
         DisjointSets {
             parent: (0..n as u32).collect(),
         }
+    }
+
+    /// Makes `self` `n` singletons again, keeping its allocation.
+    ///
+    /// # Panics
+    /// When `n` exceeds `u32::MAX`.
+    pub fn reset(&mut self, n: usize) {
+        assert!(n <= u32::MAX as usize, "too many elements for 32-bit sets");
+        self.parent.clear();
+        self.parent.extend(0..n as u32);
     }
 
     /// Number of elements.
