@@ -273,13 +273,13 @@ impl<'a, const D: usize> Skeleton<'a, D> {
     fn local_maxima(&self, f: &[f64], has_up: &mut Vec<bool>, out: &mut Vec<usize>) {
         // The edges of `for_each_edge` with the same tests, written out
         // without branches: this runs on every node and every portal face.
-        // Of two distinct vertices exactly one has the greater key.
         has_up.clear();
         has_up.resize(self.len(), false);
         let mark = |u: usize, v: usize, up0: bool, up1: bool, has_up: &mut Vec<bool>| {
             let v_above = (f[v] > f[u]) | ((f[v] == f[u]) & (v > u));
+            let u_above = (f[u] > f[v]) | ((f[u] == f[v]) & (u > v));
             has_up[u] |= up0 & v_above;
-            has_up[v] |= up1 & !v_above;
+            has_up[v] |= up1 & u_above;
         };
         for &[p, p2] in self.ea {
             let (p, p2) = (p as usize, p2 as usize);
@@ -351,8 +351,9 @@ impl<'a, const D: usize> Skeleton<'a, D> {
         keys.clear();
         self.for_each_edge(|u, v, up0, _, w| {
             // Along an edge where the separation does not decrease from u,
-            // the closest point is u's end exactly: `w.value()` would give f[u]
-            // bit for bit.
+            // the closest point is u's end exactly: `w.value()` would give
+            // f[u] bit for bit (where the segment's squared length is finite;
+            // past that its projection is NaN and `w.value()` 0).
             let w = if up0 { f[u] } else { w.value() };
             debug_assert!(w.is_sign_positive() && !w.is_nan());
             keys.push(((!w.to_bits()) as u128) << 64 | (u as u128) << 32 | v as u128)
@@ -1646,8 +1647,8 @@ mod tests {
     }
 
     /// Random point sets with every pair joined (and grids, with ties of
-    /// separation), as both kinds of node: the written-out local maxima
-    /// are those of the definition.
+    /// separation; some with loops), as both kinds of node: the
+    /// written-out local maxima are those of the definition.
     #[test]
     fn local_maxima_match_their_definition() {
         use rand::{Rng, SeedableRng};
@@ -1669,9 +1670,13 @@ mod tests {
                     .collect()
             };
             let (va, vb) = (cell(2 + trial % 6), cell(1 + trial % 5));
+            // Some with an edge from each vertex to itself, which joins no
+            // two vertices.
+            let loops = trial % 4 == 1;
             let all_pairs = |n: usize| -> Vec<[u32; 2]> {
+                let from = |i| if loops { i } else { i + 1 };
                 (0..n as u32)
-                    .flat_map(|i| (i + 1..n as u32).map(move |j| [i, j]))
+                    .flat_map(|i| (from(i)..n as u32).map(move |j| [i, j]))
                     .collect()
             };
             let (ea, eb) = (all_pairs(va.len()), all_pairs(vb.len()));
