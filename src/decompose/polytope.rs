@@ -783,25 +783,50 @@ pub fn closest_features(a: &Features, b: &Features) -> Closest<3> {
         return nearest;
     }
     let scale = scale(a, b);
-    let hulls = nearest_in_hulls(
-        &a.vertices,
-        &b.vertices,
-        (nearest.on_first, nearest.on_second),
-    );
-    // Any direction gives valid bounds; the hulls' nearest pair's the
-    // tightest.
-    let unit = |c: &Closest<3>| {
-        let d = sub(c.on_first, c.on_second);
-        (c.distance > 0.0 && c.distance.is_finite()).then(|| d.map(|x| x / c.distance))
-    };
-    let towards_a = unit(&hulls)
-        .or_else(|| unit(&nearest))
-        .unwrap_or([1.0, 0.0, 0.0]);
+    let towards_a = slab_direction(a, b, &nearest);
     let margin = SLAB_MARGIN * scale + a.flatness + b.flatness;
     SLAB.with_borrow_mut(|slab| {
         slab.fill(a, b, towards_a);
         nearest_pair(a, b, nearest, ROUNDING * scale, slab, margin)
     })
+}
+
+/// Whether [`closest_features`]`(a, b).distance <= reach`, given a
+/// `slack` not below `reach` such that a distance above `slack` is above
+/// `reach` by far more than the rounding of either. Without trying feature
+/// pairs when the nearest vertex pair is within reach (then so is the
+/// closest pair), or when the slab of [`closest_features`] is wider than
+/// `slack` (every pair of features is at least that far apart).
+pub fn features_within(a: &Features, b: &Features, reach: f64, slack: f64) -> bool {
+    let nearest = closest_vertices(&a.vertices, &b.vertices);
+    if nearest.distance <= reach {
+        return true;
+    }
+    let towards_a = slab_direction(a, b, &nearest);
+    let wide = SLAB.with_borrow_mut(|slab| {
+        slab.fill(a, b, towards_a);
+        slab.gap > slack
+    });
+    !wide && closest_features(a, b).distance <= reach
+}
+
+/// The unit direction from `b` towards `a` of the nearest pair of their
+/// vertex hulls (by GJK from the nearest vertex pair `nearest`), else of
+/// `nearest`, else the x axis. Any direction gives a valid slab; this one
+/// the tightest.
+fn slab_direction(a: &Features, b: &Features, nearest: &Closest<3>) -> P3 {
+    let hulls = nearest_in_hulls(
+        &a.vertices,
+        &b.vertices,
+        (nearest.on_first, nearest.on_second),
+    );
+    let unit = |c: &Closest<3>| {
+        let d = sub(c.on_first, c.on_second);
+        (c.distance > 0.0 && c.distance.is_finite()).then(|| d.map(|x| x / c.distance))
+    };
+    unit(&hulls)
+        .or_else(|| unit(nearest))
+        .unwrap_or([1.0, 0.0, 0.0])
 }
 
 /// The nearest of `start` and the candidate pairs of [`closest_features`],
@@ -1197,6 +1222,47 @@ mod tests {
         // it never does).
         let skipped = SLAB_SKIPS.with(|n| n.get());
         assert!(skipped > 10_000, "{skipped}");
+    }
+
+    #[test]
+    fn features_within_reach_as_the_closest_pair_says() {
+        // Random polytopes and faces of them as polygons (as walls are),
+        // apart, touching and overlapping, against reaches around their
+        // distance (none within the slack below it): the answer is the
+        // closest pair's.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(16);
+        let tol = 1e-9;
+        let (mut checked, mut beyond) = (0, 0);
+        for trial in 0..300 {
+            let [(pa, planes_a, a), (pb, planes_b, b)] = random_pair(&mut rng, trial);
+            let fa = &pa.faces[trial % pa.faces.len()];
+            let fb = &pb.faces[trial % pb.faces.len()];
+            let wa = Features::of_polygon(&fa.points, fa.normal(&planes_a));
+            let wb = Features::of_polygon(&fb.points, fb.normal(&planes_b));
+            for (x, y) in [(&a, &b), (&wa, &wb), (&wa, &b), (&wb, &a)] {
+                let d = closest_features(x, y).distance;
+                for reach in [
+                    d,
+                    d * (1.0 - 1e-6),
+                    d - 2.0 * tol,
+                    d * rng.random_range(0.0..1.0),
+                    d * rng.random_range(1.0..2.0),
+                    -1.0,
+                ] {
+                    let slack = reach + tol;
+                    let got = features_within(x, y, reach, slack);
+                    assert_eq!(
+                        got,
+                        d <= reach,
+                        "trial {trial}, reach {reach}, distance {d}"
+                    );
+                    checked += 1;
+                    beyond += usize::from(d > slack);
+                }
+            }
+        }
+        assert!(checked > 5000 && beyond > 1000, "{checked} {beyond}");
     }
 
     #[test]

@@ -11,7 +11,8 @@ use std::collections::BTreeMap;
 
 use crate::decompose::partition::{autopartition, covered_by, merge_leaves, LeafPortal};
 use crate::decompose::polytope::{
-    area, closest_features, planar_hull, polygon_normal, Features, Plane, Polytope, P3,
+    area, closest_features, features_within, planar_hull, polygon_normal, Features, Plane,
+    Polytope, P3,
 };
 use crate::free_space::{CellTable, FreeSpace, Portal, ZOrder};
 use crate::geometry::{dot, Aabb, Closest, Point};
@@ -460,13 +461,13 @@ impl FreeSpace<3> for SpatialFreeSpace {
     }
 
     fn walls_within(&self, a: usize, b: usize, reach: f64) -> bool {
-        // Walls whose boxes are farther apart than reach by more than the
-        // tolerance (far above the rounding of either distance) cannot be
-        // within reach; the first pair within it answers.
+        // Walls whose boxes, or slab, are farther apart than reach by more
+        // than the tolerance (far above the rounding of either distance)
+        // cannot be within reach; the first pair within it answers.
         let slack = reach + self.table.tolerance();
         self.walls[a].iter().any(|p| {
             self.walls[b].iter().any(|q| {
-                p.bounds().distance(q.bounds()) <= slack && closest_features(p, q).distance <= reach
+                p.bounds().distance(q.bounds()) <= slack && features_within(p, q, reach, slack)
             })
         })
     }
