@@ -200,12 +200,7 @@ impl<'a, const D: usize> Skeleton<'a, D> {
         p * self.vb.len() + q
     }
 
-    fn f(&self, v: usize) -> f64 {
-        let (p, q) = self.split(v);
-        distance(self.va[p], self.vb[q])
-    }
-
-    /// [`Self::f`] of every vertex, in vertex order, into `out`.
+    /// The separation at every vertex, in vertex order, into `out`.
     fn separations_into(&self, out: &mut Vec<f64>) {
         out.clear();
         out.reserve(self.len());
@@ -857,13 +852,14 @@ impl<const D: usize> StretchMap<D> {
     }
 
     fn split_of(&self, node: usize) -> Option<&Split> {
+        self.split_index(node).map(|i| &self.split[i])
+    }
+
+    /// Where `node` is in `split`, if it is split.
+    fn split_index(&self, node: usize) -> Option<usize> {
         let (bits, before) = self.split_bits[node / 64];
         let bit = 1u64 << (node % 64);
-        if bits & bit == 0 {
-            return None;
-        }
-        let at = before + (bits & (bit - 1)).count_ones();
-        Some(&self.split[at as usize])
+        (bits & bit != 0).then(|| (before + (bits & (bit - 1)).count_ones()) as usize)
     }
 
     /// The local refined index of skeleton vertex `v` of split node `s`.
@@ -937,38 +933,36 @@ impl<const D: usize> StretchMap<D> {
         let tie = space.tolerance();
         let this = &*self;
         // The peak of every refined node: (node, peak separation, vertex).
+        // Kept only where wider than σ*: the others hold no caged placement.
         let peaks: Vec<(u32, f64, u32, u32)> = (0..m)
             .into_par_iter()
             .flat_map_iter(|hi| {
-                (0..=hi).flat_map(move |lo| {
+                let (mut f, mut out) = (Vec::new(), Vec::new());
+                for lo in 0..=hi {
                     let node = node_index(lo, hi);
-                    let s = Skeleton::of_node(space, lo, hi);
-                    let out: Vec<(u32, f64, u32, u32)> = if let Some(sp) = this.split_of(node) {
-                        let count = this
+                    if let Some(i) = this.split_index(node) {
+                        let from = this.split[i].peaks as usize;
+                        let to = this
                             .split
-                            .get(this.split.partition_point(|x| x.node <= node as u32))
-                            .map_or(this.peaks.len(), |next| next.peaks as usize)
-                            - sp.peaks as usize;
-                        (0..count)
-                            .map(|l| {
-                                let (f, v) = this.peaks[sp.peaks as usize + l];
-                                (this.refined(node, l as u32), f, v, node as u32)
-                            })
-                            .collect()
+                            .get(i + 1)
+                            .map_or(this.peaks.len(), |next| next.peaks as usize);
+                        for (l, &(f, v)) in this.peaks[from..to].iter().enumerate() {
+                            out.push((this.refined(node, l as u32), f, v, node as u32));
+                        }
                     } else {
-                        (0..s.len())
-                            .map(|v| (s.f(v), v))
-                            .max_by(|x, y| x.0.total_cmp(&y.0).then(y.1.cmp(&x.1)))
-                            .map(|(f, v)| (node as u32, f, v as u32, node as u32))
-                            .into_iter()
-                            .collect()
-                    };
-                    out
-                })
-            })
-            .filter(|&(r, f, _, _)| {
-                let sigma = this.sigma[r as usize];
-                f > sigma + tie
+                        // The widest vertex, the first of equals.
+                        Skeleton::of_node(space, lo, hi).separations_into(&mut f);
+                        let top = f
+                            .iter()
+                            .enumerate()
+                            .max_by(|x, y| x.1.total_cmp(y.1).then(y.0.cmp(&x.0)));
+                        if let Some((v, &w)) = top {
+                            out.push((node as u32, w, v as u32, node as u32));
+                        }
+                    }
+                }
+                out.retain(|&(r, f, _, _)| f > this.sigma[r as usize] + tie);
+                out
             })
             .collect();
         // Group by root: the widest peak and the member nodes.
@@ -1688,7 +1682,8 @@ mod tests {
                     eb: if diagonal { &ea } else { &eb },
                     diagonal,
                 };
-                let f: Vec<f64> = (0..s.len()).map(|v| s.f(v)).collect();
+                let mut f = Vec::new();
+                s.separations_into(&mut f);
                 let (mut has_up, mut got) = (Vec::new(), Vec::new());
                 s.local_maxima(&f, &mut has_up, &mut got);
                 assert_eq!(got, maxima_by_definition(&s, &f), "trial {trial}");
