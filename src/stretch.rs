@@ -146,6 +146,17 @@ struct Split {
     peaks: u32,
 }
 
+impl Split {
+    /// The refined id of its local refined node `l`.
+    fn refined(&self, l: u32) -> u32 {
+        if l == 0 {
+            self.node
+        } else {
+            self.base + l - 1
+        }
+    }
+}
+
 /// A node's skeleton: vertex (p, q) is the p-th vertex of the first cell
 /// (lower index) and the q-th of the second, numbered `p * kb + q`.
 struct Skeleton<'a, const D: usize> {
@@ -847,8 +858,7 @@ impl<const D: usize> StretchMap<D> {
         if l == 0 {
             return node as u32;
         }
-        let s = self.split_of(node).expect("a split node");
-        s.base + l - 1
+        self.split_of(node).expect("a split node").refined(l)
     }
 
     fn split_of(&self, node: usize) -> Option<&Split> {
@@ -869,17 +879,8 @@ impl<const D: usize> StretchMap<D> {
 
     /// The refined node of a skeleton vertex.
     fn refined_of_vertex(&self, node: usize, v: usize) -> u32 {
-        match self.split_of(node) {
-            None => node as u32,
-            Some(s) => {
-                let l = self.local_of(s, v);
-                if l == 0 {
-                    node as u32
-                } else {
-                    s.base + l - 1
-                }
-            }
-        }
+        self.split_of(node)
+            .map_or(node as u32, |s| s.refined(self.local_of(s, v)))
     }
 
     /// The refined node holding placement (a in `ca`, b in `cb`) after the
@@ -911,10 +912,7 @@ impl<const D: usize> StretchMap<D> {
     ) -> u32 {
         let (p, q) = ascend(space, ca, a, cb, b);
         let v = node_vertex(space, ca, p, cb, q);
-        match self.local_of(split, v) {
-            0 => split.node,
-            l => split.base + l - 1,
-        }
+        split.refined(self.local_of(split, v))
     }
 
     /// The node of a refined id and its local index.
@@ -941,13 +939,14 @@ impl<const D: usize> StretchMap<D> {
                 for lo in 0..=hi {
                     let node = node_index(lo, hi);
                     if let Some(i) = this.split_index(node) {
-                        let from = this.split[i].peaks as usize;
+                        let sp = &this.split[i];
+                        let from = sp.peaks as usize;
                         let to = this
                             .split
                             .get(i + 1)
                             .map_or(this.peaks.len(), |next| next.peaks as usize);
                         for (l, &(f, v)) in this.peaks[from..to].iter().enumerate() {
-                            out.push((this.refined(node, l as u32), f, v, node as u32));
+                            out.push((sp.refined(l as u32), f, v, node as u32));
                         }
                     } else {
                         // The widest vertex, the first of equals.

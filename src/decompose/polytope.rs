@@ -782,13 +782,18 @@ pub fn closest_features(a: &Features, b: &Features) -> Closest<3> {
     if nearest.distance == 0.0 {
         return nearest;
     }
-    let scale = scale(a, b);
-    let towards_a = slab_direction(a, b, &nearest);
-    let margin = SLAB_MARGIN * scale + a.flatness + b.flatness;
     SLAB.with_borrow_mut(|slab| {
-        slab.fill(a, b, towards_a);
-        nearest_pair(a, b, nearest, ROUNDING * scale, slab, margin)
+        slab.fill(a, b, slab_direction(a, b, &nearest));
+        closest_in_slab(a, b, nearest, slab)
     })
+}
+
+/// [`closest_features`] from the nearest vertex pair `nearest` and the
+/// slab across [`slab_direction`], filled.
+fn closest_in_slab(a: &Features, b: &Features, nearest: Closest<3>, slab: &mut Slab) -> Closest<3> {
+    let scale = scale(a, b);
+    let margin = SLAB_MARGIN * scale + a.flatness + b.flatness;
+    nearest_pair(a, b, nearest, ROUNDING * scale, slab, margin)
 }
 
 /// Whether [`closest_features`]`(a, b).distance <= reach`, given a
@@ -802,12 +807,14 @@ pub fn features_within(a: &Features, b: &Features, reach: f64, slack: f64) -> bo
     if nearest.distance <= reach {
         return true;
     }
-    let towards_a = slab_direction(a, b, &nearest);
-    let wide = SLAB.with_borrow_mut(|slab| {
-        slab.fill(a, b, towards_a);
-        slab.gap > slack
-    });
-    !wide && closest_features(a, b).distance <= reach
+    if nearest.distance == 0.0 {
+        // Touching (the closest pair), and reach below 0.
+        return false;
+    }
+    SLAB.with_borrow_mut(|slab| {
+        slab.fill(a, b, slab_direction(a, b, &nearest));
+        slab.gap <= slack && closest_in_slab(a, b, nearest, slab).distance <= reach
+    })
 }
 
 /// The unit direction from `b` towards `a` of the nearest pair of their
