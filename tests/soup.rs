@@ -511,3 +511,55 @@ fn round_fingers_grow_the_repaired_solid() {
         close(*g, *w);
     }
 }
+
+#[test]
+fn a_face_against_two_cells_lets_the_fingers_through() {
+    // A cell's face may lie against two cells, one across a rounding gap;
+    // probing only the face's centre and corners once found the other and
+    // missed that one, and the torus had a cage set of depth 5.8e-7 whose
+    // tightest placement x escapes: moving both fingers straight towards y
+    // keeps them outside the torus and closes them, so δ*(x) is at most
+    // max(|x|, δ*(y)) whatever the decomposition.
+    let s = solved_torus();
+    let x = Placement {
+        a: [
+            -0.721454120275124,
+            1.5695977824530963e-16,
+            -0.1435092079129258,
+        ],
+        b: [
+            -0.5808684013539442,
+            0.22740832016706755,
+            -0.11554386919045778,
+        ],
+    };
+    let towards = Placement {
+        a: [
+            -0.7003750915281569,
+            -2.142438619429088e-06,
+            -0.24947963365301695,
+        ],
+        b: [
+            -0.5698273152034214,
+            0.2253890915113009,
+            -0.24165587757678073,
+        ],
+    };
+    let at = |t: f64| Placement {
+        a: std::array::from_fn(|k| x.a[k] + t * (towards.a[k] - x.a[k])),
+        b: std::array::from_fn(|k| x.b[k] + t * (towards.b[k] - x.b[k])),
+    };
+    let y = at(0.02);
+    for k in 1..=2000 {
+        let p = at(0.02 * k as f64 / 2000.0);
+        assert!(!s.object.contains(p.a) && !s.object.contains(p.b), "{p:?}");
+    }
+    assert!(y.separation() < x.separation());
+    let (qx, qy) = (s.map.query(&x).unwrap(), s.map.query(&y).unwrap());
+    let tie = s.map.space().tolerance();
+    assert!(
+        qx.critical_distance <= x.separation().max(qy.critical_distance) + tie,
+        "{qx:?} at x against {qy:?} at y"
+    );
+    assert!(!qx.caged, "{qx:?}");
+}

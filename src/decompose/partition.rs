@@ -226,7 +226,7 @@ fn partition(
 
 /// The intersection of two convex coplanar polygons (`b` counter-clockwise
 /// about `normal_b`).
-fn intersect_coplanar(a: &[P3], b: &[P3], normal_b: P3, eps: f64) -> Vec<P3> {
+pub fn intersect_coplanar(a: &[P3], b: &[P3], normal_b: P3, eps: f64) -> Vec<P3> {
     let mut out = a.to_vec();
     let n = b.len();
     for i in 0..n {

@@ -9,10 +9,15 @@
 
 use std::collections::BTreeMap;
 
-use crate::decompose::partition::{autopartition, covered_by, merge_leaves, LeafPortal};
+use rstar::primitives::{GeomWithData, Rectangle};
+use rstar::{RTree, AABB};
+
+use crate::decompose::partition::{
+    autopartition, covered_by, intersect_coplanar, merge_leaves, LeafPortal,
+};
 use crate::decompose::polytope::{
-    area, closest_features, features_within, planar_hull, polygon_normal, Features, Plane,
-    Polytope, P3,
+    area, clip_polygon, closest_features, features_within, planar_hull, polygon_normal, Face,
+    Features, Plane, Polytope, P3,
 };
 use crate::free_space::{CellTable, FreeSpace, Portal, ZOrder};
 use crate::geometry::{dot, Aabb, Closest, Point};
@@ -244,8 +249,13 @@ fn gap_width(tolerance: f64) -> f64 {
 /// reaches another cell through free space shows a gap, and the face
 /// becomes a portal to that cell (its polygon the face itself, within the
 /// walk of the other cell, so an edge weight across it is within that walk
-/// of the exact one). A sealed cavity keeps its walls, since every probe
-/// from it enters the obstacle (walls thinner than the walk's steps aside).
+/// of the exact one). A face may also lie against several cells, only some
+/// of them across a gap, and the samples may all fall where it meets the
+/// others: so every face of a nearby cell that faces it within the gap
+/// width (`facing_region`) is probed as well, from its overlap with the
+/// face, and a probe reaching that cell makes the overlap a portal. A
+/// sealed cavity keeps its walls, since every probe from it enters the
+/// obstacle (walls thinner than the walk's steps aside).
 fn bridge_gaps(
     obstacle: &GrownPolyhedron,
     (cells, on_obstacle, facet_planes): (&[Polytope], &[Vec<f64>], usize),
@@ -255,11 +265,13 @@ fn bridge_gaps(
     tolerance: f64,
 ) -> usize {
     let boxes: Vec<Aabb<3>> = cells.iter().map(Polytope::bounds).collect();
+    let index = BoxIndex::new(&boxes);
     let mut pairs: std::collections::BTreeSet<(usize, usize)> = portals
         .iter()
         .map(|p| (p.cells[0].min(p.cells[1]), p.cells[0].max(p.cells[1])))
         .collect();
     let eps = 1e-10 * bounds.longest_side();
+    let gap = gap_width(tolerance);
     let covered = covered_area(cells, portals, polygons, planes, eps);
     let mut added = 0;
     for (c, cell) in cells.iter().enumerate() {
@@ -279,8 +291,17 @@ fn bridge_gaps(
             );
             let mut beyond: Vec<usize> = Vec::new();
             for s in samples {
-                if let Some(d) = probe(obstacle, cells, &boxes, planes, c, s, n, bounds, tolerance)
-                {
+                if let Some(d) = probe(
+                    obstacle,
+                    cells,
+                    &index,
+                    planes,
+                    (c, None),
+                    s,
+                    n,
+                    bounds,
+                    tolerance,
+                ) {
                     if !beyond.contains(&d) {
                         beyond.push(d);
                     }
@@ -293,21 +314,126 @@ fn bridge_gaps(
                     added += 1;
                 }
             }
+            let near = Aabb::of_points(face.points.iter().copied())
+                .expect("a face has points")
+                .expanded(gap);
+            for d in index.meeting(&near) {
+                if d == c || pairs.contains(&(c.min(d), c.max(d))) {
+                    continue;
+                }
+                for other in &cells[d].faces {
+                    let Some(region) = facing_region(face, other, planes, gap, eps) else {
+                        continue;
+                    };
+                    let reached = region_samples(&region).any(|s| {
+                        let from = (c, Some(d));
+                        probe(
+                            obstacle, cells, &index, planes, from, s, n, bounds, tolerance,
+                        ) == Some(d)
+                    });
+                    if reached {
+                        pairs.insert((c.min(d), c.max(d)));
+                        portals.push(Portal { cells: [c, d] });
+                        polygons.push(region);
+                        added += 1;
+                        break;
+                    }
+                }
+            }
         }
     }
     added
 }
 
+/// The cells' boxes in an R-tree.
+struct BoxIndex(RTree<GeomWithData<Rectangle<P3>, usize>>);
+
+impl BoxIndex {
+    fn new(boxes: &[Aabb<3>]) -> Self {
+        BoxIndex(RTree::bulk_load(
+            boxes
+                .iter()
+                .enumerate()
+                .map(|(c, b)| GeomWithData::new(Rectangle::from_corners(b.min, b.max), c))
+                .collect(),
+        ))
+    }
+
+    /// The cells whose boxes meet `b` (closed boxes), in no order.
+    fn meeting(&self, b: &Aabb<3>) -> impl Iterator<Item = usize> + '_ {
+        self.0
+            .locate_in_envelope_intersecting(&AABB::from_corners(b.min, b.max))
+            .map(|g| g.data)
+    }
+}
+
+/// The part of `face` (of one cell) that `other` (a face of another cell,
+/// turned towards it) overlaps within `gap`: `face` clipped to the prism
+/// over `other` along its normal and to the slab within `gap` of its plane,
+/// if that leaves a polygon of positive area.
+fn facing_region(
+    face: &Face,
+    other: &Face,
+    planes: &[Plane],
+    gap: f64,
+    eps: f64,
+) -> Option<Vec<P3>> {
+    let (n, m) = (face.normal(planes), other.normal(planes));
+    if dot(n, m) >= -(1.0 - 1e-8) || face.plane == other.plane {
+        return None;
+    }
+    let offset = dot(m, other.points[0]);
+    let near = Plane {
+        normal: m,
+        offset: offset + gap,
+    };
+    let far = Plane {
+        normal: m,
+        offset: offset - gap,
+    };
+    let mut region = clip_polygon(&face.points, &near, -1.0, eps);
+    if region.len() >= 3 {
+        region = clip_polygon(&region, &far, 1.0, eps);
+    }
+    if region.len() < 3 {
+        return None;
+    }
+    // `other` along its own normal onto the plane of `face`.
+    let shadow: Vec<P3> = other
+        .points
+        .iter()
+        .map(|&q| {
+            let t = (planes[face.plane].signed(q)) / dot(planes[face.plane].normal, m);
+            std::array::from_fn(|i| q[i] - t * m[i])
+        })
+        .collect();
+    let region = intersect_coplanar(&region, &shadow, m, eps);
+    (region.len() >= 3 && area(&region) > eps * eps * 1e3).then_some(region)
+}
+
+/// A polygon's centroid, then the points halfway from it to each corner.
+fn region_samples(points: &[P3]) -> impl Iterator<Item = P3> + '_ {
+    let k = points.len() as f64;
+    let centroid: P3 = std::array::from_fn(|i| points.iter().map(|p| p[i]).sum::<f64>() / k);
+    std::iter::once(centroid).chain(
+        points
+            .iter()
+            .map(move |p| std::array::from_fn(|i| 0.5 * (p[i] + centroid[i]))),
+    )
+}
+
 /// Walks from `start` on a face of cell `from` along its outward normal `n`:
 /// the first other cell reached through free space, or `None` when the walk
-/// enters the obstacle, leaves the box, or reaches no cell.
+/// enters the obstacle, leaves the box, or reaches no cell. With `want`, a
+/// walk that reaches another cell first ends there before the obstacle is
+/// tested (so `== Some(want)` answers as without it, sooner).
 #[allow(clippy::too_many_arguments)]
 fn probe(
     obstacle: &GrownPolyhedron,
     cells: &[Polytope],
-    boxes: &[Aabb<3>],
+    index: &BoxIndex,
     planes: &[Plane],
-    from: usize,
+    (from, want): (usize, Option<usize>),
     start: P3,
     n: P3,
     bounds: &Aabb<3>,
@@ -318,12 +444,21 @@ fn probe(
         let h = tolerance * 10f64.powi(step);
         let at = |t: f64| -> P3 { std::array::from_fn(|i| start[i] + t * n[i]) };
         let q = at(h);
+        let hit = || {
+            index
+                .meeting(&Aabb { min: q, max: q })
+                .filter(|&d| d != from && cells[d].outside_by(q, planes) <= 0.0)
+                .min()
+        };
+        let early = want.and_then(|_| hit());
+        if early.is_some() && early != want {
+            return early;
+        }
         if !bounds.contains(q) || obstacle.contains(q) || obstacle.contains(at(0.5 * (last + h))) {
             return None;
         }
         last = h;
-        let hit = (0..cells.len())
-            .find(|&d| d != from && boxes[d].contains(q) && cells[d].outside_by(q, planes) <= 0.0);
+        let hit = if want.is_some() { early } else { hit() };
         if hit.is_some() {
             return hit;
         }
