@@ -271,12 +271,43 @@ impl<'a, const D: usize> Skeleton<'a, D> {
         }
     }
 
+    /// The first step of the ascent from vertex `v` (finger a to the vertex
+    /// of its set farthest along a − b, else b to the one farthest along
+    /// b − a), when it raises the separation; `None` at the ascent's end.
+    /// The step is a straight move in a convex set along which the
+    /// separation never decreases: a real motion whatever edges the
+    /// skeleton has. At a vertex with no skeleton edge going up it finds
+    /// edges the cell's edge list lacks (a sliver cell's faces thinner than
+    /// the partition's tolerance are dropped with their edges).
+    fn ascent_step(&self, f: &[f64], v: usize) -> Option<usize> {
+        let (p, q) = self.split(v);
+        let (a, b) = (self.va[p], self.vb[q]);
+        let (out_a, out_b) = (sub(a, b), sub(b, a));
+        let p2 = farthest(self.va, out_a);
+        let q2 = farthest(self.vb, out_b);
+        [
+            (dot(self.va[p2], out_a) > dot(a, out_a)).then(|| self.index(p2, q)),
+            (dot(self.vb[q2], out_b) > dot(b, out_b)).then(|| self.index(p, q2)),
+        ]
+        .into_iter()
+        .flatten()
+        .find(|&t| f[t] > f[v])
+    }
+
     /// The local maxima: vertices with no skeleton edge along which the
     /// separation is non-decreasing towards a vertex of greater key
-    /// (separation, then index). Following such edges from any vertex only
-    /// raises the key, never lowers the separation, and ends at one.
-    /// Written to `out`, with `has_up` as scratch.
-    fn local_maxima(&self, f: &[f64], has_up: &mut Vec<bool>, out: &mut Vec<usize>) {
+    /// (separation, then index), and at which the ascent ends. Following
+    /// such edges and ascent steps from any vertex only raises the key,
+    /// never lowers the separation, and ends at one. Written to `out`, the
+    /// ascent steps from the other vertices with no such edge to `climbs`,
+    /// with `has_up` as scratch.
+    fn local_maxima(
+        &self,
+        f: &[f64],
+        has_up: &mut Vec<bool>,
+        out: &mut Vec<usize>,
+        climbs: &mut Vec<(u32, u32)>,
+    ) {
         // The edges of `for_each_edge` with the same tests, written out
         // without branches: this runs on every node and every portal face.
         has_up.clear();
@@ -315,7 +346,13 @@ impl<'a, const D: usize> Skeleton<'a, D> {
             }
         }
         out.clear();
-        out.extend((0..self.len()).filter(|&v| !has_up[v]));
+        climbs.clear();
+        for v in (0..self.len()).filter(|&v| !has_up[v]) {
+            match self.ascent_step(f, v) {
+                Some(t) => climbs.push((v as u32, t as u32)),
+                None => out.push(v),
+            }
+        }
     }
 
     /// The refined nodes of the skeleton by a descending union–find.
@@ -329,7 +366,12 @@ impl<'a, const D: usize> Skeleton<'a, D> {
         let n = self.len();
         let mut f = std::mem::take(&mut scratch.f);
         self.separations_into(&mut f);
-        self.local_maxima(&f, &mut scratch.has_up, &mut scratch.maxima);
+        self.local_maxima(
+            &f,
+            &mut scratch.has_up,
+            &mut scratch.maxima,
+            &mut scratch.climbs,
+        );
         let maxima = &scratch.maxima;
         if maxima.len() <= 1 {
             let top = maxima.first().copied().unwrap_or(0);
@@ -352,6 +394,7 @@ impl<'a, const D: usize> Skeleton<'a, D> {
             top,
             rec,
             local,
+            climbs,
             ..
         } = scratch;
         keys.clear();
@@ -364,6 +407,11 @@ impl<'a, const D: usize> Skeleton<'a, D> {
             debug_assert!(w.is_sign_positive() && !w.is_nan());
             keys.push(((!w.to_bits()) as u128) << 64 | (u as u128) << 32 | v as u128)
         });
+        // An ascent step never lowers the separation: its weight is its
+        // start's.
+        keys.extend(climbs.iter().map(|&(u, v)| {
+            ((!f[u as usize].to_bits()) as u128) << 64 | (u as u128) << 32 | v as u128
+        }));
         keys.sort_unstable();
         let edge = |k: u128| -> SkeletonEdge {
             (
@@ -535,6 +583,8 @@ struct Scratch {
     f: Vec<f64>,
     has_up: Vec<bool>,
     maxima: Vec<usize>,
+    /// Ascent steps from vertices with no skeleton edge going up.
+    climbs: Vec<(u32, u32)>,
     /// Skeleton edges as sort keys.
     keys: Vec<u128>,
     /// Skeleton vertices as sort keys.
@@ -562,7 +612,12 @@ fn face_maxima<'s, const D: usize, F: FreeSpace<D>>(
         diagonal: false,
     };
     s.separations_into(&mut scratch.f);
-    s.local_maxima(&scratch.f, &mut scratch.has_up, &mut scratch.maxima);
+    s.local_maxima(
+        &scratch.f,
+        &mut scratch.has_up,
+        &mut scratch.maxima,
+        &mut scratch.climbs,
+    );
     let kb = s.vb.len();
     scratch.maxima.iter().map(move |&v| (v / kb, v % kb))
 }
@@ -1683,13 +1738,44 @@ mod tests {
                 };
                 let mut f = Vec::new();
                 s.separations_into(&mut f);
-                let (mut has_up, mut got) = (Vec::new(), Vec::new());
-                s.local_maxima(&f, &mut has_up, &mut got);
+                let (mut has_up, mut got, mut climbs) = (Vec::new(), Vec::new(), Vec::new());
+                s.local_maxima(&f, &mut has_up, &mut got, &mut climbs);
+                // With every vertex pair an edge, every ascent step is one.
+                assert!(climbs.is_empty(), "trial {trial}");
                 assert_eq!(got, maxima_by_definition(&s, &f), "trial {trial}");
                 split += usize::from(got.len() > 1);
             }
         }
         // Nodes with several maxima were among them.
         assert!(split > 20, "{split}");
+    }
+
+    #[test]
+    fn the_ascent_climbs_where_an_edge_is_missing() {
+        // Finger a at the origin, b in the triangle (1, 0), (3, 0), (1, 1)
+        // whose edge list has only its side (1, 0)–(1, 1), as a sliver
+        // cell's may lack sides: along the skeleton b at (1, 1) is a peak
+        // beside the true one at (3, 0), but b's straight move from (1, 1)
+        // to (3, 0) only widens the grasp, so the two are one refined node.
+        let va = [[0.0, 0.0, 0.0]];
+        let vb = [[1.0, 0.0, 0.0], [3.0, 0.0, 0.0], [1.0, 1.0, 0.0]];
+        let s = Skeleton {
+            va: &va,
+            vb: &vb,
+            ea: &[],
+            eb: &[[0, 2]],
+            diagonal: false,
+        };
+        let mut f = Vec::new();
+        s.separations_into(&mut f);
+        let (mut has_up, mut got, mut climbs) = (Vec::new(), Vec::new(), Vec::new());
+        s.local_maxima(&f, &mut has_up, &mut got, &mut climbs);
+        assert_eq!(got, vec![1]);
+        assert_eq!(climbs, vec![(2, 1)]);
+        let local = s.refine();
+        assert_eq!(local.births, vec![1]);
+        assert!(local.saddles.is_empty());
+        // Without the ascent, (1, 1) would head a refined node of its own.
+        assert_eq!(maxima_by_definition(&s, &f), vec![1, 2]);
     }
 }

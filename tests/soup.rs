@@ -563,3 +563,48 @@ fn a_face_against_two_cells_lets_the_fingers_through() {
     );
     assert!(!qx.caged, "{qx:?}");
 }
+
+#[test]
+fn fingers_pressing_outward_cannot_hold_the_torus() {
+    // Every vertical line (along the torus's axis, y) meets this torus in
+    // at most one segment (checked below on a grid of lines). So each
+    // finger escapes vertically in at least one direction, upwards from
+    // above the object's segment on its line and downwards from below it;
+    // where the two directions agree both fingers translate together, and
+    // where they differ the finger going up is the higher one, so moving
+    // them apart only widens the grasp. No placement is stretch-caged:
+    // every stretching set is rounding, far shallower than the 1e-5 of the
+    // object's size a bridge may move an edge's weight. Skeletons missing
+    // a sliver cell's edges once gave 8,838 sets deeper than 1e-3.
+    let s = solved_torus();
+    let o = &s.object;
+    let (vs, b) = (o.vertices(), o.bounds());
+    let mut lines = 0;
+    for i in 1..60 {
+        for k in 1..60 {
+            let x = b.min[0] + (b.max[0] - b.min[0]) * (i as f64 + 0.013) / 60.0;
+            let z = b.min[2] + (b.max[2] - b.min[2]) * (k as f64 + 0.029) / 60.0;
+            // Where the line (x, ·, z) crosses each triangle's projection.
+            let mut crossings = 0;
+            for t in o.triangles() {
+                let [p, q, r] = t.map(|j| [vs[j][0] - x, vs[j][2] - z]);
+                let side = |u: [f64; 2], v: [f64; 2]| u[0] * v[1] - u[1] * v[0];
+                let (s0, s1, s2) = (side(p, q), side(q, r), side(r, p));
+                if (s0 > 0.0 && s1 > 0.0 && s2 > 0.0) || (s0 < 0.0 && s1 < 0.0 && s2 < 0.0) {
+                    crossings += 1;
+                }
+            }
+            assert!(
+                crossings <= 2,
+                "line at x {x}, z {z}: {crossings} crossings"
+            );
+            lines += usize::from(crossings == 2);
+        }
+    }
+    assert!(lines > 500, "{lines} lines through the torus");
+    let size = b.longest_side();
+    for set in s.stretch.stretching_sets() {
+        let depth = set.widest.separation() - set.critical_distance;
+        assert!(depth < 1e-5 * size, "set {}: depth {depth}", set.id);
+    }
+}
