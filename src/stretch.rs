@@ -1537,6 +1537,18 @@ impl<const D: usize, F: FreeSpace<D>> Walk<'_, D, F> {
                 adjacent[v].push(u as u32);
             }
         });
+        // The ascent steps the refinement joined vertices by (one finger's
+        // straight move each, never below its start's separation).
+        let (mut f, mut has_up, mut maxima, mut climbs) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        s.separations_into(&mut f);
+        s.local_maxima(&f, &mut has_up, &mut maxima, &mut climbs);
+        for &(u, v) in &climbs {
+            if f[u as usize] >= level {
+                adjacent[u as usize].push(v);
+                adjacent[v as usize].push(u);
+            }
+        }
         let mut prev = vec![NONE; n];
         prev[start] = start as u32;
         let mut queue = VecDeque::from([start]);
@@ -1750,6 +1762,18 @@ mod tests {
         assert!(split > 20, "{split}");
     }
 
+    /// Finger a at the origin, b at `vb` with edges `eb` only.
+    fn from_origin<'a>(vb: &'a [Point<3>], eb: &'a [[u32; 2]]) -> Skeleton<'a, 3> {
+        const ORIGIN: [Point<3>; 1] = [[0.0; 3]];
+        Skeleton {
+            va: &ORIGIN,
+            vb,
+            ea: &[],
+            eb,
+            diagonal: false,
+        }
+    }
+
     #[test]
     fn the_ascent_climbs_where_an_edge_is_missing() {
         // Finger a at the origin, b in the triangle (1, 0), (3, 0), (1, 1)
@@ -1757,15 +1781,8 @@ mod tests {
         // cell's may lack sides: along the skeleton b at (1, 1) is a peak
         // beside the true one at (3, 0), but b's straight move from (1, 1)
         // to (3, 0) only widens the grasp, so the two are one refined node.
-        let va = [[0.0, 0.0, 0.0]];
         let vb = [[1.0, 0.0, 0.0], [3.0, 0.0, 0.0], [1.0, 1.0, 0.0]];
-        let s = Skeleton {
-            va: &va,
-            vb: &vb,
-            ea: &[],
-            eb: &[[0, 2]],
-            diagonal: false,
-        };
+        let s = from_origin(&vb, &[[0, 2]]);
         let mut f = Vec::new();
         s.separations_into(&mut f);
         let (mut has_up, mut got, mut climbs) = (Vec::new(), Vec::new(), Vec::new());
@@ -1777,5 +1794,20 @@ mod tests {
         assert!(local.saddles.is_empty());
         // Without the ascent, (1, 1) would head a refined node of its own.
         assert_eq!(maxima_by_definition(&s, &f), vec![1, 2]);
+    }
+
+    #[test]
+    fn an_ascent_step_joins_its_start_to_a_peak_above_a_saddle() {
+        // b in the triangle (-3, 1), (3.5, 1), (-2, 0.5) with only its side
+        // 0–1 (nearest the origin at separation 1): two peaks, (3.5, 1) and
+        // (-3, 1), meet at that side's saddle 1, and (-2, 0.5) reaches
+        // (-3, 1) by b's straight move, at its own separation √4.25 > 1, so
+        // it is in that peak's refined node.
+        let vb = [[-3.0, 1.0, 0.0], [3.5, 1.0, 0.0], [-2.0, 0.5, 0.0]];
+        let s = from_origin(&vb, &[[0, 1]]);
+        let local = s.refine();
+        assert_eq!(local.births, vec![1, 0]);
+        assert_eq!(local.of_vertex, vec![1, 0, 1]);
+        assert_eq!(local.saddles, vec![(0, 1, 1.0)]);
     }
 }

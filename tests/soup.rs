@@ -567,12 +567,13 @@ fn a_face_against_two_cells_lets_the_fingers_through() {
 #[test]
 fn fingers_pressing_outward_cannot_hold_the_torus() {
     // Every vertical line (along the torus's axis, y) meets this torus in
-    // at most one segment (checked below on a grid of lines). So each
+    // at most one segment, and every such segment holds the height h of
+    // the highest bottom (checked below on a grid of lines). So each
     // finger escapes vertically in at least one direction, upwards from
     // above the object's segment on its line and downwards from below it;
     // where the two directions agree both fingers translate together, and
-    // where they differ the finger going up is the higher one, so moving
-    // them apart only widens the grasp. No placement is stretch-caged:
+    // where they differ the finger going up is above h and the other below
+    // it, so moving them apart only widens the grasp. No placement is stretch-caged:
     // every stretching set is rounding, far shallower than the 1e-5 of the
     // object's size a bridge may move an edge's weight. Skeletons missing
     // a sliver cell's edges once gave 8,838 sets deeper than 1e-3.
@@ -580,31 +581,79 @@ fn fingers_pressing_outward_cannot_hold_the_torus() {
     let o = &s.object;
     let (vs, b) = (o.vertices(), o.bounds());
     let mut lines = 0;
+    let (mut lowest_top, mut highest_bottom) = (f64::INFINITY, f64::NEG_INFINITY);
     for i in 1..60 {
         for k in 1..60 {
             let x = b.min[0] + (b.max[0] - b.min[0]) * (i as f64 + 0.013) / 60.0;
             let z = b.min[2] + (b.max[2] - b.min[2]) * (k as f64 + 0.029) / 60.0;
             // Where the line (x, ·, z) crosses each triangle's projection.
-            let mut crossings = 0;
+            let mut heights = Vec::new();
             for t in o.triangles() {
                 let [p, q, r] = t.map(|j| [vs[j][0] - x, vs[j][2] - z]);
                 let side = |u: [f64; 2], v: [f64; 2]| u[0] * v[1] - u[1] * v[0];
                 let (s0, s1, s2) = (side(p, q), side(q, r), side(r, p));
                 if (s0 > 0.0 && s1 > 0.0 && s2 > 0.0) || (s0 < 0.0 && s1 < 0.0 && s2 < 0.0) {
-                    crossings += 1;
+                    // The foot's barycentric weights are the opposite
+                    // sub-triangles' areas.
+                    let ys = t.map(|j| vs[j][1]);
+                    heights.push((s1 * ys[0] + s2 * ys[1] + s0 * ys[2]) / (s0 + s1 + s2));
                 }
             }
-            assert!(
-                crossings <= 2,
-                "line at x {x}, z {z}: {crossings} crossings"
-            );
-            lines += usize::from(crossings == 2);
+            assert!(heights.len() <= 2, "line at x {x}, z {z}: {heights:?}");
+            if let [h0, h1] = heights[..] {
+                lowest_top = lowest_top.min(h0.max(h1));
+                highest_bottom = highest_bottom.max(h0.min(h1));
+                lines += 1;
+            }
         }
     }
     assert!(lines > 500, "{lines} lines through the torus");
+    assert!(highest_bottom < lowest_top, "{highest_bottom} {lowest_top}");
     let size = b.longest_side();
     for set in s.stretch.stretching_sets() {
         let depth = set.widest.separation() - set.critical_distance;
         assert!(depth < 1e-5 * size, "set {}: depth {depth}", set.id);
     }
+}
+
+#[test]
+fn stretching_escape_paths_walk_the_ascent_steps() {
+    // Inside a node the escape path walks the skeleton, and the ascent steps
+    // that join a sliver cell's vertex pairs to their refined nodes are
+    // part of it: a walk on the cell edges alone once found no way between
+    // two vertex pairs of one refined node here and panicked. From vertices
+    // of every third cell (pulled a hundredth towards its centre) against
+    // another cell's centre, every path is found and never narrower than σ*.
+    let s = solved_torus();
+    let space = s.map.space();
+    let m = space.cell_count();
+    let centre = |c: usize| -> [f64; 3] {
+        let v = space.cell_vertices(c);
+        std::array::from_fn(|i| v.iter().map(|p| p[i]).sum::<f64>() / v.len() as f64)
+    };
+    let tie = space.tolerance();
+    let mut placements = vec![Placement {
+        a: [0.5725836477094238, -0.9945310320967767, 1.485],
+        b: [
+            -0.49225616113272164,
+            0.2274977169257522,
+            -0.3282075461028475,
+        ],
+    }];
+    for c in (0..m).step_by(3) {
+        let (own, other) = (centre(c), centre((c * 7919 + 13) % m));
+        for p in space.cell_vertices(c) {
+            let a: [f64; 3] = std::array::from_fn(|i| p[i] + 0.01 * (own[i] - p[i]));
+            placements.push(Placement { a, b: other });
+        }
+    }
+    for x in &placements {
+        let sigma = s.stretch.query(space, x).expect("free").critical_distance;
+        let path = s
+            .stretch
+            .escape_path(space, x)
+            .unwrap_or_else(|e| panic!("{x:?}: {e}"));
+        assert!(path.min_separation >= sigma - tie, "{x:?}: {path:?}");
+    }
+    assert!(placements.len() > 3000, "{}", placements.len());
 }
