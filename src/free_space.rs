@@ -19,7 +19,8 @@
 //! them, and keeps only their geometry.
 
 use rayon::prelude::*;
-use rstar::{RTree, RTreeObject, AABB};
+use rstar::primitives::{GeomWithData, Rectangle};
+use rstar::{RTree, AABB};
 
 use crate::geometry::{Aabb, Closest, Point};
 
@@ -188,7 +189,8 @@ pub trait FreeSpace<const D: usize>: Sync {
 #[derive(Debug)]
 pub struct CellTable<const D: usize> {
     cell_bounds: Vec<Aabb<D>>,
-    index: RTree<CellBox<D>>,
+    /// The cell boxes grown by the tolerance.
+    index: BoxIndex<D>,
     portals: Vec<Portal>,
     escapable: Vec<bool>,
     components: usize,
@@ -196,17 +198,27 @@ pub struct CellTable<const D: usize> {
     tolerance: f64,
 }
 
-/// A cell's box, grown by the tolerance, in the R-tree.
+/// Numbered boxes in an R-tree.
 #[derive(Debug)]
-struct CellBox<const D: usize> {
-    cell: usize,
-    envelope: AABB<[f64; D]>,
-}
+pub struct BoxIndex<const D: usize>(RTree<GeomWithData<Rectangle<[f64; D]>, usize>>);
 
-impl<const D: usize> RTreeObject for CellBox<D> {
-    type Envelope = AABB<[f64; D]>;
-    fn envelope(&self) -> Self::Envelope {
-        self.envelope
+impl<const D: usize> BoxIndex<D> {
+    /// The index of `boxes`, each numbered by its position.
+    pub fn new(boxes: impl IntoIterator<Item = Aabb<D>>) -> Self {
+        BoxIndex(RTree::bulk_load(
+            boxes
+                .into_iter()
+                .enumerate()
+                .map(|(k, b)| GeomWithData::new(Rectangle::from_corners(b.min, b.max), k))
+                .collect(),
+        ))
+    }
+
+    /// The numbers of the boxes meeting `b` (boxes closed), in no order.
+    pub fn meeting(&self, b: &Aabb<D>) -> impl Iterator<Item = usize> + '_ {
+        self.0
+            .locate_in_envelope_intersecting(&AABB::from_corners(b.min, b.max))
+            .map(|g| g.data)
     }
 }
 
@@ -257,19 +269,7 @@ impl<const D: usize> CellTable<D> {
         }
         let any_on_box = on_box.iter().any(|&b| b);
         let escapable = component.iter().map(|&c| c == 0 && any_on_box).collect();
-        let index = RTree::bulk_load(
-            cell_bounds
-                .iter()
-                .enumerate()
-                .map(|(cell, b)| {
-                    let g = b.expanded(tolerance);
-                    CellBox {
-                        cell,
-                        envelope: AABB::from_corners(g.min, g.max),
-                    }
-                })
-                .collect(),
-        );
+        let index = BoxIndex::new(cell_bounds.iter().map(|b| b.expanded(tolerance)));
         CellTable {
             cell_bounds,
             index,
@@ -314,10 +314,8 @@ impl<const D: usize> CellTable<D> {
             .into_par_iter()
             .filter(|&i| self.escapable[i])
             .flat_map_iter(|i| {
-                let g = self.cell_bounds[i].expanded(reach);
                 self.index
-                    .locate_in_envelope_intersecting(&AABB::from_corners(g.min, g.max))
-                    .map(|c| c.cell)
+                    .meeting(&self.cell_bounds[i].expanded(reach))
                     .filter(|&j| {
                         j > i
                             && self.escapable[j]
@@ -338,11 +336,7 @@ impl<const D: usize> CellTable<D> {
     pub fn locate(&self, p: Point<D>, outside_by: impl Fn(usize) -> f64) -> Option<usize> {
         let mut inside = usize::MAX;
         let mut best = (f64::INFINITY, usize::MAX);
-        for cell in self
-            .index
-            .locate_in_envelope_intersecting(&AABB::from_point(p))
-            .map(|c| c.cell)
-        {
+        for cell in self.index.meeting(&Aabb { min: p, max: p }) {
             if cell > inside {
                 continue;
             }

@@ -9,9 +9,6 @@
 
 use std::collections::BTreeMap;
 
-use rstar::primitives::{GeomWithData, Rectangle};
-use rstar::{RTree, AABB};
-
 use crate::decompose::partition::{
     autopartition, covered_by, intersect_coplanar, merge_leaves, LeafPortal,
 };
@@ -19,7 +16,7 @@ use crate::decompose::polytope::{
     area, clip_polygon, closest_features, features_within, planar_hull, polygon_normal, Face,
     Features, Plane, Polytope, P3,
 };
-use crate::free_space::{CellTable, FreeSpace, Portal, ZOrder};
+use crate::free_space::{BoxIndex, CellTable, FreeSpace, Portal, ZOrder};
 use crate::geometry::{dot, Aabb, Closest, Point};
 use crate::object::space::{GrownPolyhedron, PolyhedralObject};
 use crate::union_find::DisjointSets;
@@ -264,8 +261,7 @@ fn bridge_gaps(
     bounds: &Aabb<3>,
     tolerance: f64,
 ) -> usize {
-    let boxes: Vec<Aabb<3>> = cells.iter().map(Polytope::bounds).collect();
-    let index = BoxIndex::new(&boxes);
+    let index = BoxIndex::new(cells.iter().map(Polytope::bounds));
     let mut pairs: std::collections::BTreeSet<(usize, usize)> = portals
         .iter()
         .map(|p| (p.cells[0].min(p.cells[1]), p.cells[0].max(p.cells[1])))
@@ -345,28 +341,6 @@ fn bridge_gaps(
     added
 }
 
-/// The cells' boxes in an R-tree.
-struct BoxIndex(RTree<GeomWithData<Rectangle<P3>, usize>>);
-
-impl BoxIndex {
-    fn new(boxes: &[Aabb<3>]) -> Self {
-        BoxIndex(RTree::bulk_load(
-            boxes
-                .iter()
-                .enumerate()
-                .map(|(c, b)| GeomWithData::new(Rectangle::from_corners(b.min, b.max), c))
-                .collect(),
-        ))
-    }
-
-    /// The cells whose boxes meet `b` (closed boxes), in no order.
-    fn meeting(&self, b: &Aabb<3>) -> impl Iterator<Item = usize> + '_ {
-        self.0
-            .locate_in_envelope_intersecting(&AABB::from_corners(b.min, b.max))
-            .map(|g| g.data)
-    }
-}
-
 /// The part of `face` (of one cell) that `other` (a face of another cell,
 /// turned towards it) overlaps within `gap`: `face` clipped to the prism
 /// over `other` along its normal and to the slab within `gap` of its plane,
@@ -431,7 +405,7 @@ fn region_samples(points: &[P3]) -> impl Iterator<Item = P3> + '_ {
 fn probe(
     obstacle: &GrownPolyhedron,
     cells: &[Polytope],
-    index: &BoxIndex,
+    index: &BoxIndex<3>,
     planes: &[Plane],
     (from, want): (usize, Option<usize>),
     start: P3,
