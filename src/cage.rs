@@ -82,7 +82,26 @@ impl<const D: usize> CageSet<D> {
     }
 }
 
-/// An order of cage sets.
+/// A set a listing orders and filters: its id (strongest first) and its
+/// depth. Cage sets and stretching sets are both.
+pub trait Ranked {
+    fn id(&self) -> usize;
+    /// How far the fingers may move from the set's best grasp before the
+    /// cage breaks; ∞ for a finger shut in.
+    fn depth(&self) -> f64;
+}
+
+impl<const D: usize> Ranked for CageSet<D> {
+    fn id(&self) -> usize {
+        self.id
+    }
+
+    fn depth(&self) -> f64 {
+        CageSet::depth(self)
+    }
+}
+
+/// An order of cage sets (and of stretching sets).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum CageOrder {
     /// Strongest first: larger δ* (∞ first), the order of the ids.
@@ -102,12 +121,12 @@ impl CageOrder {
     }
 
     /// `sets` in this order.
-    pub fn sorted<const D: usize>(self, sets: &[CageSet<D>]) -> Vec<&CageSet<D>> {
-        let mut out: Vec<&CageSet<D>> = sets.iter().collect();
+    pub fn sorted<T: Ranked>(self, sets: &[T]) -> Vec<&T> {
+        let mut out: Vec<&T> = sets.iter().collect();
         match self {
-            CageOrder::CriticalDistance => out.sort_by_key(|c| c.id),
+            CageOrder::CriticalDistance => out.sort_by_key(|c| c.id()),
             CageOrder::Depth => {
-                out.sort_by(|x, y| y.depth().total_cmp(&x.depth()).then(x.id.cmp(&y.id)))
+                out.sort_by(|x, y| y.depth().total_cmp(&x.depth()).then(x.id().cmp(&y.id())))
             }
         }
         out

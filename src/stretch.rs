@@ -59,6 +59,25 @@ pub struct StretchingSet<const D: usize> {
     pub nodes: Vec<(usize, usize)>,
 }
 
+impl<const D: usize> StretchingSet<D> {
+    /// The set's depth: the separation of its widest placement minus σ*,
+    /// how far the fingers may close from the grasp the set opens to
+    /// before the cage breaks. ∞ when σ* is −∞.
+    pub fn depth(&self) -> f64 {
+        self.widest.separation() - self.critical_distance
+    }
+}
+
+impl<const D: usize> crate::cage::Ranked for StretchingSet<D> {
+    fn id(&self) -> usize {
+        self.id
+    }
+
+    fn depth(&self) -> f64 {
+        StretchingSet::depth(self)
+    }
+}
+
 /// The answer to a stretching query.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StretchAnswer {

@@ -265,6 +265,50 @@ fn solve_min_depth_hides_shallow_sets() {
     assert_eq!(summary_ids(&text), [0, 1]);
 }
 
+/// The same for stretching sets: the one stretching set of the
+/// two-components scenario (σ* = √3.4, widest grasp √8.2, derived in
+/// tests/stretch_cli.rs: depth √8.2 − √3.4) leaves the summary and the SVG
+/// when `--min-depth` is above its depth, and the JSON keeps it, marked.
+#[test]
+fn solve_min_depth_hides_shallow_stretching_sets() {
+    let dir = TempDir::new("min-depth-stretch");
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/two-components.toml");
+    let solve_json = |extra: &[&str]| -> Value {
+        let mut v: Vec<&std::ffi::OsStr> = vec!["solve".as_ref(), scenario.as_os_str()];
+        v.extend(extra.iter().map(|a| std::ffi::OsStr::new(*a)));
+        v.push("--json".as_ref());
+        serde_json::from_str(run_ok(&v).trim()).expect("JSON")
+    };
+    let v = solve_json(&["--min-depth", "1"]);
+    let size = v["min_depth"]["absolute"].as_f64().expect("size");
+    let set = &v["stretching_sets"][0];
+    let depth = set["depth"].as_f64().expect("depth");
+    assert!(
+        (depth - (8.2f64.sqrt() - 3.4f64.sqrt())).abs() < 1e-9,
+        "{set}"
+    );
+    for (factor, hidden) in [(0.5, false), (1.5, true)] {
+        let f = format!("{}", factor * depth / size);
+        let svg = dir.path(&format!("two-{factor}.svg"));
+        let text = run_ok(&[
+            "solve".as_ref(),
+            scenario.as_os_str(),
+            "--min-depth".as_ref(),
+            f.as_ref(),
+            "--svg".as_ref(),
+            svg.as_os_str(),
+        ]);
+        let listed = text.lines().any(|l| l.trim_start().starts_with("s0 "));
+        assert_eq!(listed, !hidden, "{text}");
+        let count = format!("{} shallower hidden", usize::from(hidden));
+        assert!(text.contains(&count), "{text}");
+        let picture = std::fs::read_to_string(&svg).expect("SVG written");
+        assert_eq!(picture.contains("s0 σ*="), !hidden, "{picture}");
+        let v = solve_json(&["--min-depth", &f]);
+        assert_eq!(v["stretching_sets"][0]["below_min_depth"], hidden);
+    }
+}
+
 #[test]
 fn bad_min_depth_is_rejected() {
     for bad in ["-0.1", "nan", "NaN", "inf", "-inf", "abc", "", "1e400"] {

@@ -105,6 +105,68 @@ fn shut_in_sets_are_infinitely_deep() {
     assert!(s.map.cage_sets().iter().all(|c| c.depth().is_infinite()));
 }
 
+/// A stretching set's depth is its widest separation minus σ*. The bottle
+/// of tests/stretch.rs (cavity [-1, 1] × [0, 1.5], neck half-width 0.3)
+/// has, derived there, a set with σ* = S = √((w + n)² + h²) = √3.94 whose
+/// widest grasp is the cavity's diagonal √(4w² + h²) = 2.5: depth
+/// 2.5 − √3.94. A finger shut in a hole gives σ* = −∞ and infinite depth,
+/// never hidden. The listing orders, hides and marks stretching sets as
+/// it does cage sets.
+#[test]
+fn stretching_sets_have_depths_and_follow_the_listing() {
+    let s = solve(&bottle(1.0, 1.5, 0.3, 0.25), 0.0);
+    let sigma = 3.94f64.sqrt();
+    let sets = s.stretch.stretching_sets();
+    let main = sets
+        .iter()
+        .find(|t| close(t.critical_distance, sigma) && close(t.widest.separation(), 2.5))
+        .expect("the set of the closed form");
+    assert!(close(main.depth(), 2.5 - sigma), "{}", main.depth());
+    assert!(sets.iter().all(|t| t.depth() > 0.0));
+    let size = s.object.bounds().longest_side();
+    let f = main.depth() / size;
+    for (threshold, hidden) in [(0.5 * f, false), (1.5 * f, true)] {
+        let listing = Listing {
+            order: CageOrder::Depth,
+            min_depth: Some(threshold),
+        };
+        let shown = listing.shown(sets, size);
+        assert_eq!(!shown.iter().any(|t| t.id == main.id), hidden);
+        assert!(shown.iter().all(|t| t.depth() >= threshold * size));
+        let v = json::planar_listed(&s, &listing);
+        let listed = v["stretching_sets"].as_array().expect("stretching sets");
+        assert_eq!(listed.len(), sets.len(), "the JSON keeps every set");
+        let depths: Vec<f64> = listed.iter().map(|t| num(&t["depth"])).collect();
+        assert!(depths.windows(2).all(|w| w[0] >= w[1]), "{depths:?}");
+        for t in listed {
+            let deep = num(&t["depth"]) >= threshold * size;
+            assert_eq!(t["below_min_depth"], !deep, "{t}");
+        }
+        assert_eq!(
+            json::planar_listed_text(&s, &listing),
+            v.to_string(),
+            "text and value agree"
+        );
+    }
+
+    let s = solve(&square_ring(1.0, 0.5), 0.0);
+    let shut = s.stretch.stretching_sets();
+    assert!(!shut.is_empty());
+    assert!(shut
+        .iter()
+        .all(|t| t.critical_distance == f64::NEG_INFINITY && t.depth() == f64::INFINITY));
+    let listing = Listing {
+        order: CageOrder::Depth,
+        min_depth: Some(1.0),
+    };
+    assert_eq!(listing.shown(shut, 2.0).len(), shut.len());
+    let v = json::planar_listed(&s, &listing);
+    for t in v["stretching_sets"].as_array().expect("stretching sets") {
+        assert_eq!(t["depth"], "inf", "{t}");
+        assert_eq!(t["below_min_depth"], false, "{t}");
+    }
+}
+
 /// Round fingers of radius r on the U (tests/closed_form.rs): exactly, δ* =
 /// |(l, 0) − (c − r, b + r)| + r and the tightest grasp spans the bottom
 /// between centres r off each side, b + 2r. The reported depth (inner

@@ -412,17 +412,19 @@ fn a_plate_thinner_than_the_finest_cell_is_refused() {
 }
 
 #[test]
-fn an_open_surface_is_refused() {
-    // A cube with one face missing: repaired into a winding-number solid
-    // whose winding number is not constant off the surface.
+fn an_open_surface_is_simplified_around_its_capped_solid() {
+    // A cube with its face x = 0 missing: the cap over the hole (a cone
+    // from the face's centre to its four edges, all in the plane x = 0)
+    // closes it, so the object is the unit cube, and the approximations
+    // nest around it like any other.
     let mut m = box_tris([0.0; 3], [1.0; 3]);
     m.faces.truncate(10);
     let o = object(&m);
-    assert!(o.repairs().open_edges > 0);
-    assert!(matches!(
-        simplify(&o, 1000),
-        Err(SimplifyError::OpenSurface { .. })
-    ));
+    assert_eq!(o.repairs().open_edges, 4);
+    assert!((o.volume() - 1.0).abs() < 1e-12, "{}", o.volume());
+    let s = simplified(&o, 1000);
+    assert_nested(&o, &s, 4);
+    assert!(s.inner.object.volume() <= 1.0 && 1.0 <= s.outer.object.volume());
 }
 
 #[test]

@@ -15,7 +15,7 @@ mod common;
 use cagecheck::cage::Placement;
 use cagecheck::decompose::space::SpatialFreeSpace;
 use cagecheck::free_space::FreeSpace;
-use cagecheck::geometry::Aabb;
+use cagecheck::geometry::{cross, dot, sub, Aabb};
 use cagecheck::object::mesh_format::{parse_by_extension, parse_obj, RawMesh};
 use cagecheck::object::space::{MeshError, PolyhedralObject};
 use cagecheck::solve::{solve_spatial, SpatialSolution};
@@ -106,8 +106,13 @@ fn answers_as_the_clean_sandwich(s: &SpatialSolution) {
     for (g, w) in d.iter().zip(&want) {
         close(*g, *w);
     }
-    let h = 0.5;
-    let oracle = Oracle3::new(&clean_sandwich(), h, 0.6, 11);
+    below_the_oracle(s, &Oracle3::new(&clean_sandwich(), 0.5, 0.6, 11));
+}
+
+/// At every placement of a clean solid's voxel oracle, a critical distance
+/// at most the oracle's (every oracle path is a real escape of the solid).
+#[track_caller]
+fn below_the_oracle(s: &SpatialSolution, oracle: &Oracle3) {
     for u in 0..oracle.len() {
         for v in 0..oracle.len() {
             let x = Placement {
@@ -251,6 +256,100 @@ fn a_small_hole_changes_nothing() {
     assert!(r.winding_solid);
     close(o.volume(), (12.0 - 6.0) * 2.0 + 2.0 * 12.0 * 0.3);
     answers_as_the_clean_sandwich(&solve(&o));
+}
+
+/// The unit square's box with no top, its rim a skew quadrilateral: the
+/// corners at heights 1, 1.6, 1, 1.6 going round. With `roof`, closed by
+/// the cone from the rim's centroid (0.5, 0.5, 1.3) to its four edges: the
+/// solid the open box's caps must give.
+fn saddle_rimmed_box(roof: bool) -> RawMesh {
+    let rim = [1.0, 1.6, 1.0, 1.6];
+    let corner = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    let mut vertices: Vec<[f64; 3]> = corner.iter().map(|c| [c[0], c[1], 0.0]).collect();
+    vertices.extend(corner.iter().zip(rim).map(|(c, z)| [c[0], c[1], z]));
+    let mut faces = vec![vec![0, 3, 2, 1]];
+    for i in 0..4 {
+        let j = (i + 1) % 4;
+        faces.push(vec![i, j, 4 + j, 4 + i]);
+    }
+    if roof {
+        vertices.push([0.5, 0.5, 1.3]);
+        for i in 0..4 {
+            faces.push(vec![4 + i, 4 + (i + 1) % 4, 8]);
+        }
+    }
+    RawMesh { vertices, faces }
+}
+
+#[test]
+fn a_hole_is_closed_by_its_cap() {
+    // The rim is not planar, so the open box's own winding number crosses
+    // 1/2 on a curved surface that no plane of the partition follows, and
+    // classifying a leaf at its centre was not exact there. Its caps (one
+    // cone over the rim) count in the winding number: it is then an
+    // integer off the surface and the caps, the solid is the roofed box
+    // (volume: four roof triangles over quarters of the square, each of
+    // mean height (1.3 + 1 + 1.6) / 3 = 1.3), the convex pieces (the
+    // solver's cells' complement and the physics colliders) are exactly
+    // that solid, and the answer is the roofed box's.
+    let open = repaired(&saddle_rimmed_box(false));
+    let r = open.repairs();
+    assert_eq!(r.open_edges, 4, "{r:?}");
+    assert!(r.winding_solid);
+    close(open.volume(), 1.3);
+    let (roofed, _) = PolyhedralObject::new(&saddle_rimmed_box(true)).expect("closed");
+    close(roofed.volume(), 1.3);
+
+    let (pieces, planes, eps) = open.convex_pieces();
+    let roof = fan(saddle_rimmed_box(true));
+    let walls = triangles(&roof);
+    let mut checked = 0;
+    let n = 24;
+    for i in 0..=n {
+        for j in 0..=n {
+            for k in 0..=n {
+                // A grid over [-0.1, 1.1]² × [-0.1, 1.9], shifted off the
+                // planes of the walls and the roof.
+                let p = [
+                    -0.1 + 1.2 * (i as f64 + 0.31) / n as f64,
+                    -0.1 + 1.2 * (j as f64 + 0.43) / n as f64,
+                    -0.1 + 2.0 * (k as f64 + 0.27) / n as f64,
+                ];
+                // Off every triangle's plane (a coarser test than off
+                // the triangle).
+                let near = walls.iter().any(|t| {
+                    let (u, v) = (sub(t[1], t[0]), sub(t[2], t[0]));
+                    let n = cross(u, v);
+                    dot(n, sub(p, t[0])).abs() < 1e-6 * dot(n, n).sqrt()
+                });
+                if near {
+                    continue;
+                }
+                checked += 1;
+                let w = open.winding_number(p);
+                let inside = inside(&walls, p);
+                assert!(
+                    (w - if inside { 1.0 } else { 0.0 }).abs() < 1e-9,
+                    "winding number {w} at {p:?}"
+                );
+                assert_eq!(open.contains(p), inside, "at {p:?}");
+                let in_pieces = pieces.iter().any(|c| c.outside_by(p, &planes) < -eps);
+                assert_eq!(in_pieces, inside, "convex pieces at {p:?}");
+            }
+        }
+    }
+    assert!(checked > 15_000, "{checked}");
+
+    let s = solve(&open);
+    let space = s.map.space();
+    assert_eq!(space.stats().components, 1, "{:?}", space.stats());
+    let got = distances(&s);
+    let want = distances(&solve(&roofed));
+    assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
+    for (g, w) in got.iter().zip(&want) {
+        close(*g, *w);
+    }
+    below_the_oracle(&s, &Oracle3::new(&roof, 0.2, 0.3, 5));
 }
 
 #[test]

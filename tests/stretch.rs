@@ -11,26 +11,6 @@ use common::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// A bottle: cavity [-w, w] × [0, h] inside walls of thickness t, with a
-/// neck [-n, n] through the top wall.
-fn bottle(w: f64, h: f64, n: f64, t: f64) -> Rings {
-    let x = w + t;
-    vec![vec![
-        [-x, -t],
-        [x, -t],
-        [x, h + t],
-        [n, h + t],
-        [n, h],
-        [w, h],
-        [w, 0.0],
-        [-w, 0.0],
-        [-w, h],
-        [-n, h],
-        [-n, h + t],
-        [-x, h + t],
-    ]]
-}
-
 fn stretch_at(s: &PlanarSolution, a: [f64; 2], b: [f64; 2]) -> cagecheck::stretch::StretchAnswer {
     s.stretch
         .query(s.map.space(), &Placement { a, b })

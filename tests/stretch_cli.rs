@@ -36,11 +36,20 @@ fn solve_json_lists_stretching_sets() {
     let set = &sets[0];
     assert_eq!(
         keys(set),
-        ["critical_distance", "id", "nodes", "widest"],
+        [
+            "below_min_depth",
+            "critical_distance",
+            "depth",
+            "id",
+            "nodes",
+            "widest"
+        ],
         "{set}"
     );
     assert_close(num(&set["critical_distance"]), 3.4f64.sqrt());
     assert_close(num(&set["widest"]["separation"]), 8.2f64.sqrt());
+    assert_close(num(&set["depth"]), 8.2f64.sqrt() - 3.4f64.sqrt());
+    assert_eq!(set["below_min_depth"], false);
     let nodes = set["nodes"].as_array().expect("nodes");
     assert!(!nodes.is_empty());
     for n in nodes {

@@ -58,12 +58,14 @@ enum Command {
         /// Also print notes on repairs made to the input (such as a flipped mesh).
         #[arg(long, short)]
         verbose: bool,
-        /// Order of the cage sets: `critical` (strongest first, the ids'
-        /// order) or `depth` (deepest first: δ* minus the tightest separation).
+        /// Order of the cage sets and stretching sets: `critical` (strongest
+        /// first, the ids' order) or `depth` (deepest first: δ* minus the
+        /// tightest separation, the widest separation minus σ*).
         #[arg(long, value_enum, default_value_t = Sort::Critical)]
         sort: Sort,
-        /// Hide cage sets shallower than F × the object's size in the summary
-        /// and the picture; the JSON keeps every set and marks them.
+        /// Hide cage sets and stretching sets shallower than F × the object's
+        /// size in the summary and the picture; the JSON keeps every set and
+        /// marks them.
         #[arg(long, value_name = "F", allow_hyphen_values = true)]
         min_depth: Option<String>,
         /// Polyhedral scenarios: solve on nested inner and outer
@@ -333,7 +335,7 @@ fn summary<const D: usize, O, F: FreeSpace<D>>(
             set.nodes.len()
         );
     }
-    out += &stretch_summary(s);
+    out += &stretch_summary(s, listing, size);
     let t = &s.timings;
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
     out += &format!(
@@ -374,21 +376,32 @@ fn simplification(x: &cagecheck::object::simplify::Simplification, object_volume
     )
 }
 
-/// The stretching sets, one line each, after their count and search time.
-fn stretch_summary<const D: usize, O, F: FreeSpace<D>>(s: &Solution<D, O, F>) -> String {
+/// The stretching sets the listing shows, one line each, after their
+/// count (and how many are hidden) and the search time.
+fn stretch_summary<const D: usize, O, F: FreeSpace<D>>(
+    s: &Solution<D, O, F>,
+    listing: &Listing,
+    size: f64,
+) -> String {
     let sets = s.stretch.stretching_sets();
+    let shown = listing.shown(sets, size);
+    let hidden = match listing.min_depth {
+        Some(_) => format!(", {} shallower hidden", sets.len() - shown.len()),
+        None => String::new(),
+    };
     let mut out = format!(
-        "stretching sets: {} ({:.2} ms, {} refined nodes)\n",
+        "stretching sets: {} ({:.2} ms, {} refined nodes{hidden})\n",
         sets.len(),
         s.timings.stretch.as_secs_f64() * 1e3,
         s.stretch.stats().refined_nodes
     );
-    for set in sets {
+    for set in shown {
         let w = &set.widest;
         let sigma = fmt_stretch(set.critical_distance);
         out += &format!(
-            "  s{:<3} stretching critical distance {sigma}  widest a={} b={} separation {:.6}  {} nodes\n",
+            "  s{:<3} stretching critical distance {sigma}  depth {}  widest a={} b={} separation {:.6}  {} nodes\n",
             set.id,
+            fmt_distance(set.depth()),
             fmt_point(w.a),
             fmt_point(w.b),
             w.separation(),

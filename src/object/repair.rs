@@ -12,15 +12,20 @@
 //! of the triangles (the sum of their signed solid angles over 4π) exceeds
 //! 1/2, as in robust inside–outside segmentation of triangle soups. For a
 //! closed manifold surface that is exactly its solid; for overlapping parts
-//! it is their union; small holes and gaps barely change it.
+//! it is their union.
 //!
 //! Before that, faces are oriented to agree with their neighbours across
 //! edges shared by two faces, and each connected component is oriented by
 //! the even-odd rule of [`PolyhedralObject::new`], with one change:
 //! components that intersect each other are parts of one solid (their
-//! union), so they never count as nesting in each other.
+//! union), so they never count as nesting in each other. Where the oriented
+//! triangles still have a boundary (holes, and edges where orientations
+//! disagree or an odd number of faces meet), cones over it close them
+//! (the *caps*), and the winding number counts the caps too: it is then an
+//! integer off the triangles and caps, and a small hole is closed by a cap
+//! spanning it, nearly where the triangles' own winding number crosses 1/2.
 //!
-//! The partition of space by the triangles' planes
+//! The partition of space by the planes of the triangles and caps
 //! ([`crate::decompose::partition`]) then has a constant winding number on
 //! each leaf, so classifying a leaf at one interior point is exact; the
 //! solid leaves are the object's convex pieces, for round fingers and the
@@ -83,6 +88,9 @@ pub struct Repairs {
     /// True when the object is the winding-number solid of the triangles;
     /// false when they form a closed manifold surface.
     pub winding_solid: bool,
+    /// Triangles of the cones closing the oriented triangles' boundary
+    /// (counted in the winding number; 0 when there is none).
+    pub cap_triangles: usize,
 }
 
 impl Repairs {
@@ -166,7 +174,12 @@ impl Repairs {
                 self.flipped_components
             ));
         }
-        if self.winding_solid {
+        if self.winding_solid && self.cap_triangles > 0 {
+            out.push(format!(
+                "the solid is where the winding number of the faces and of {} cap triangles closing their boundary exceeds 1/2",
+                self.cap_triangles
+            ));
+        } else if self.winding_solid {
             out.push("the solid is where the faces' winding number exceeds 1/2".to_string());
         }
         out
@@ -413,8 +426,7 @@ fn soup(
     }
     open.sort_unstable();
     repairs.open_edges = open.len();
-    let caps = hole_caps(points, &open, &mut holes);
-    repairs.largest_gap = caps.1;
+    repairs.largest_gap = widest_hole(points, &open, &mut holes);
 
     let component = orient_faces(&mut triangles, &edges, &mut repairs);
     let components = component.iter().copied().max().map_or(0, |c| c + 1);
@@ -447,6 +459,8 @@ fn soup(
     );
     repairs.flipped_components = oriented.flipped;
 
+    let caps = boundary_caps(points, &triangles);
+    repairs.cap_triangles = caps.len();
     let mut triangles = triangles;
     let used = compact_vertices(points.len(), &mut triangles);
     let vertices: Vec<Point<3>> = used.iter().map(|&i| points[i]).collect();
@@ -464,7 +478,7 @@ fn soup(
         volume: 0.0,
         bounds,
         repairs: Box::new(repairs),
-        caps: caps.0,
+        caps,
     };
     let (pieces, _, _) = object.convex_pieces();
     if pieces.is_empty() {
@@ -477,39 +491,75 @@ fn soup(
     Ok((object, notes))
 }
 
-/// Cones closing the holes: for each connected set of open edges, a
-/// triangle from the set's centroid to each edge (degenerate ones left
-/// out); and the widest hole's bounding-box diagonal.
-fn hole_caps(
-    points: &[Point<3>],
-    open: &[(usize, usize)],
-    holes: &mut DisjointSets,
-) -> (Vec<[Point<3>; 3]>, f64) {
-    let mut sets: HashMap<usize, Vec<(usize, usize)>> = HashMap::new();
+/// The widest hole: the longest bounding-box diagonal of a connected set
+/// of open edges (0 when there are none).
+fn widest_hole(points: &[Point<3>], open: &[(usize, usize)], holes: &mut DisjointSets) -> f64 {
+    let mut ends: HashMap<usize, Vec<Point<3>>> = HashMap::new();
     for &(a, b) in open {
-        sets.entry(holes.find(a)).or_default().push((a, b));
+        ends.entry(holes.find(a))
+            .or_default()
+            .extend([points[a], points[b]]);
     }
-    let mut roots: Vec<usize> = sets.keys().copied().collect();
+    ends.values()
+        .filter_map(|e| Aabb::of_points(e.iter().copied()))
+        .map(|b| distance(b.min, b.max))
+        .fold(0.0, f64::max)
+}
+
+/// Cones closing the oriented triangles' boundary, so that triangles and
+/// cones together bound: their winding number is an integer off them.
+///
+/// The boundary is every edge used more often in one direction than in the
+/// other, that many times: the open edges, and edges where orientations
+/// still disagree or an odd number of faces meet. It is a cycle (each
+/// vertex has as many boundary edges in as out), so a cone over each
+/// connected part of it, from the part's centroid to each of its edges
+/// taken backwards, closes it; degenerate cone triangles (which bound
+/// nothing) are left out.
+fn boundary_caps(points: &[Point<3>], triangles: &[[usize; 3]]) -> Vec<[Point<3>; 3]> {
+    let mut net: HashMap<(usize, usize), i64> = HashMap::new();
+    for t in triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let (key, s) = if a < b { ((a, b), 1) } else { ((b, a), -1) };
+            *net.entry(key).or_default() += s;
+        }
+    }
+    let mut boundary: Vec<(usize, usize, i64)> = net
+        .into_iter()
+        .filter(|&(_, n)| n != 0)
+        .map(|((a, b), n)| if n > 0 { (a, b, n) } else { (b, a, -n) })
+        .collect();
+    boundary.sort_unstable();
+    let mut parts = DisjointSets::new(points.len());
+    for &(a, b, _) in &boundary {
+        parts.union(a, b);
+    }
+    let mut by_part: HashMap<usize, Vec<(usize, usize, i64)>> = HashMap::new();
+    for &e in &boundary {
+        by_part.entry(parts.find(e.0)).or_default().push(e);
+    }
+    let mut roots: Vec<usize> = by_part.keys().copied().collect();
     roots.sort_unstable();
     let mut caps = Vec::new();
-    let mut widest: f64 = 0.0;
     for r in roots {
-        let set = &sets[&r];
-        let ends: Vec<Point<3>> = set
-            .iter()
-            .flat_map(|&(a, b)| [points[a], points[b]])
-            .collect();
-        let b = Aabb::of_points(ends.iter().copied()).expect("edges have ends");
-        widest = widest.max(distance(b.min, b.max));
-        let k = ends.len() as f64;
-        let centre: Point<3> = std::array::from_fn(|i| ends.iter().map(|p| p[i]).sum::<f64>() / k);
-        for &(a, b) in set {
+        let part = &by_part[&r];
+        let k = 2.0 * part.len() as f64;
+        let centre: Point<3> = std::array::from_fn(|i| {
+            part.iter()
+                .map(|&(a, b, _)| points[a][i] + points[b][i])
+                .sum::<f64>()
+                / k
+        });
+        for &(a, b, n) in part {
             if !collinear(centre, points[a], points[b]) {
-                caps.push([centre, points[a], points[b]]);
+                for _ in 0..n {
+                    caps.push([centre, points[b], points[a]]);
+                }
             }
         }
     }
-    (caps, widest)
+    caps
 }
 
 /// Orients triangles to agree across edges of exactly two triangles, by a

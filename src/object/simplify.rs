@@ -13,10 +13,11 @@
 //! inner approximation is the union of the inside cells, the outer one the
 //! union of the inside and the surface cells.
 //!
-//! Why this is guaranteed. The object's surface must be a 2-cycle: every
-//! edge used as often in one direction as in the other
-//! ([`SimplifyError::OpenSurface`] otherwise). Then the winding number is
-//! an integer, constant on every connected set that meets no triangle; two
+//! Why this is guaranteed. The triangles tested are the object's surface
+//! closed by its caps ([`PolyhedralObject::closed_surface`]), a 2-cycle:
+//! every edge used as often in one direction as in the other. So the
+//! winding number, which defines the object, is an integer, constant on
+//! every connected set that meets no triangle; two
 //! grid cells sharing a face, neither meeting a triangle, form such a set,
 //! so each connected set of non-surface cells is wholly inside (winding
 //! number at least 1) or wholly outside. Growing a cell by the margin only
@@ -93,10 +94,6 @@ pub enum SimplifyError {
         "simplify = {budget}: even at the finest grid level ({MAX_LEVEL}, cells of side {side}) every cell inside the object meets its surface (the object is too thin): no inner approximation exists"
     )]
     TooThin { budget: usize, side: f64 },
-    #[error(
-        "simplify: the surface is not closed ({edges} edges are used more often in one direction than in the other), so its winding number is not constant off the surface and containment cannot be guaranteed"
-    )]
-    OpenSurface { edges: usize },
     #[error("simplify applies to polyhedra; polygons are solved exactly")]
     Polygon,
     #[error("simplify: the boxes of level {level} do not form a solid: {source}")]
@@ -220,20 +217,6 @@ pub fn triangle_meets_box(t: [Point<3>; 3], centre: Point<3>, half: [f64; 3]) ->
     true
 }
 
-/// Edges of the surface used a different number of times in each
-/// direction (0 for a 2-cycle).
-fn unbalanced_edges(o: &PolyhedralObject) -> usize {
-    let mut uses: HashMap<(usize, usize), i64> = HashMap::new();
-    for t in o.triangles() {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            let (key, sign) = if a < b { ((a, b), 1) } else { ((b, a), -1) };
-            *uses.entry(key).or_insert(0) += sign;
-        }
-    }
-    uses.values().filter(|&&u| u != 0).count()
-}
-
 impl Grid {
     fn index(&self, i: usize, j: usize, k: usize) -> usize {
         (k * self.n + j) * self.n + i
@@ -261,9 +244,7 @@ impl Grid {
                 }
             }
         }
-        let v = o.vertices();
-        for t in o.triangles() {
-            let tri = [v[t[0]], v[t[1]], v[t[2]]];
+        for tri in o.closed_surface() {
             grid.mark(cube, tri, [0, 0, 0], n);
         }
         grid.fill(o, cube);
@@ -583,17 +564,11 @@ struct Choice {
 /// triangles each (see the [module docs](self) for the construction and
 /// why inner ⊆ object ⊆ outer holds).
 ///
-/// Errors: a budget below [`BOX_TRIANGLES`]; a surface that is not a
-/// 2-cycle (an open mesh repaired into a winding-number solid); an inner
-/// approximation empty at every level that fits, naming the least budget
+/// Errors: a budget below [`BOX_TRIANGLES`]; an inner approximation empty at every level that fits, naming the least budget
 /// that gives a non-empty one, or at every level up to [`MAX_LEVEL`].
 pub fn simplify(object: &PolyhedralObject, budget: usize) -> Result<Simplification, SimplifyError> {
     if budget < BOX_TRIANGLES {
         return Err(SimplifyError::TooFew { budget });
-    }
-    let edges = unbalanced_edges(object);
-    if edges > 0 {
-        return Err(SimplifyError::OpenSurface { edges });
     }
     let b = object.bounds();
     let side = b.longest_side();
@@ -891,7 +866,6 @@ mod tests {
         let (o, _) = PolyhedralObject::new(&cube_mesh(2.0)).expect("a clean cube");
         assert_eq!(o.triangles().len(), 12);
         assert!((o.volume() - 8.0).abs() < 1e-12);
-        assert_eq!(unbalanced_edges(&o), 0);
     }
 
     #[test]

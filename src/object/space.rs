@@ -155,9 +155,10 @@ pub struct PolyhedralObject {
     pub(super) volume: f64,
     pub(super) bounds: Aabb<3>,
     pub(super) repairs: Box<Repairs>,
-    /// Triangles closing each hole of an open surface (cones from the
-    /// centroid of its open edges): not part of the surface, but their
-    /// planes split space so that no partition leaf reaches through a hole.
+    /// Triangles closing the surface's boundary (cones over its holes, see
+    /// `repair::boundary_caps`): not part of the surface, but counted in
+    /// the winding number, and their planes split space, so that the
+    /// winding number is constant on every partition leaf.
     pub(super) caps: Vec<[Point<3>; 3]>,
 }
 
@@ -321,23 +322,37 @@ impl PolyhedralObject {
         &self.repairs
     }
 
-    /// The generalized winding number of the surface around `p`: the sum of
-    /// the triangles' signed solid angles over 4π. Close to 1 in the solid,
-    /// close to 0 outside it and in cavities; anything on the surface.
+    /// The generalized winding number around `p` of the surface closed by
+    /// its caps: the sum of the triangles' and the caps' signed solid
+    /// angles over 4π. An integer up to rounding off the surface and the
+    /// caps (the two together bound): 1 in the solid, 0 outside it and in
+    /// cavities; anything on them.
     pub fn winding_number(&self, p: Point<3>) -> f64 {
-        let total: f64 = self
+        let v = &self.vertices;
+        let surface: f64 = self
             .triangles
             .iter()
-            .map(|t| {
-                solid_angle(
-                    p,
-                    self.vertices[t[0]],
-                    self.vertices[t[1]],
-                    self.vertices[t[2]],
-                )
-            })
+            .map(|t| solid_angle(p, v[t[0]], v[t[1]], v[t[2]]))
             .sum();
-        total / (4.0 * std::f64::consts::PI)
+        let caps: f64 = self
+            .caps
+            .iter()
+            .map(|c| solid_angle(p, c[0], c[1], c[2]))
+            .sum();
+        (surface + caps) / (4.0 * std::f64::consts::PI)
+    }
+
+    /// The triangles, then the caps closing their boundary (cones over the
+    /// holes of an open surface; none for a clean closed one). Together a
+    /// 2-cycle up to cap triangles of zero area left out: every edge used
+    /// as often in each direction, so the winding number is an integer,
+    /// constant on every connected set that meets none of them.
+    pub fn closed_surface(&self) -> impl Iterator<Item = [Point<3>; 3]> + '_ {
+        let v = &self.vertices;
+        self.triangles
+            .iter()
+            .map(|t| [v[t[0]], v[t[1]], v[t[2]]])
+            .chain(self.caps.iter().copied())
     }
 
     /// True when `p` lies in the open solid (cavities excluded), by the
@@ -509,15 +524,9 @@ impl PolyhedralObject {
     }
 
     /// The triangles as polygons, then the caps over holes: the facets
-    /// whose planes partition space into leaves of constant winding number
-    /// (nearly constant where the surface is open).
+    /// whose planes partition space into leaves of constant winding number.
     fn triangle_polygons(&self) -> Vec<Vec<Point<3>>> {
-        let v = &self.vertices;
-        self.triangles
-            .iter()
-            .map(|t| vec![v[t[0]], v[t[1]], v[t[2]]])
-            .chain(self.caps.iter().map(|c| c.to_vec()))
-            .collect()
+        self.closed_surface().map(|t| t.to_vec()).collect()
     }
 }
 

@@ -102,8 +102,13 @@ fn depth_bracket<const D: usize>(c: &CageSet<D>, b: Bracket) -> (f64, Option<f64
     (c.depth(), b.upper.map(|u| u - s))
 }
 
-/// What both dimensions report (sizes, timings), with `cage_sets` null.
-fn frame<const D: usize, O, F: FreeSpace<D>>(s: &Solution<D, O, F>) -> Value {
+/// What both dimensions report (sizes, timings, the listing's `order` and
+/// `min_depth`, the stretching sets in that order), with `cage_sets` null.
+fn frame<const D: usize, O, F: FreeSpace<D>>(
+    s: &Solution<D, O, F>,
+    listing: &Listing,
+    size: f64,
+) -> Value {
     let map = &s.map;
     let mut v = sizes(map.space(), map.graph());
     let bounds = map.space().bounds();
@@ -117,8 +122,8 @@ fn frame<const D: usize, O, F: FreeSpace<D>>(s: &Solution<D, O, F>) -> Value {
             "timings": timings(&s.timings),
         }),
     );
-    merge(&mut v, stretching(s));
-    v
+    merge(&mut v, stretching(s, listing, size));
+    listed(v, listing, size)
 }
 
 /// A frame with the listing's `order` and `min_depth` (null, or relative
@@ -147,27 +152,34 @@ pub fn stretch_distance(d: f64) -> Value {
     }
 }
 
-/// One stretching set as a value.
-fn stretching_set<const D: usize>(t: &StretchingSet<D>) -> Value {
+/// One stretching set as a value: with its `depth` and `below_min_depth`
+/// (whether the listing hides it: `shallow`).
+fn stretching_set<const D: usize>(t: &StretchingSet<D>, shallow: bool) -> Value {
     json!({
         "id": t.id,
         "critical_distance": stretch_distance(t.critical_distance),
+        "depth": distance(t.depth()),
+        "below_min_depth": shallow,
         "widest": placement(&t.widest),
         "nodes": t.nodes.iter().map(|&(i, j)| [i, j]).collect::<Vec<_>>(),
     })
 }
 
-/// The stretching sets and the stretching search's sizes.
-fn stretching<const D: usize, O, F: FreeSpace<D>>(s: &Solution<D, O, F>) -> Value {
+/// The stretching sets, every one in the listing's order, and the
+/// stretching search's sizes.
+fn stretching<const D: usize, O, F: FreeSpace<D>>(
+    s: &Solution<D, O, F>,
+    listing: &Listing,
+    size: f64,
+) -> Value {
     let stats = s.stretch.stats();
     json!({
         "refined_nodes": stats.refined_nodes,
         "stretch_edges": stats.edges,
-        "stretching_sets": s
-            .stretch
-            .stretching_sets()
-            .iter()
-            .map(stretching_set)
+        "stretching_sets": listing
+            .all(s.stretch.stretching_sets())
+            .into_iter()
+            .map(|t| stretching_set(t, listing.is_shallow(t, size)))
             .collect::<Vec<_>>(),
     })
 }
@@ -287,7 +299,7 @@ fn text<const D: usize, O, F: FreeSpace<D>>(
                     "critical_distance" => write_distance(&mut out, c.critical_distance),
                     "depth" => write_distance(&mut out, c.depth()),
                     "below_min_depth" => {
-                        let shallow = listing.is_shallow(c, size);
+                        let shallow = listing.is_shallow(*c, size);
                         out.extend_from_slice(if shallow { b"true" } else { b"false" });
                     }
                     "depth_bracket" => {
@@ -373,17 +385,17 @@ pub fn planar_solution_text(s: &PlanarSolution) -> String {
 /// each marked `below_min_depth` when the listing hides it.
 pub fn planar_listed(s: &PlanarSolution, listing: &Listing) -> Value {
     let size = s.object.bounds().longest_side();
-    with_sets(listed(planar_frame(s), listing, size), s, listing, size)
+    with_sets(planar_frame(s, listing, size), s, listing, size)
 }
 
 /// [`planar_listed`] as text, byte for byte its `to_string()`.
 pub fn planar_listed_text(s: &PlanarSolution, listing: &Listing) -> String {
     let size = s.object.bounds().longest_side();
-    text(&listed(planar_frame(s), listing, size), s, listing, size)
+    text(&planar_frame(s, listing, size), s, listing, size)
 }
 
-fn planar_frame(s: &PlanarSolution) -> Value {
-    let mut v = frame(s);
+fn planar_frame(s: &PlanarSolution, listing: &Listing, size: f64) -> Value {
+    let mut v = frame(s, listing, size);
     let stats = s.map.space().stats();
     merge(
         &mut v,
@@ -413,17 +425,17 @@ pub fn spatial_solution_text(s: &SpatialSolution) -> String {
 /// each marked `below_min_depth` when the listing hides it.
 pub fn spatial_listed(s: &SpatialSolution, listing: &Listing) -> Value {
     let size = s.object.bounds().longest_side();
-    with_sets(listed(spatial_frame(s), listing, size), s, listing, size)
+    with_sets(spatial_frame(s, listing, size), s, listing, size)
 }
 
 /// [`spatial_listed`] as text, byte for byte its `to_string()`.
 pub fn spatial_listed_text(s: &SpatialSolution, listing: &Listing) -> String {
     let size = s.object.bounds().longest_side();
-    text(&listed(spatial_frame(s), listing, size), s, listing, size)
+    text(&spatial_frame(s, listing, size), s, listing, size)
 }
 
-fn spatial_frame(s: &SpatialSolution) -> Value {
-    let mut v = frame(s);
+fn spatial_frame(s: &SpatialSolution, listing: &Listing, size: f64) -> Value {
+    let mut v = frame(s, listing, size);
     let stats = s.map.space().stats();
     merge(
         &mut v,
@@ -490,6 +502,7 @@ fn repairs(r: &Repairs) -> Value {
         "unioned_components": r.unioned_components,
         "flipped_components": r.flipped_components,
         "winding_solid": r.winding_solid,
+        "cap_triangles": r.cap_triangles,
     })
 }
 

@@ -5,11 +5,11 @@ pub mod json;
 pub mod obj;
 pub mod svg;
 
-use crate::cage::{CageOrder, CageSet};
+use crate::cage::{CageOrder, Ranked};
 
-/// How the renderings list cage sets: in which order, and which shallow
-/// sets the pictures and summaries leave out (the JSON keeps every set and
-/// marks those).
+/// How the renderings list cage sets and stretching sets: in which order,
+/// and which shallow sets the pictures and summaries leave out (the JSON
+/// keeps every set and marks those).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Listing {
     pub order: CageOrder,
@@ -37,26 +37,22 @@ impl Listing {
         self.min_depth.map_or(0.0, |f| f * size)
     }
 
-    /// Whether `set` is shallower than the threshold (never for infinite
-    /// depth).
-    pub fn is_shallow<const D: usize>(&self, set: &CageSet<D>, size: f64) -> bool {
+    /// Whether `set` (a cage set or a stretching set) is shallower than
+    /// the threshold (never for infinite depth).
+    pub fn is_shallow<T: Ranked>(&self, set: &T, size: f64) -> bool {
         self.min_depth.is_some() && set.depth() < self.threshold(size)
     }
 
     /// Every set, in the listing's order.
-    pub fn all<'a, const D: usize>(&self, sets: &'a [CageSet<D>]) -> Vec<&'a CageSet<D>> {
+    pub fn all<'a, T: Ranked>(&self, sets: &'a [T]) -> Vec<&'a T> {
         self.order.sorted(sets)
     }
 
     /// The sets shown, in the listing's order: every set at least as deep
     /// as the threshold.
-    pub fn shown<'a, const D: usize>(
-        &self,
-        sets: &'a [CageSet<D>],
-        size: f64,
-    ) -> Vec<&'a CageSet<D>> {
+    pub fn shown<'a, T: Ranked>(&self, sets: &'a [T], size: f64) -> Vec<&'a T> {
         let mut out = self.all(sets);
-        out.retain(|c| !self.is_shallow(c, size));
+        out.retain(|c| !self.is_shallow(*c, size));
         out
     }
 }

@@ -1,7 +1,7 @@
 //! An SVG picture of a planar solution: the object, the cells and portals,
 //! each shown cage set's tightest grasp labelled with its critical
-//! distance and depth, and each stretching set's widest grasp (dashed)
-//! labelled with its σ*.
+//! distance and depth, and each shown stretching set's widest grasp
+//! (dashed) labelled with its σ* and depth.
 
 use std::fmt::Write;
 
@@ -18,6 +18,15 @@ pub const PALETTE: [&str; 8] = [
 /// At most this many cage sets are drawn and labelled (the first in the
 /// listing's order).
 const MAX_SETS: usize = 60;
+
+/// A distance for a label: 4 decimals, or `inf`.
+fn label(d: f64) -> String {
+    if d.is_finite() {
+        format!("{d:.4}")
+    } else {
+        "inf".into()
+    }
+}
 
 fn path_of(rings: &[Vec<Point<2>>]) -> String {
     let mut d = String::new();
@@ -123,13 +132,7 @@ pub fn planar(s: &PlanarSolution, listing: &Listing) -> String {
                 p[0], -p[1], dot
             );
         }
-        let label = |d: f64| {
-            if d.is_finite() {
-                format!("{d:.4}")
-            } else {
-                "inf".into()
-            }
-        };
+
         let _ = writeln!(
             out,
             r#"<text x="{:.6}" y="{:.6}" font-size="{font:.6}" stroke="none" font-family="sans-serif">#{} δ*={} depth={}</text>"#,
@@ -141,15 +144,25 @@ pub fn planar(s: &PlanarSolution, listing: &Listing) -> String {
         );
         let _ = writeln!(out, "</g>");
     }
-    widest_grasps(&mut out, s, stroke, dot, font);
+    widest_grasps(&mut out, s, listing, stroke, dot, font);
     let _ = writeln!(out, "</svg>");
     out
 }
 
-/// Each stretching set's widest grasp: a dashed line between hollow
-/// finger marks, labelled with its stretching critical distance.
-fn widest_grasps(out: &mut String, s: &PlanarSolution, stroke: f64, dot: f64, font: f64) {
-    for set in s.stretch.stretching_sets().iter().take(MAX_SETS) {
+/// The widest grasp of each stretching set the listing shows: a dashed
+/// line between hollow finger marks, labelled with its stretching critical
+/// distance and depth.
+fn widest_grasps(
+    out: &mut String,
+    s: &PlanarSolution,
+    listing: &Listing,
+    stroke: f64,
+    dot: f64,
+    font: f64,
+) {
+    let size = s.object.bounds().longest_side();
+    let sets = s.stretch.stretching_sets();
+    for set in listing.shown(sets, size).into_iter().take(MAX_SETS) {
         let colour = PALETTE[(set.id + 4) % PALETTE.len()];
         let (a, b) = (set.widest.a, set.widest.b);
         let _ = writeln!(
@@ -176,17 +189,18 @@ fn widest_grasps(out: &mut String, s: &PlanarSolution, stroke: f64, dot: f64, fo
                 stroke * 1.5
             );
         }
-        let label = if set.critical_distance.is_finite() {
+        let sigma = if set.critical_distance.is_finite() {
             format!("{:.4}", set.critical_distance)
         } else {
             "-inf".into()
         };
         let _ = writeln!(
             out,
-            r#"<text x="{:.6}" y="{:.6}" font-size="{font:.6}" stroke="none" fill="{colour}" font-family="sans-serif">s{} σ*={label}</text>"#,
+            r#"<text x="{:.6}" y="{:.6}" font-size="{font:.6}" stroke="none" fill="{colour}" font-family="sans-serif">s{} σ*={sigma} depth={}</text>"#,
             (a[0] + b[0]) / 2.0 + dot * 1.5,
             -(a[1] + b[1]) / 2.0 + dot * 3.0,
-            set.id
+            set.id,
+            label(set.depth())
         );
         let _ = writeln!(out, "</g>");
     }

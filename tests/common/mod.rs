@@ -109,6 +109,26 @@ pub fn u_shape(l: f64, c: f64, b: f64, h: f64) -> Rings {
     ]]
 }
 
+/// A bottle: cavity [-w, w] × [0, h] inside walls of thickness t, with a
+/// neck [-n, n] through the top wall.
+pub fn bottle(w: f64, h: f64, n: f64, t: f64) -> Rings {
+    let x = w + t;
+    vec![vec![
+        [-x, -t],
+        [x, -t],
+        [x, h + t],
+        [n, h + t],
+        [n, h],
+        [w, h],
+        [w, 0.0],
+        [-w, 0.0],
+        [-w, h],
+        [-n, h],
+        [-n, h + t],
+        [-x, h + t],
+    ]]
+}
+
 /// A square [-s, s]² with a square hole [-k, k]².
 pub fn square_ring(s: f64, k: f64) -> Rings {
     vec![
