@@ -413,18 +413,20 @@ fn a_plate_thinner_than_the_finest_cell_is_refused() {
 
 #[test]
 fn an_open_surface_is_simplified_around_its_capped_solid() {
-    // A cube with its face x = 0 missing: the cap over the hole (a cone
-    // from the face's centre to its four edges, all in the plane x = 0)
-    // closes it, so the object is the unit cube, and the approximations
-    // nest around it like any other.
-    let mut m = box_tris([0.0; 3], [1.0; 3]);
-    m.faces.truncate(10);
-    let o = object(&m);
+    // The box with no top and a skew rim (tests/soup.rs): its cap, a cone
+    // from (0.5, 0.5, 1.3) over the rim, closes it (volume 1.3, the rim's
+    // mean height). Cells met by the cap are surface cells, so the
+    // approximations nest around the capped solid; marking only the
+    // triangles' cells would let the grid's outside reach through the hole
+    // into the box.
+    let o = object(&saddle_rimmed_box(false));
     assert_eq!(o.repairs().open_edges, 4);
-    assert!((o.volume() - 1.0).abs() < 1e-12, "{}", o.volume());
-    let s = simplified(&o, 1000);
-    assert_nested(&o, &s, 4);
-    assert!(s.inner.object.volume() <= 1.0 && 1.0 <= s.outer.object.volume());
+    assert!((o.volume() - 1.3).abs() < 1e-12, "{}", o.volume());
+    for k in [200, 2000] {
+        let s = simplified(&o, k);
+        assert_nested(&o, &s, 4);
+        assert!(s.inner.object.volume() <= 1.3 && 1.3 <= s.outer.object.volume());
+    }
 }
 
 #[test]

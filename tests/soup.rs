@@ -240,9 +240,9 @@ fn a_repeated_face_is_dropped() {
 
 #[test]
 fn a_small_hole_changes_nothing() {
-    // One triangle of the top flange's outer face (y = 1.5) removed: the
-    // winding number still exceeds 1/2 throughout the beam, except within
-    // the hole's reach.
+    // One triangle of the top flange's outer face (y = 1.5) removed: its
+    // cap (in the triangle's plane) closes the hole, so the solid is the
+    // clean beam.
     let mut m = clean_sandwich();
     let top = m
         .faces
@@ -256,29 +256,6 @@ fn a_small_hole_changes_nothing() {
     assert!(r.winding_solid);
     close(o.volume(), (12.0 - 6.0) * 2.0 + 2.0 * 12.0 * 0.3);
     answers_as_the_clean_sandwich(&solve(&o));
-}
-
-/// The unit square's box with no top, its rim a skew quadrilateral: the
-/// corners at heights 1, 1.6, 1, 1.6 going round. With `roof`, closed by
-/// the cone from the rim's centroid (0.5, 0.5, 1.3) to its four edges: the
-/// solid the open box's caps must give.
-fn saddle_rimmed_box(roof: bool) -> RawMesh {
-    let rim = [1.0, 1.6, 1.0, 1.6];
-    let corner = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
-    let mut vertices: Vec<[f64; 3]> = corner.iter().map(|c| [c[0], c[1], 0.0]).collect();
-    vertices.extend(corner.iter().zip(rim).map(|(c, z)| [c[0], c[1], z]));
-    let mut faces = vec![vec![0, 3, 2, 1]];
-    for i in 0..4 {
-        let j = (i + 1) % 4;
-        faces.push(vec![i, j, 4 + j, 4 + i]);
-    }
-    if roof {
-        vertices.push([0.5, 0.5, 1.3]);
-        for i in 0..4 {
-            faces.push(vec![4 + i, 4 + (i + 1) % 4, 8]);
-        }
-    }
-    RawMesh { vertices, faces }
 }
 
 #[test]
@@ -350,6 +327,69 @@ fn a_hole_is_closed_by_its_cap() {
         close(*g, *w);
     }
     below_the_oracle(&s, &Oracle3::new(&roof, 0.2, 0.3, 5));
+}
+
+#[test]
+fn open_components_are_oriented_with_their_caps() {
+    // An open component's orientation comes from its signed volume, which
+    // without its caps depends on the point it is taken about. A cup with
+    // thin walls (outer [-2, 2]² × [0, 2], cavity [-1.9, 1.9]² × [0.1, 2],
+    // volume 32 − 3.8² × 1.9 = 4.564) missing its whole side x = −2: the
+    // cone from the box's centre over that side (8 × 2 / 3 = 5.33) is
+    // larger than the solid, so it came out inward and no solid was left.
+    // With its cap (flat, on the missing side) it is the cup, and answers
+    // as the closed one.
+    let clean = cup(2.0, 1.9, 0.1, 2.0);
+    let mut open = clean.clone();
+    open.faces
+        .retain(|f| !f.iter().all(|&v| open.vertices[v][0] == -2.0));
+    assert!(open.faces.len() < clean.faces.len());
+    let o = repaired(&open);
+    assert!(o.repairs().open_edges > 0, "{:?}", o.repairs());
+    close(o.volume(), 32.0 - 3.8 * 3.8 * 1.9);
+    assert!(o.contains([-1.95, 0.0, 1.0]) && !o.contains([0.0, 0.0, 1.0]));
+    let (got, want) = (distances(&solve(&o)), distances(&common::solve3(&clean)));
+    assert!(!want.is_empty());
+    assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
+    for (g, w) in got.iter().zip(&want) {
+        close(*g, *w);
+    }
+    // An open tray (a slab [-5, 6]² × [10, 10.1] without its top) far above
+    // a closed unit cube: both solids count, 1 + 11 × 11 × 0.1.
+    let mut tray = box_quads([-5.0, -5.0, 10.0], [6.0, 6.0, 10.1]);
+    tray.faces.remove(1);
+    let o = repaired(&merge(&[box_quads([0.0; 3], [1.0; 3]), tray]));
+    close(o.volume(), 1.0 + 12.1);
+    assert!(o.contains([0.5, 0.5, 10.05]) && o.contains([0.5; 3]));
+}
+
+#[test]
+fn a_t_junction_is_no_hole() {
+    // The unit cube's bottom face split at a point of its edge y = z = 0
+    // that the side face y = 0 does not use: that edge's net use is one
+    // segment each way along one line, a boundary bounding nothing. No cap,
+    // no extra cutting plane, under a rigid motion too.
+    for seed in [None, Some(2)] {
+        // box_quads: the bottom [0, 3, 2, 1], vertices 0 = (0, 0, 0) and
+        // 1 = (1, 0, 0); the bottom as a fan from t = (0.37, 0, 0).
+        let mut m = box_quads([0.0; 3], [1.0; 3]);
+        assert_eq!(m.faces[0], [0, 3, 2, 1]);
+        m.vertices.push([0.37, 0.0, 0.0]);
+        let t = m.vertices.len() - 1;
+        m.faces.remove(0);
+        m.faces
+            .extend([vec![t, 0, 3], vec![t, 3, 2], vec![t, 2, 1]]);
+        let m = match seed {
+            Some(s) => map_mesh(&m, random_rigid(s)),
+            None => m,
+        };
+        let o = repaired(&m);
+        let r = o.repairs();
+        assert_eq!(r.cap_triangles, 0, "{seed:?}: {r:?}");
+        close(o.volume(), 1.0);
+        let space = free_space(&o);
+        assert_eq!(space.stats().planes, 6, "{seed:?}: {:?}", space.stats());
+    }
 }
 
 #[test]
@@ -436,8 +476,11 @@ fn torus() -> RawMesh {
 #[test]
 fn every_corpus_mesh_has_the_free_components_of_its_topology() {
     // Each real mesh in tests/data/meshes loads, and its free space has one
-    // component outside plus one per cavity, whatever slivers the
-    // partition makes. The torus encloses no cavity; its nearly coplanar
+    // component outside plus one per cavity its components bound, whatever
+    // slivers the partition makes. (A void enclosed by several overlapping
+    // parts of a union is a cavity too but not counted so: Panda link 6 of
+    // the fetched corpus has four, so such meshes do not belong in this
+    // directory.) The torus encloses no cavity; its nearly coplanar
     // neighbouring facets once left a sliver cell (volume 7.5e-11) without
     // portals, taken for a sealed cavity.
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/meshes");

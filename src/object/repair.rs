@@ -18,12 +18,13 @@
 //! edges shared by two faces, and each connected component is oriented by
 //! the even-odd rule of [`PolyhedralObject::new`], with one change:
 //! components that intersect each other are parts of one solid (their
-//! union), so they never count as nesting in each other. Where the oriented
-//! triangles still have a boundary (holes, and edges where orientations
-//! disagree or an odd number of faces meet), cones over it close them
-//! (the *caps*), and the winding number counts the caps too: it is then an
+//! union), so they never count as nesting in each other. Where a
+//! component's triangles still have a boundary (holes, and edges where
+//! orientations disagree or an odd number of faces meet), cones over it
+//! close them (the *caps*); the component is oriented by the signed volume
+//! of both, and the winding number counts the caps too: it is then an
 //! integer off the triangles and caps, and a small hole is closed by a cap
-//! spanning it, nearly where the triangles' own winding number crosses 1/2.
+//! spanning it.
 //!
 //! The partition of space by the planes of the triangles and caps
 //! ([`crate::decompose::partition`]) then has a constant winding number on
@@ -459,7 +460,7 @@ fn soup(
     );
     repairs.flipped_components = oriented.flipped;
 
-    let caps = boundary_caps(points, &triangles);
+    let caps = oriented.caps;
     repairs.cap_triangles = caps.len();
     let mut triangles = triangles;
     let used = compact_vertices(points.len(), &mut triangles);
@@ -504,62 +505,6 @@ fn widest_hole(points: &[Point<3>], open: &[(usize, usize)], holes: &mut Disjoin
         .filter_map(|e| Aabb::of_points(e.iter().copied()))
         .map(|b| distance(b.min, b.max))
         .fold(0.0, f64::max)
-}
-
-/// Cones closing the oriented triangles' boundary, so that triangles and
-/// cones together bound: their winding number is an integer off them.
-///
-/// The boundary is every edge used more often in one direction than in the
-/// other, that many times: the open edges, and edges where orientations
-/// still disagree or an odd number of faces meet. It is a cycle (each
-/// vertex has as many boundary edges in as out), so a cone over each
-/// connected part of it, from the part's centroid to each of its edges
-/// taken backwards, closes it; degenerate cone triangles (which bound
-/// nothing) are left out.
-fn boundary_caps(points: &[Point<3>], triangles: &[[usize; 3]]) -> Vec<[Point<3>; 3]> {
-    let mut net: HashMap<(usize, usize), i64> = HashMap::new();
-    for t in triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            let (key, s) = if a < b { ((a, b), 1) } else { ((b, a), -1) };
-            *net.entry(key).or_default() += s;
-        }
-    }
-    let mut boundary: Vec<(usize, usize, i64)> = net
-        .into_iter()
-        .filter(|&(_, n)| n != 0)
-        .map(|((a, b), n)| if n > 0 { (a, b, n) } else { (b, a, -n) })
-        .collect();
-    boundary.sort_unstable();
-    let mut parts = DisjointSets::new(points.len());
-    for &(a, b, _) in &boundary {
-        parts.union(a, b);
-    }
-    let mut by_part: HashMap<usize, Vec<(usize, usize, i64)>> = HashMap::new();
-    for &e in &boundary {
-        by_part.entry(parts.find(e.0)).or_default().push(e);
-    }
-    let mut roots: Vec<usize> = by_part.keys().copied().collect();
-    roots.sort_unstable();
-    let mut caps = Vec::new();
-    for r in roots {
-        let part = &by_part[&r];
-        let k = 2.0 * part.len() as f64;
-        let centre: Point<3> = std::array::from_fn(|i| {
-            part.iter()
-                .map(|&(a, b, _)| points[a][i] + points[b][i])
-                .sum::<f64>()
-                / k
-        });
-        for &(a, b, n) in part {
-            if !collinear(centre, points[a], points[b]) {
-                for _ in 0..n {
-                    caps.push([centre, points[b], points[a]]);
-                }
-            }
-        }
-    }
-    caps
 }
 
 /// Orients triangles to agree across edges of exactly two triangles, by a

@@ -131,14 +131,15 @@ pub enum MeshError {
     BadRadius(f64),
     #[error("no face is left after dropping {dropped} faces of zero area or repeated: the mesh bounds no solid")]
     NoTriangles { dropped: usize },
-    #[error("the winding number of the faces never exceeds 1/2 ({triangles} triangles): they enclose no solid (a single open sheet, or faces that cancel)")]
+    #[error("the winding number of the faces never exceeds 1/2 ({triangles} triangles): they enclose no solid (a flat open sheet, whose cap cancels it, or faces that cancel)")]
     NoSolid { triangles: usize },
 }
 
 /// A validated polyhedral object: a closed, manifold, consistently oriented,
 /// non-self-intersecting triangle mesh ([`PolyhedralObject::new`]), or the
 /// solid a repaired mesh bounds: the points where the generalized winding
-/// number of its triangles exceeds 1/2 ([`PolyhedralObject::repaired`]).
+/// number of its triangles and caps exceeds 1/2
+/// ([`PolyhedralObject::repaired`]).
 #[derive(Clone, Debug)]
 pub struct PolyhedralObject {
     /// The input vertices some face uses, in input order.
@@ -325,8 +326,9 @@ impl PolyhedralObject {
     /// The generalized winding number around `p` of the surface closed by
     /// its caps: the sum of the triangles' and the caps' signed solid
     /// angles over 4π. An integer up to rounding off the surface and the
-    /// caps (the two together bound): 1 in the solid, 0 outside it and in
-    /// cavities; anything on them.
+    /// caps (the two together bound): at least 1 in the solid (more where
+    /// parts of a union overlap), 0 outside it and in cavities; anything on
+    /// them.
     pub fn winding_number(&self, p: Point<3>) -> f64 {
         let v = &self.vertices;
         let surface: f64 = self
@@ -523,7 +525,7 @@ impl PolyhedralObject {
         (pieces, planes, eps)
     }
 
-    /// The triangles as polygons, then the caps over holes: the facets
+    /// The triangles as polygons, then the caps closing their boundary: the facets
     /// whose planes partition space into leaves of constant winding number.
     fn triangle_polygons(&self) -> Vec<Vec<Point<3>>> {
         self.closed_surface().map(|t| t.to_vec()).collect()
@@ -1218,11 +1220,16 @@ pub(super) struct Oriented {
     pub(super) cavities: usize,
     pub(super) flipped: usize,
     pub(super) notes: Vec<String>,
+    /// The caps closing each component's boundary, oriented with it (none
+    /// for closed components).
+    pub(super) caps: Vec<[Point<3>; 3]>,
 }
 
 /// Orients each component by the even-odd rule (flipping those that face
 /// the wrong way) and sums the solid's volume. Components of one `group`
-/// (parts of a union) never count as nesting in each other.
+/// (parts of a union) never count as nesting in each other. An open
+/// component counts with its caps ([`boundary_caps`]): its signed volume
+/// and winding number are those of the closed surface they make.
 pub(super) fn orient_components(
     vertices: &[Point<3>],
     triangles: &mut [[usize; 3]],
@@ -1241,16 +1248,27 @@ pub(super) fn orient_components(
     });
     let origin: Point<3> = std::array::from_fn(|k| 0.5 * (all.min[k] + all.max[k]));
     let corners = |t: usize| triangles[t].map(|v| vertices[v]);
-    let signed: Vec<f64> = members
+    let flat = super::repair::WELD_TOLERANCE * all.longest_side();
+    let mut caps: Vec<Vec<[Point<3>; 3]>> = members
         .iter()
         .map(|m| {
-            m.iter()
+            let own: Vec<[usize; 3]> = m.iter().map(|&t| triangles[t]).collect();
+            boundary_caps(vertices, &own, flat)
+        })
+        .collect();
+    let signed: Vec<f64> = members
+        .iter()
+        .zip(&caps)
+        .map(|(m, own)| {
+            let surface: f64 = m
+                .iter()
                 .map(|&t| {
                     let [a, b, c] = corners(t);
                     tet6(origin, a, b, c)
                 })
-                .sum::<f64>()
-                / 6.0
+                .sum();
+            let closing: f64 = own.iter().map(|&[a, b, c]| tet6(origin, a, b, c)).sum();
+            (surface + closing) / 6.0
         })
         .collect();
     let boxes: Vec<Option<Aabb<3>>> = members
@@ -1267,14 +1285,18 @@ pub(super) fn orient_components(
                     group[outer] != group[inner]
                         && boxes[outer].is_some_and(|b| b.contains(sample))
                         && {
-                            let w: f64 = members[outer]
+                            let surface: f64 = members[outer]
                                 .iter()
                                 .map(|&t| {
                                     let [a, b, c] = corners(t);
                                     solid_angle(sample, a, b, c)
                                 })
                                 .sum();
-                            w.abs() > 2.0 * std::f64::consts::PI
+                            let closing: f64 = caps[outer]
+                                .iter()
+                                .map(|&[a, b, c]| solid_angle(sample, a, b, c))
+                                .sum();
+                            (surface + closing).abs() > 2.0 * std::f64::consts::PI
                         }
                 })
                 .count()
@@ -1294,6 +1316,9 @@ pub(super) fn orient_components(
             flipped += 1;
             for &t in &members[c] {
                 triangles[t].swap(1, 2);
+            }
+            for cap in &mut caps[c] {
+                cap.swap(1, 2);
             }
         }
         volume += if flip { -signed[c] } else { signed[c] };
@@ -1324,7 +1349,95 @@ pub(super) fn orient_components(
         cavities,
         flipped,
         notes,
+        caps: caps.concat(),
     }
+}
+
+/// Cones closing the oriented triangles' boundary, so that triangles and
+/// cones together bound: their winding number is an integer off them.
+///
+/// The boundary is every edge used more often in one direction than in the
+/// other, that many times: the open edges, and edges where orientations
+/// still disagree or an odd number of faces meet. It is a cycle (each
+/// vertex has as many boundary edges in as out), so a cone over each
+/// connected part of it, from the part's centroid to each of its edges
+/// taken backwards, closes it; degenerate cone triangles, and parts on one
+/// line, bound nothing and are left out, and so are parts within `flat` of
+/// a line.
+fn boundary_caps(points: &[Point<3>], triangles: &[[usize; 3]], flat: f64) -> Vec<[Point<3>; 3]> {
+    let mut net: HashMap<(usize, usize), i64> = HashMap::new();
+    for t in triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let (key, s) = if a < b { ((a, b), 1) } else { ((b, a), -1) };
+            *net.entry(key).or_default() += s;
+        }
+    }
+    let mut boundary: Vec<(usize, usize, i64)> = net
+        .into_iter()
+        .filter(|&(_, n)| n != 0)
+        .map(|((a, b), n)| if n > 0 { (a, b, n) } else { (b, a, -n) })
+        .collect();
+    if boundary.is_empty() {
+        return Vec::new();
+    }
+    boundary.sort_unstable();
+    // The boundary's vertices, numbered in order of first use.
+    let mut local: HashMap<usize, usize> = HashMap::new();
+    for &(a, b, _) in &boundary {
+        for v in [a, b] {
+            let next = local.len();
+            local.entry(v).or_insert(next);
+        }
+    }
+    let mut parts = DisjointSets::new(local.len());
+    for &(a, b, _) in &boundary {
+        parts.union(local[&a], local[&b]);
+    }
+    let mut by_part: HashMap<usize, Vec<(usize, usize, i64)>> = HashMap::new();
+    for &e in &boundary {
+        by_part.entry(parts.find(local[&e.0])).or_default().push(e);
+    }
+    let mut roots: Vec<usize> = by_part.keys().copied().collect();
+    roots.sort_unstable();
+    let mut caps = Vec::new();
+    for r in roots {
+        let part = &by_part[&r];
+        // A part on one line (a T-junction's edges) bounds nothing: its
+        // cone is the zero chain. Within `flat` of a line (rounding moved a
+        // T-junction's vertex off it) its cone is a sliver, and its cutting
+        // planes would be set by rounding: left out too.
+        let ends: Vec<Point<3>> = part
+            .iter()
+            .flat_map(|&(a, b, _)| [points[a], points[b]])
+            .collect();
+        let p = ends[0];
+        let q = ends
+            .iter()
+            .copied()
+            .max_by(|x, y| distance(p, *x).total_cmp(&distance(p, *y)))
+            .unwrap_or(p);
+        let line = sub(q, p);
+        let off_line = |x: Point<3>| norm(cross(line, sub(x, p))) / norm(line);
+        if norm(line) == 0.0 || ends.iter().all(|&x| off_line(x) <= flat) {
+            continue;
+        }
+        let k = 2.0 * part.len() as f64;
+        let centre: Point<3> = std::array::from_fn(|i| {
+            part.iter()
+                .map(|&(a, b, _)| points[a][i] + points[b][i])
+                .sum::<f64>()
+                / k
+        });
+        for &(a, b, n) in part {
+            if !collinear(centre, points[a], points[b]) {
+                for _ in 0..n {
+                    caps.push([centre, points[b], points[a]]);
+                }
+            }
+        }
+    }
+    caps
 }
 
 #[cfg(test)]

@@ -335,6 +335,29 @@ impl Oracle3 {
 
 // Boxes and mesh surgery.
 
+/// The unit square's box with no top, its rim a skew quadrilateral: the
+/// corners at heights 1, 1.6, 1, 1.6 going round. With `roof`, closed by
+/// the cone from the rim's centroid (0.5, 0.5, 1.3) to its four edges: the
+/// solid the open box's caps must give.
+pub fn saddle_rimmed_box(roof: bool) -> RawMesh {
+    let rim = [1.0, 1.6, 1.0, 1.6];
+    let corner = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    let mut vertices: Vec<[f64; 3]> = corner.iter().map(|c| [c[0], c[1], 0.0]).collect();
+    vertices.extend(corner.iter().zip(rim).map(|(c, z)| [c[0], c[1], z]));
+    let mut faces = vec![vec![0, 3, 2, 1]];
+    for i in 0..4 {
+        let j = (i + 1) % 4;
+        faces.push(vec![i, j, 4 + j, 4 + i]);
+    }
+    if roof {
+        vertices.push([0.5, 0.5, 1.3]);
+        for i in 0..4 {
+            faces.push(vec![4 + i, 4 + (i + 1) % 4, 8]);
+        }
+    }
+    RawMesh { vertices, faces }
+}
+
 /// An axis-aligned box as 6 outward quads: bottom, top, front (y = min),
 /// back, right (x = max), left.
 pub fn box_quads(min: [f64; 3], max: [f64; 3]) -> RawMesh {
