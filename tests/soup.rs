@@ -20,6 +20,8 @@ use cagecheck::object::mesh_format::{parse_by_extension, parse_obj, RawMesh};
 use cagecheck::object::space::{MeshError, PolyhedralObject};
 use cagecheck::solve::{solve_spatial, SpatialSolution};
 use common::solid::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use std::sync::OnceLock;
 
 /// δ* of the sandwiched I-beam, derived by hand (see the file's comment).
@@ -361,6 +363,66 @@ fn open_components_are_oriented_with_their_caps() {
     let o = repaired(&merge(&[box_quads([0.0; 3], [1.0; 3]), tray]));
     close(o.volume(), 1.0 + 12.1);
     assert!(o.contains([0.5, 0.5, 10.05]) && o.contains([0.5; 3]));
+}
+
+#[test]
+fn random_open_solids_are_closed_by_their_caps() {
+    // Random unions of grid cells (3 × 3 × 2, uneven spacing), each with
+    // one to three of its quads removed and moved rigidly: at random
+    // points off the triangles' and caps' planes the winding number is an
+    // integer, `contains` says it is positive, and the convex pieces the
+    // solver and the physics use hold exactly the points `contains` does.
+    let mut rng = ChaCha8Rng::seed_from_u64(41);
+    let mut checked = 0;
+    for case in 0..24 {
+        let filled: Vec<bool> = (0..18).map(|_| rng.random::<f64>() < 0.6).collect();
+        if filled.iter().filter(|&&f| f).count() < 2 {
+            continue;
+        }
+        let xs = [0.0, 1.0, 1.7, 3.0];
+        let ys = [0.0, 0.8, 2.0, 2.6];
+        let zs = [0.0, 1.1, 2.0];
+        let mut m = grid_solid(&xs, &ys, &zs, |i, j, k| filled[(k * 3 + j) * 3 + i]);
+        for _ in 0..rng.random_range(1..=3) {
+            let f = rng.random_range(0..m.faces.len());
+            m.faces.remove(f);
+        }
+        let m = map_mesh(&m, random_rigid(100 + case));
+        let o = match PolyhedralObject::repaired(&m) {
+            Ok((o, _)) => o,
+            Err(MeshError::NoSolid { .. }) => continue,
+            Err(e) => panic!("case {case}: {e}"),
+        };
+        let surface: Vec<[[f64; 3]; 3]> = o.closed_surface().collect();
+        let (pieces, planes, eps) = o.convex_pieces();
+        let b = o.bounds().expanded(0.2);
+        for _ in 0..400 {
+            let p: [f64; 3] =
+                std::array::from_fn(|a| b.min[a] + rng.random::<f64>() * (b.max[a] - b.min[a]));
+            let near = surface.iter().any(|t| {
+                let n = cross(sub(t[1], t[0]), sub(t[2], t[0]));
+                let l = dot(n, n).sqrt();
+                l > 0.0 && dot(n, sub(p, t[0])).abs() < 1e-6 * l
+            });
+            if near {
+                continue;
+            }
+            checked += 1;
+            let w = o.winding_number(p);
+            assert!(
+                (w - w.round()).abs() < 1e-9,
+                "case {case}: w = {w} at {p:?}"
+            );
+            assert_eq!(o.contains(p), w.round() >= 1.0, "case {case} at {p:?}");
+            let in_pieces = pieces.iter().any(|c| c.outside_by(p, &planes) < -eps);
+            assert_eq!(
+                in_pieces,
+                o.contains(p),
+                "case {case}: convex pieces at {p:?}"
+            );
+        }
+    }
+    assert!(checked > 3000, "{checked}");
 }
 
 #[test]
