@@ -486,7 +486,7 @@ fn over_the_memory_limit_a_mesh_is_solved_simplified() {
     // `simplify` gives.
     let o = torus();
     let full = torus_estimate();
-    assert_eq!((full.cells, full.portals), (1092, 4977));
+    assert_eq!((full.cells, full.portals), (1092, 5797));
     let limit = full.bytes * 0.9999;
     let short = SolverOptions {
         memory_limit_gb: limit / 1e9,
@@ -648,7 +648,7 @@ fn cli_memory_limit_falls_back_and_says_so() {
     let x = &v["over_memory"];
     assert_eq!(
         (num(&x["cells"]), num(&x["portals"])),
-        (1092.0, 4977.0),
+        (1092.0, 5797.0),
         "{x}"
     );
     assert_eq!(num(&x["estimated_bytes"]), full.bytes, "{x}");
@@ -662,7 +662,7 @@ fn cli_memory_limit_falls_back_and_says_so() {
     assert_eq!(solve_json(&key)["over_memory"], v["over_memory"]);
     let text = run_ok(&["solve".as_ref(), key.as_os_str()]);
     assert!(
-        text.contains("the exact solve would need about 708 MB for 1092 cells and 4977 portals")
+        text.contains("the exact solve would need about 816 MB for 1092 cells and 5797 portals")
             && text.contains("solved on nested approximations instead"),
         "{text}"
     );
@@ -675,7 +675,7 @@ fn cli_memory_limit_falls_back_and_says_so() {
             "1e-6".as_ref(),
         ]),
         &[
-            "would need about 708 MB",
+            "would need about 816 MB",
             "solving nested approximations instead failed",
         ],
     );

@@ -17,7 +17,7 @@ use crate::decompose::polytope::{
     Features, Plane, Polytope, P3,
 };
 use crate::free_space::{BoxIndex, CellTable, FreeSpace, Portal, ZOrder};
-use crate::geometry::{dot, Aabb, Closest, Point};
+use crate::geometry::{cross, distance, dot, normalized, sub, Aabb, Closest, Point};
 use crate::object::space::{GrownPolyhedron, PolyhedralObject};
 use crate::union_find::DisjointSets;
 
@@ -239,14 +239,22 @@ fn gap_width(tolerance: f64) -> f64 {
 /// sealed cavity, and a missing portal lengthens escapes. So every face of
 /// every cell that neither portals nor the solid leaves beyond it
 /// (`on_obstacle`, its area covered by them) wholly cover, and that is not
-/// on the box, is probed: from its centroid and from points halfway between
-/// it and each corner, a probe walks straight out along the face's normal,
-/// 1, 10, … 10⁴ times `tolerance`, checking the obstacle at each step and
-/// halfway to it. A probe that enters the obstacle shows a wall; one that
-/// reaches another cell through free space shows a gap, and the face
-/// becomes a portal to that cell (its polygon the face itself, within the
-/// walk of the other cell, so an edge weight across it is within that walk
-/// of the exact one). A face may also lie against several cells, only some
+/// on the box, is probed where no portal covers it: the face minus its
+/// portals falls into convex pieces (the face itself when it has none;
+/// pieces thinner than the tolerance are rounding and left out), and from
+/// each piece's centroid and from points halfway between it and each
+/// corner a probe walks straight out along the
+/// face's normal, 1, 10, … 10⁴ times `tolerance`, checking the obstacle at
+/// each step and halfway to it. A probe that enters the obstacle shows a
+/// wall; one that reaches another cell through free space shows a gap, and
+/// the piece becomes a portal to that cell (within the walk of it, so an
+/// edge weight across it is within that walk of the exact one). Where the
+/// two cells share a portal already, the parts of the piece that faces of
+/// the other cell face within the gap width (`against`) become portals too:
+/// a sliver's face may meet a cell partly across a portal and partly
+/// across a gap, and the portal alone would make a finger at the gap's end
+/// walk to it. A pair of cells may so have several portals. A face may
+/// also lie against several cells, only some
 /// of them across a gap, and the samples may all fall where it meets the
 /// others: so every face of a nearby cell that faces it within the gap
 /// width (`facing_region`) is probed as well, from its overlap with the
@@ -269,6 +277,7 @@ fn bridge_gaps(
     let eps = 1e-10 * bounds.longest_side();
     let gap = gap_width(tolerance);
     let covered = covered_area(cells, portals, polygons, planes, eps);
+    let covering = faces_portals(cells, portals, polygons, planes, eps);
     let mut added = 0;
     for (c, cell) in cells.iter().enumerate() {
         for (f, face) in cell.faces.iter().enumerate() {
@@ -277,37 +286,41 @@ fn bridge_gaps(
                 continue;
             }
             let n = face.normal(planes);
-            let k = face.points.len() as f64;
-            let centroid: P3 =
-                std::array::from_fn(|i| face.points.iter().map(|p| p[i]).sum::<f64>() / k);
-            let samples = std::iter::once(centroid).chain(
-                face.points
-                    .iter()
-                    .map(|p| std::array::from_fn(|i| 0.5 * (p[i] + centroid[i]))),
-            );
-            let mut beyond: Vec<usize> = Vec::new();
-            for s in samples {
-                if let Some(d) = probe(
-                    obstacle,
-                    cells,
-                    &index,
-                    planes,
-                    (c, None),
-                    s,
-                    n,
-                    bounds,
-                    tolerance,
-                ) {
-                    if !beyond.contains(&d) {
+            let covers = covering[c][f].iter().map(|&p| &polygons[p]);
+            // Pieces left by the portals thinner than the tolerance are the
+            // rounding between a portal's edge and the face's (a face with
+            // no portal is probed whole, however thin).
+            let wide = |piece: &Vec<P3>| {
+                let k = piece.len();
+                let perimeter: f64 = (0..k).map(|i| distance(piece[i], piece[(i + 1) % k])).sum();
+                covering[c][f].is_empty() || 2.0 * area(piece) > tolerance * perimeter
+            };
+            for piece in uncovered(&face.points, covers, eps)
+                .into_iter()
+                .filter(wide)
+            {
+                let mut beyond: Vec<usize> = Vec::new();
+                for s in region_samples(&piece) {
+                    let from = (c, None);
+                    let reached = probe(
+                        obstacle, cells, &index, planes, from, s, n, bounds, tolerance,
+                    );
+                    if let Some(d) = reached.filter(|d| !beyond.contains(d)) {
                         beyond.push(d);
                     }
                 }
-            }
-            for d in beyond {
-                if pairs.insert((c.min(d), c.max(d))) {
-                    portals.push(Portal { cells: [c, d] });
-                    polygons.push(face.points.clone());
-                    added += 1;
+                for d in beyond {
+                    let regions = if pairs.contains(&(c.min(d), c.max(d))) {
+                        against(face, &piece, &cells[d], planes, gap, eps)
+                    } else {
+                        vec![piece.clone()]
+                    };
+                    for region in regions {
+                        pairs.insert((c.min(d), c.max(d)));
+                        portals.push(Portal { cells: [c, d] });
+                        polygons.push(region);
+                        added += 1;
+                    }
                 }
             }
             let near = Aabb::of_points(face.points.iter().copied())
@@ -385,6 +398,58 @@ fn facing_region(
     (region.len() >= 3 && area(&region) > eps * eps * 1e3).then_some(region)
 }
 
+/// The parts of `piece` (of `face`) that faces of `cell` turned towards it
+/// overlap within `gap`: `piece` clipped to the slab within `gap` of each
+/// such face's plane and to its shadow along its normal (normals opposite
+/// within 1e-6, so the faces of a gap between nearly parallel planes count
+/// and a crossing anywhere in a part is within about `gap` of `cell`).
+fn against(
+    face: &Face,
+    piece: &[P3],
+    cell: &Polytope,
+    planes: &[Plane],
+    gap: f64,
+    eps: f64,
+) -> Vec<Vec<P3>> {
+    let n = face.normal(planes);
+    let on = &planes[face.plane];
+    cell.faces
+        .iter()
+        .filter_map(|other| {
+            let m = other.normal(planes);
+            if dot(n, m) >= -(1.0 - 1e-6) {
+                return None;
+            }
+            let offset = dot(m, other.points[0]);
+            let near = Plane {
+                normal: m,
+                offset: offset + gap,
+            };
+            let far = Plane {
+                normal: m,
+                offset: offset - gap,
+            };
+            let mut region = clip_polygon(piece, &near, -1.0, eps);
+            if region.len() >= 3 {
+                region = clip_polygon(&region, &far, 1.0, eps);
+            }
+            if region.len() < 3 {
+                return None;
+            }
+            let shadow: Vec<P3> = other
+                .points
+                .iter()
+                .map(|&q| {
+                    let t = on.signed(q) / dot(on.normal, m);
+                    std::array::from_fn(|i| q[i] - t * m[i])
+                })
+                .collect();
+            let region = intersect_coplanar(&region, &shadow, m, eps);
+            (region.len() >= 3 && area(&region) > eps * eps * 1e3).then_some(region)
+        })
+        .collect()
+}
+
 /// A polygon's centroid, then the points halfway from it to each corner.
 fn region_samples(points: &[P3]) -> impl Iterator<Item = P3> + '_ {
     let k = points.len() as f64;
@@ -448,20 +513,77 @@ fn covered_area(
     planes: &[Plane],
     eps: f64,
 ) -> Vec<Vec<f64>> {
-    let mut covered: Vec<Vec<f64>> = cells.iter().map(|c| vec![0.0; c.faces.len()]).collect();
-    for (p, poly) in portals.iter().zip(portal_polygons) {
-        let a = area(poly);
+    faces_portals(cells, portals, portal_polygons, planes, eps)
+        .into_iter()
+        .map(|faces| {
+            faces
+                .into_iter()
+                .map(|on| on.iter().map(|&p| area(&portal_polygons[p])).sum())
+                .collect()
+        })
+        .collect()
+}
+
+/// The portals on each face of each cell: those whose polygon lies in the
+/// face's plane.
+fn faces_portals(
+    cells: &[Polytope],
+    portals: &[Portal],
+    portal_polygons: &[Vec<P3>],
+    planes: &[Plane],
+    eps: f64,
+) -> Vec<Vec<Vec<usize>>> {
+    let mut on: Vec<Vec<Vec<usize>>> = cells
+        .iter()
+        .map(|c| vec![Vec::new(); c.faces.len()])
+        .collect();
+    for (i, (p, poly)) in portals.iter().zip(portal_polygons).enumerate() {
         let n = polygon_normal(poly);
         for &c in &p.cells {
             if let Some(f) = cells[c].faces.iter().position(|f| {
                 dot(f.normal(planes), n).abs() > 1.0 - 1e-9
                     && planes[f.plane].signed(poly[0]).abs() <= eps
             }) {
-                covered[c][f] += a;
+                on[c][f].push(i);
             }
         }
     }
-    covered
+    on
+}
+
+/// The convex pieces of the polygon `face` that none of the convex
+/// polygons `covers` (in its plane) overlaps, with positive area: `face`
+/// minus each cover in turn, as the parts outside one of its edges and
+/// inside the edges before.
+fn uncovered<'a>(face: &[P3], covers: impl Iterator<Item = &'a Vec<P3>>, eps: f64) -> Vec<Vec<P3>> {
+    let mut pieces = vec![face.to_vec()];
+    for q in covers {
+        let nq = polygon_normal(q);
+        let mut next = Vec::new();
+        for piece in pieces {
+            let mut inside = piece;
+            for i in 0..q.len() {
+                let e = sub(q[(i + 1) % q.len()], q[i]);
+                let Some(inward) = normalized(cross(nq, e)) else {
+                    continue;
+                };
+                let edge = Plane {
+                    normal: inward,
+                    offset: dot(inward, q[i]),
+                };
+                let out = clip_polygon(&inside, &edge, -1.0, eps);
+                if out.len() >= 3 && area(&out) > eps * eps * 1e3 {
+                    next.push(out);
+                }
+                inside = clip_polygon(&inside, &edge, 1.0, eps);
+                if inside.len() < 3 {
+                    break;
+                }
+            }
+        }
+        pieces = next;
+    }
+    pieces
 }
 
 /// The walls of each cell: its faces not wholly covered by portals.
@@ -625,6 +747,61 @@ mod tests {
             sets.union(a as usize, b as usize);
         }
         (0..n).filter(|&v| sets.find(v) == v).count()
+    }
+
+    /// The unit square minus a square in one corner and a triangle on the
+    /// opposite side: disjoint convex pieces, none inside a cover, of total
+    /// area 1 − 0.25 − 0.125.
+    #[test]
+    fn uncovered_pieces_are_the_face_minus_its_covers() {
+        let face = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ];
+        let corner = vec![
+            [0.0, 0.0, 0.0],
+            [0.5, 0.0, 0.0],
+            [0.5, 0.5, 0.0],
+            [0.0, 0.5, 0.0],
+        ];
+        // Clockwise about +z: the cover's orientation must not matter.
+        let side = vec![[1.0, 0.5, 0.0], [0.5, 1.0, 0.0], [1.0, 1.0, 0.0]];
+        let pieces = uncovered(&face, [&corner, &side].into_iter(), 1e-12);
+        let total: f64 = pieces.iter().map(|p| area(p)).sum();
+        assert!((total - 0.625).abs() < 1e-12, "{total}: {pieces:?}");
+        let inside = |q: &[P3], p: P3| {
+            let n = polygon_normal(q);
+            (0..q.len()).all(|i| {
+                let e = sub(q[(i + 1) % q.len()], q[i]);
+                dot(cross(n, e), sub(p, q[i])) > 1e-9
+            })
+        };
+        for piece in &pieces {
+            let k = piece.len() as f64;
+            let c: P3 = std::array::from_fn(|i| piece.iter().map(|p| p[i]).sum::<f64>() / k);
+            assert!(!inside(&corner, c) && !inside(&side, c), "{piece:?}");
+            assert!(inside(&face, c), "{piece:?}");
+        }
+        // Pieces are disjoint: their areas add up to the area of their union
+        // on a fine grid.
+        let n = 200;
+        let mut hits = 0;
+        for i in 0..n {
+            for j in 0..n {
+                let p = [
+                    (i as f64 + 0.5) / n as f64,
+                    (j as f64 + 0.5) / n as f64,
+                    0.0,
+                ];
+                let count = pieces.iter().filter(|q| inside(q, p)).count();
+                assert!(count <= 1, "{p:?} in {count} pieces");
+                hits += count;
+            }
+        }
+        let grid = hits as f64 / (n * n) as f64;
+        assert!((grid - 0.625).abs() < 0.01, "{grid}");
     }
 
     /// A tetrahedron whose fourth face carries its own copies of three
