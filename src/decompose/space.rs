@@ -369,40 +369,14 @@ fn facing_region(
     if dot(n, m) >= -(1.0 - 1e-8) || face.plane == other.plane {
         return None;
     }
-    let offset = dot(m, other.points[0]);
-    let near = Plane {
-        normal: m,
-        offset: offset + gap,
-    };
-    let far = Plane {
-        normal: m,
-        offset: offset - gap,
-    };
-    let mut region = clip_polygon(&face.points, &near, -1.0, eps);
-    if region.len() >= 3 {
-        region = clip_polygon(&region, &far, 1.0, eps);
-    }
-    if region.len() < 3 {
-        return None;
-    }
-    // `other` along its own normal onto the plane of `face`.
-    let shadow: Vec<P3> = other
-        .points
-        .iter()
-        .map(|&q| {
-            let t = (planes[face.plane].signed(q)) / dot(planes[face.plane].normal, m);
-            std::array::from_fn(|i| q[i] - t * m[i])
-        })
-        .collect();
-    let region = intersect_coplanar(&region, &shadow, m, eps);
-    (region.len() >= 3 && area(&region) > eps * eps * 1e3).then_some(region)
+    facing_part(&face.points, &planes[face.plane], other, planes, gap, eps)
 }
 
 /// The parts of `piece` (of `face`) that faces of `cell` turned towards it
-/// overlap within `gap`: `piece` clipped to the slab within `gap` of each
-/// such face's plane and to its shadow along its normal (normals opposite
-/// within 1e-6, so the faces of a gap between nearly parallel planes count
-/// and a crossing anywhere in a part is within about `gap` of `cell`).
+/// overlap within `gap`, as [`facing_region`] finds them, with normals
+/// opposite within 1e-6 (so the faces of a gap between nearly parallel
+/// planes count, and a crossing anywhere in a part is within about `gap`
+/// of `cell`) and faces on the piece's own plane included.
 fn against(
     face: &Face,
     piece: &[P3],
@@ -412,42 +386,52 @@ fn against(
     eps: f64,
 ) -> Vec<Vec<P3>> {
     let n = face.normal(planes);
-    let on = &planes[face.plane];
     cell.faces
         .iter()
-        .filter_map(|other| {
-            let m = other.normal(planes);
-            if dot(n, m) >= -(1.0 - 1e-6) {
-                return None;
-            }
-            let offset = dot(m, other.points[0]);
-            let near = Plane {
-                normal: m,
-                offset: offset + gap,
-            };
-            let far = Plane {
-                normal: m,
-                offset: offset - gap,
-            };
-            let mut region = clip_polygon(piece, &near, -1.0, eps);
-            if region.len() >= 3 {
-                region = clip_polygon(&region, &far, 1.0, eps);
-            }
-            if region.len() < 3 {
-                return None;
-            }
-            let shadow: Vec<P3> = other
-                .points
-                .iter()
-                .map(|&q| {
-                    let t = on.signed(q) / dot(on.normal, m);
-                    std::array::from_fn(|i| q[i] - t * m[i])
-                })
-                .collect();
-            let region = intersect_coplanar(&region, &shadow, m, eps);
-            (region.len() >= 3 && area(&region) > eps * eps * 1e3).then_some(region)
-        })
+        .filter(|other| dot(n, other.normal(planes)) < -(1.0 - 1e-6))
+        .filter_map(|other| facing_part(piece, &planes[face.plane], other, planes, gap, eps))
         .collect()
+}
+
+/// `points` (a polygon on `plane`) clipped to the slab within `gap` of the
+/// plane of `other` and to the shadow of `other` along its normal, if that
+/// leaves a polygon of positive area.
+fn facing_part(
+    points: &[P3],
+    plane: &Plane,
+    other: &Face,
+    planes: &[Plane],
+    gap: f64,
+    eps: f64,
+) -> Option<Vec<P3>> {
+    let m = other.normal(planes);
+    let offset = dot(m, other.points[0]);
+    let near = Plane {
+        normal: m,
+        offset: offset + gap,
+    };
+    let far = Plane {
+        normal: m,
+        offset: offset - gap,
+    };
+    let mut region = clip_polygon(points, &near, -1.0, eps);
+    if region.len() >= 3 {
+        region = clip_polygon(&region, &far, 1.0, eps);
+    }
+    if region.len() < 3 {
+        return None;
+    }
+    // `other` along its own normal onto `plane`.
+    let shadow: Vec<P3> = other
+        .points
+        .iter()
+        .map(|&q| {
+            let t = plane.signed(q) / dot(plane.normal, m);
+            std::array::from_fn(|i| q[i] - t * m[i])
+        })
+        .collect();
+    let region = intersect_coplanar(&region, &shadow, m, eps);
+    (region.len() >= 3 && area(&region) > eps * eps * 1e3).then_some(region)
 }
 
 /// A polygon's centroid, then the points halfway from it to each corner.
