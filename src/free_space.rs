@@ -108,7 +108,9 @@ pub trait FreeSpace<const D: usize>: Sync {
         self.cell_table().cell_count()
     }
 
-    /// All portals; each lies on the boundary of both its cells.
+    /// All portals; each lies on the boundary of both its cells (a portal
+    /// bridging a rounding gap, within the gap of one of them), and a pair
+    /// of cells may have several.
     fn portals(&self) -> &[Portal] {
         &self.cell_table().portals
     }

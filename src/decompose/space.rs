@@ -68,8 +68,10 @@ impl SpatialFreeSpace {
     ///
     /// Guarantees: cells are closed convex polytopes with disjoint interiors
     /// covering the box minus the object's interior; each portal is a convex
-    /// polygon of positive area on the boundary of both its cells; cells of
-    /// the component touching the box are escapable.
+    /// polygon of positive area on the boundary of both its cells, or, where
+    /// it bridges a rounding gap, on one of them with probes from it reaching
+    /// the other within 1e-5 of the object's size (a pair may have several
+    /// portals); cells of the component touching the box are escapable.
     pub fn new(obstacle: &GrownPolyhedron, bounds: Aabb<3>) -> Result<Self, SpatialDecomposeError> {
         let ob = obstacle.bounds();
         if !(0..3).all(|i| bounds.min[i] < ob.min[i] && bounds.max[i] > ob.max[i]) {
@@ -241,14 +243,16 @@ fn gap_width(tolerance: f64) -> f64 {
 /// (`on_obstacle`, its area covered by them) wholly cover, and that is not
 /// on the box, is probed where no portal covers it: the face minus its
 /// portals falls into convex pieces (the face itself when it has none;
-/// pieces thinner than the tolerance are rounding and left out), and from
+/// on a face wider than the tolerance, pieces thinner than it are rounding
+/// and left out), and from
 /// each piece's centroid and from points halfway between it and each
 /// corner a probe walks straight out along the
 /// face's normal, 1, 10, … 10⁴ times `tolerance`, checking the obstacle at
 /// each step and halfway to it. A probe that enters the obstacle shows a
 /// wall; one that reaches another cell through free space shows a gap, and
-/// the piece becomes a portal to that cell (within the walk of it, so an
-/// edge weight across it is within that walk of the exact one). Where the
+/// the piece becomes a portal to that cell (its sample points within the
+/// walk of it; the rest of the piece may lie against other cells or walls
+/// the probes missed, as the whole face did before pieces). Where the
 /// two cells share a portal already, the parts of the piece that faces of
 /// the other cell face within the gap width (`against`) become portals too:
 /// a sliver's face may meet a cell partly across a portal and partly
@@ -287,17 +291,21 @@ fn bridge_gaps(
             }
             let n = face.normal(planes);
             let covers = covering[c][f].iter().map(|&p| &polygons[p]);
-            // Pieces left by the portals thinner than the tolerance are the
-            // rounding between a portal's edge and the face's (a face with
-            // no portal is probed whole, however thin).
-            let wide = |piece: &Vec<P3>| {
-                let k = piece.len();
-                let perimeter: f64 = (0..k).map(|i| distance(piece[i], piece[(i + 1) % k])).sum();
-                covering[c][f].is_empty() || 2.0 * area(piece) > tolerance * perimeter
+            // On a face wider than the tolerance, pieces left by the
+            // portals thinner than it are the rounding between a portal's
+            // edge and the face's; a thin face (a sliver's) keeps all its
+            // pieces, and a face with no portal is probed whole.
+            let wide = |points: &[P3]| {
+                let k = points.len();
+                let perimeter: f64 = (0..k)
+                    .map(|i| distance(points[i], points[(i + 1) % k]))
+                    .sum();
+                2.0 * area(points) > tolerance * perimeter
             };
+            let keep_all = covering[c][f].is_empty() || !wide(&face.points);
             for piece in uncovered(&face.points, covers, eps)
                 .into_iter()
-                .filter(wide)
+                .filter(|piece| keep_all || wide(piece))
             {
                 let mut beyond: Vec<usize> = Vec::new();
                 for s in region_samples(&piece) {
