@@ -280,8 +280,8 @@ fn bridge_gaps(
         .collect();
     let eps = 1e-10 * bounds.longest_side();
     let gap = gap_width(tolerance);
-    let covered = covered_area(cells, portals, polygons, planes, eps);
     let covering = faces_portals(cells, portals, polygons, planes, eps);
+    let covered = covered_area(&covering, polygons);
     let mut added = 0;
     for (c, cell) in cells.iter().enumerate() {
         for (f, face) in cell.faces.iter().enumerate() {
@@ -497,19 +497,14 @@ fn probe(
     None
 }
 
-/// The area of each face of each cell covered by portals.
-fn covered_area(
-    cells: &[Polytope],
-    portals: &[Portal],
-    portal_polygons: &[Vec<P3>],
-    planes: &[Plane],
-    eps: f64,
-) -> Vec<Vec<f64>> {
-    faces_portals(cells, portals, portal_polygons, planes, eps)
-        .into_iter()
+/// The area of each face of each cell covered by portals (`covering`, from
+/// [`faces_portals`]).
+fn covered_area(covering: &[Vec<Vec<usize>>], portal_polygons: &[Vec<P3>]) -> Vec<Vec<f64>> {
+    covering
+        .iter()
         .map(|faces| {
             faces
-                .into_iter()
+                .iter()
                 .map(|on| on.iter().map(|&p| area(&portal_polygons[p])).sum())
                 .collect()
         })
@@ -586,7 +581,10 @@ fn walls(
     planes: &[Plane],
     eps: f64,
 ) -> Vec<Vec<Features>> {
-    let covered = covered_area(cells, portals, portal_polygons, planes, eps);
+    let covered = covered_area(
+        &faces_portals(cells, portals, portal_polygons, planes, eps),
+        portal_polygons,
+    );
     cells
         .iter()
         .zip(&covered)

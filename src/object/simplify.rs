@@ -564,8 +564,9 @@ struct Choice {
 /// triangles each (see the [module docs](self) for the construction and
 /// why inner ⊆ object ⊆ outer holds).
 ///
-/// Errors: a budget below [`BOX_TRIANGLES`]; an inner approximation empty at every level that fits, naming the least budget
-/// that gives a non-empty one, or at every level up to [`MAX_LEVEL`].
+/// Errors: a budget below [`BOX_TRIANGLES`]; an inner approximation empty
+/// at every level that fits, naming the least budget that gives a
+/// non-empty one, or at every level up to [`MAX_LEVEL`].
 pub fn simplify(object: &PolyhedralObject, budget: usize) -> Result<Simplification, SimplifyError> {
     if budget < BOX_TRIANGLES {
         return Err(SimplifyError::TooFew { budget });

@@ -157,7 +157,7 @@ pub struct PolyhedralObject {
     pub(super) bounds: Aabb<3>,
     pub(super) repairs: Box<Repairs>,
     /// Triangles closing the surface's boundary (cones over its holes, see
-    /// `repair::boundary_caps`): not part of the surface, but counted in
+    /// [`boundary_caps`]): not part of the surface, but counted in
     /// the winding number, and their planes split space, so that the
     /// winding number is constant on every partition leaf.
     pub(super) caps: Vec<[Point<3>; 3]>,
