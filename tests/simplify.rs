@@ -486,7 +486,6 @@ fn over_the_memory_limit_a_mesh_is_solved_simplified() {
     // `simplify` gives.
     let o = torus();
     let full = torus_estimate();
-    assert_eq!((full.cells, full.portals), (1092, 5797));
     let limit = full.bytes * 0.9999;
     let short = SolverOptions {
         memory_limit_gb: limit / 1e9,
@@ -636,6 +635,14 @@ fn cli_memory_limit_falls_back_and_says_so() {
     );
     let plain = dir.write("plain.toml", &format!("[object]\nmesh = \"{torus}\"\n"));
     let full = torus_estimate();
+    // What the summary says of it (under 1 GB, so in MB).
+    assert!(full.bytes < 1e9);
+    let needed = format!(
+        "about {:.0} MB for {} cells and {} portals",
+        full.bytes / 1e6,
+        full.cells,
+        full.portals
+    );
     let limit = format!("{}", full.bytes / 1e9 * 0.9999);
     let by_flag = run_ok(&[
         "solve".as_ref(),
@@ -648,7 +655,7 @@ fn cli_memory_limit_falls_back_and_says_so() {
     let x = &v["over_memory"];
     assert_eq!(
         (num(&x["cells"]), num(&x["portals"])),
-        (1092.0, 5797.0),
+        (full.cells as f64, full.portals as f64),
         "{x}"
     );
     assert_eq!(num(&x["estimated_bytes"]), full.bytes, "{x}");
@@ -662,7 +669,7 @@ fn cli_memory_limit_falls_back_and_says_so() {
     assert_eq!(solve_json(&key)["over_memory"], v["over_memory"]);
     let text = run_ok(&["solve".as_ref(), key.as_os_str()]);
     assert!(
-        text.contains("the exact solve would need about 816 MB for 1092 cells and 5797 portals")
+        text.contains(&format!("the exact solve would need {needed}"))
             && text.contains("solved on nested approximations instead"),
         "{text}"
     );
@@ -675,7 +682,7 @@ fn cli_memory_limit_falls_back_and_says_so() {
             "1e-6".as_ref(),
         ]),
         &[
-            "would need about 816 MB",
+            &format!("would need {needed}"),
             "solving nested approximations instead failed",
         ],
     );

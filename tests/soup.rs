@@ -826,7 +826,7 @@ fn stretching_escape_paths_walk_the_ascent_steps() {
     // that join a sliver cell's vertex pairs to their refined nodes are
     // part of it: a walk on the cell edges alone once found no way between
     // two vertex pairs of one refined node here and panicked. From vertices
-    // of every third cell (pulled a hundredth towards its centre) against
+    // of every other cell (pulled a hundredth towards its centre) against
     // another cell's centre, every path is found and never narrower than σ*.
     let s = solved_torus();
     let space = s.map.space();
@@ -844,7 +844,7 @@ fn stretching_escape_paths_walk_the_ascent_steps() {
             -0.3282075461028475,
         ],
     }];
-    for c in (0..m).step_by(3) {
+    for c in (0..m).step_by(2) {
         let (own, other) = (centre(c), centre((c * 7919 + 13) % m));
         for p in space.cell_vertices(c) {
             let a: [f64; 3] = std::array::from_fn(|i| p[i] + 0.01 * (own[i] - p[i]));

@@ -12,7 +12,7 @@
 use crate::decompose::polytope::{
     area, clip_polygon, planar_hull, polygon_normal, Face, Plane, Polytope, P3,
 };
-use crate::geometry::{cross, dot, normalized, sub, Aabb};
+use crate::geometry::{cross, distance, dot, normalized, sub, Aabb};
 use crate::union_find::DisjointSets;
 
 /// An autopartition: its plane table and every leaf.
@@ -49,7 +49,10 @@ pub struct Merged {
 ///
 /// Guarantees: the leaves are convex polytopes with disjoint interiors
 /// covering the box, each wholly inside or outside the solid (as `solid`
-/// says of its centre). Points within `eps` of a plane count as on it.
+/// says of its centre; a sliver whose faces do not close up is free only
+/// if `solid` also holds none of the points between its vertices and
+/// centre that [`is_free`] tries). Points within `eps` of a plane count as
+/// on it.
 pub fn autopartition(
     facets: Vec<Vec<P3>>,
     solid: &dyn Fn(P3) -> bool,
@@ -135,6 +138,96 @@ fn sides(points: &[P3], plane: &Plane, eps: f64) -> (bool, bool) {
     (pos, neg)
 }
 
+/// At most this many distinct planes are scored when choosing a split.
+const MAX_CANDIDATES: usize = 256;
+/// At least this many distinct planes are scored, however many pieces the
+/// region holds.
+const MIN_CANDIDATES: usize = 12;
+/// The plane × piece side tests a region may spend on choosing its split
+/// (fewer candidates where a region holds many pieces).
+const SCORING_BUDGET: usize = 1 << 18;
+/// How much a cut piece weighs against one piece of imbalance.
+const CUT_WEIGHT: usize = 10;
+
+/// The plane a region holding `pieces` is split by: among the first
+/// distinct planes of its pieces (at most [`MAX_CANDIDATES`], fewer where
+/// the pieces are many), the one minimising `CUT_WEIGHT` × (pieces cut) +
+/// |pieces in front − pieces behind|; ties go to the earlier candidate.
+fn choose_plane(pieces: &[Piece], planes: &[Plane], eps: f64) -> usize {
+    let wanted = (SCORING_BUDGET / pieces.len().max(1)).clamp(MIN_CANDIDATES, MAX_CANDIDATES);
+    let mut seen = vec![false; planes.len()];
+    let mut candidates: Vec<usize> = Vec::with_capacity(wanted);
+    for p in pieces {
+        if !std::mem::replace(&mut seen[p.plane], true) {
+            candidates.push(p.plane);
+            if candidates.len() == wanted {
+                break;
+            }
+        }
+    }
+    let score = |id: usize| {
+        let (mut cut, mut front, mut back) = (0usize, 0usize, 0usize);
+        for p in pieces.iter().filter(|p| p.plane != id) {
+            match sides(&p.points, &planes[id], eps) {
+                (true, true) => cut += 1,
+                (true, false) => front += 1,
+                (false, true) => back += 1,
+                (false, false) => {}
+            }
+        }
+        CUT_WEIGHT * cut + front.abs_diff(back)
+    };
+    candidates
+        .into_iter()
+        .min_by_key(|&c| score(c))
+        .expect("pieces have planes")
+}
+
+/// Whether a leaf lies outside the solid. A closed leaf is decided at its
+/// centre: no facet crosses it, so the solid does not change across it. A
+/// leaf whose faces do not close up (a sliver between nearly coincident
+/// planes loses faces thinner than `eps`, and its vertices may then span
+/// more than the region, across facets that were never split off) is free
+/// only if the solid holds none of its centre and the points a tenth and
+/// half of the way from each vertex to the centre. Either way, the gaps
+/// such a sliver leaves are within rounding, and the free space's probes
+/// bridge them.
+fn is_free(leaf: &Polytope, solid: &dyn Fn(P3) -> bool, eps: f64) -> bool {
+    let centre = leaf.centre(eps);
+    if solid(centre) {
+        return false;
+    }
+    is_closed(leaf, eps)
+        || leaf.vertices(eps).iter().all(|&v| {
+            [0.1, 0.5]
+                .iter()
+                .all(|&t| !solid(std::array::from_fn(|i| v[i] + t * (centre[i] - v[i]))))
+        })
+}
+
+/// Whether a polytope's faces close up: every side of a face is a side of
+/// exactly one other face (points within `eps` count as one), and
+/// vertices − edges + faces = 2.
+fn is_closed(poly: &Polytope, eps: f64) -> bool {
+    let mut edges: Vec<([P3; 2], usize)> = Vec::new();
+    for f in &poly.faces {
+        let n = f.points.len();
+        for i in 0..n {
+            let (a, b) = (f.points[i], f.points[(i + 1) % n]);
+            let same = |p: P3, q: P3| distance(p, q) <= eps;
+            match edges
+                .iter_mut()
+                .find(|([p, q], _)| same(*p, b) && same(*q, a) || same(*p, a) && same(*q, b))
+            {
+                Some((_, uses)) => *uses += 1,
+                None => edges.push(([a, b], 1)),
+            }
+        }
+    }
+    edges.iter().all(|&(_, uses)| uses == 2)
+        && poly.vertices(eps).len() + poly.faces.len() == edges.len() + 2
+}
+
 /// The binary space partition: every leaf of the box, with whether it is
 /// free (outside the solid).
 fn partition(
@@ -148,38 +241,11 @@ fn partition(
     let mut stack = vec![(box_poly, pieces)];
     while let Some((poly, pieces)) = stack.pop() {
         if pieces.is_empty() {
-            let free = !solid(poly.centre(eps));
+            let free = is_free(&poly, solid, eps);
             leaves.push((poly, free));
             continue;
         }
-        // Choose among the first few distinct planes the one cutting the
-        // fewest pieces, then the most balanced.
-        let mut candidates: Vec<usize> = Vec::new();
-        for p in &pieces {
-            if !candidates.contains(&p.plane) {
-                candidates.push(p.plane);
-                if candidates.len() == 12 {
-                    break;
-                }
-            }
-        }
-        let score = |id: usize| {
-            let (mut cut, mut front, mut back) = (0usize, 0usize, 0usize);
-            for p in pieces.iter().filter(|p| p.plane != id) {
-                match sides(&p.points, &planes[id], eps) {
-                    (true, true) => cut += 1,
-                    (true, false) => front += 1,
-                    (false, true) => back += 1,
-                    (false, false) => {}
-                }
-            }
-            (cut, front.abs_diff(back))
-        };
-        let id = candidates
-            .iter()
-            .copied()
-            .min_by_key(|&c| score(c))
-            .expect("pieces have planes");
+        let id = choose_plane(&pieces, planes, eps);
         let plane = planes[id];
         let (front, back) = poly.split(id, planes, eps);
         let mut fp = Vec::new();
@@ -424,5 +490,55 @@ pub fn merge_leaves(leaves: Vec<Polytope>, planes: &[Plane], eps: f64) -> Merged
         shapes,
         portals,
         sets,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit_cube() -> Polytope {
+        let b = Aabb {
+            min: [0.0; 3],
+            max: [1.0; 3],
+        };
+        Polytope::cuboid(&b, 0).0
+    }
+
+    #[test]
+    fn a_leaf_that_does_not_close_up_is_free_only_where_the_solid_is_absent() {
+        let eps = 1e-10;
+        // Solid only near the face x = 1: a closed leaf is decided at its
+        // centre, which is free.
+        let near_x1 = |p: P3| p[0] > 0.9;
+        let never = |_: P3| false;
+        let cube = unit_cube();
+        assert!(is_closed(&cube, eps));
+        assert!(is_free(&cube, &near_x1, eps));
+        // Without its face x = 1 (as a sliver loses faces thinner than the
+        // tolerance) its faces do not close up; the points a tenth of the
+        // way in from the vertices at x = 1 are solid, so it is not free.
+        let mut open = unit_cube();
+        open.faces.retain(|f| f.points.iter().any(|p| p[0] < 0.5));
+        assert_eq!(open.faces.len(), 5);
+        assert!(!is_closed(&open, eps));
+        assert!(!is_free(&open, &near_x1, eps));
+        assert!(is_free(&open, &never, eps));
+        // A solid centre makes any leaf solid.
+        let centre = |p: P3| distance(p, [0.5; 3]) < 0.1;
+        assert!(!is_free(&cube, &centre, eps) && !is_free(&open, &centre, eps));
+        // A face split in two along a diagonal still closes up.
+        let mut split = unit_cube();
+        let f = split.faces.remove(0);
+        let (p, q) = (f.points.clone(), f.points.clone());
+        split.faces.push(Face {
+            points: vec![p[0], p[1], p[2]],
+            ..f.clone()
+        });
+        split.faces.push(Face {
+            points: vec![q[0], q[2], q[3]],
+            ..f
+        });
+        assert!(is_closed(&split, eps));
     }
 }
