@@ -47,11 +47,11 @@ pub struct Merged {
 /// Partitions `bounds` by the planes of `facets` (planar polygons on the
 /// solid's boundary); `solid` tells whether a point is inside.
 ///
-/// Guarantees: the leaves are convex polytopes with disjoint interiors
-/// covering the box, each wholly inside or outside the solid (as `solid`
-/// says of its centre; a sliver whose faces do not close up is free only
-/// if `solid` also holds none of the points between its vertices and
-/// centre that [`is_free`] tries). Points within `eps` of a plane count as
+/// Guarantees: the leaves are convex polytopes with disjoint interiors,
+/// each wholly inside or outside the solid (as `solid` says of its centre),
+/// covering the box but for slivers whose faces do not close up and that
+/// `solid` finds on both sides ([`classify`]): within rounding of the
+/// surface, neither free nor solid. Points within `eps` of a plane count as
 /// on it.
 pub fn autopartition(
     facets: Vec<Vec<P3>>,
@@ -183,26 +183,27 @@ fn choose_plane(pieces: &[Piece], planes: &[Plane], eps: f64) -> usize {
         .expect("pieces have planes")
 }
 
-/// Whether a leaf lies outside the solid. A closed leaf is decided at its
-/// centre: no facet crosses it, so the solid does not change across it. A
-/// leaf whose faces do not close up (a sliver between nearly coincident
-/// planes loses faces thinner than `eps`, and its vertices may then span
-/// more than the region, across facets that were never split off) is free
-/// only if the solid holds none of its centre and the points a tenth and
-/// half of the way from each vertex to the centre. Either way, the gaps
-/// such a sliver leaves are within rounding, and the free space's probes
-/// bridge them.
-fn is_free(leaf: &Polytope, solid: &dyn Fn(P3) -> bool, eps: f64) -> bool {
+/// Whether a leaf lies outside the solid (`Some(true)`), inside it
+/// (`Some(false)`), or is a sliver on both sides (`None`). A closed leaf is
+/// decided at its centre: no facet crosses it, so the solid does not change
+/// across it. A leaf whose faces do not close up (a sliver between nearly
+/// coincident planes loses faces thinner than `eps`, and its vertices may
+/// then span more than the region, across facets that were never split
+/// off) is solid if its centre is; it is free only if the points a tenth
+/// and half of the way from each vertex to the centre are outside too, and
+/// otherwise on both sides.
+fn classify(leaf: &Polytope, solid: &dyn Fn(P3) -> bool, eps: f64) -> Option<bool> {
     let centre = leaf.centre(eps);
     if solid(centre) {
-        return false;
+        return Some(false);
     }
-    is_closed(leaf, eps)
+    let outside = is_closed(leaf, eps)
         || leaf.vertices(eps).iter().all(|&v| {
             [0.1, 0.5]
                 .iter()
                 .all(|&t| !solid(std::array::from_fn(|i| v[i] + t * (centre[i] - v[i]))))
-        })
+        });
+    outside.then_some(true)
 }
 
 /// Whether a polytope's faces close up: every side of a face is a side of
@@ -228,8 +229,8 @@ fn is_closed(poly: &Polytope, eps: f64) -> bool {
         && poly.vertices(eps).len() + poly.faces.len() == edges.len() + 2
 }
 
-/// The binary space partition: every leaf of the box, with whether it is
-/// free (outside the solid).
+/// The binary space partition: every leaf of the box but the slivers on
+/// both sides of the solid, with whether it is free (outside the solid).
 fn partition(
     solid: &dyn Fn(P3) -> bool,
     planes: &[Plane],
@@ -241,8 +242,9 @@ fn partition(
     let mut stack = vec![(box_poly, pieces)];
     while let Some((poly, pieces)) = stack.pop() {
         if pieces.is_empty() {
-            let free = is_free(&poly, solid, eps);
-            leaves.push((poly, free));
+            if let Some(free) = classify(&poly, solid, eps) {
+                leaves.push((poly, free));
+            }
             continue;
         }
         let id = choose_plane(&pieces, planes, eps);
@@ -506,7 +508,7 @@ mod tests {
     }
 
     #[test]
-    fn a_leaf_that_does_not_close_up_is_free_only_where_the_solid_is_absent() {
+    fn a_leaf_that_does_not_close_up_is_sampled_between_its_vertices_and_centre() {
         let eps = 1e-10;
         // Solid only near the face x = 1: a closed leaf is decided at its
         // centre, which is free.
@@ -514,19 +516,21 @@ mod tests {
         let never = |_: P3| false;
         let cube = unit_cube();
         assert!(is_closed(&cube, eps));
-        assert!(is_free(&cube, &near_x1, eps));
+        assert_eq!(classify(&cube, &near_x1, eps), Some(true));
         // Without its face x = 1 (as a sliver loses faces thinner than the
         // tolerance) its faces do not close up; the points a tenth of the
-        // way in from the vertices at x = 1 are solid, so it is not free.
+        // way in from the vertices at x = 1 are solid, the centre is not:
+        // on both sides.
         let mut open = unit_cube();
         open.faces.retain(|f| f.points.iter().any(|p| p[0] < 0.5));
         assert_eq!(open.faces.len(), 5);
         assert!(!is_closed(&open, eps));
-        assert!(!is_free(&open, &near_x1, eps));
-        assert!(is_free(&open, &never, eps));
+        assert_eq!(classify(&open, &near_x1, eps), None);
+        assert_eq!(classify(&open, &never, eps), Some(true));
         // A solid centre makes any leaf solid.
         let centre = |p: P3| distance(p, [0.5; 3]) < 0.1;
-        assert!(!is_free(&cube, &centre, eps) && !is_free(&open, &centre, eps));
+        assert_eq!(classify(&cube, &centre, eps), Some(false));
+        assert_eq!(classify(&open, &centre, eps), Some(false));
         // A face split in two along a diagonal still closes up.
         let mut split = unit_cube();
         let f = split.faces.remove(0);
