@@ -10,7 +10,7 @@
 //! leaves into cells; the object's convex pieces are its merged solid leaves.
 
 use crate::decompose::polytope::{
-    area, clip_polygon, planar_hull, polygon_normal, Face, Plane, Polytope, P3,
+    area, clip_polygon, mean, planar_hull, polygon_normal, Face, Plane, Polytope, P3,
 };
 use crate::geometry::{cross, distance, dot, normalized, sub, Aabb};
 use crate::union_find::DisjointSets;
@@ -193,12 +193,13 @@ fn choose_plane(pieces: &[Piece], planes: &[Plane], eps: f64) -> usize {
 /// and half of the way from each vertex to the centre are outside too, and
 /// otherwise on both sides.
 fn classify(leaf: &Polytope, solid: &dyn Fn(P3) -> bool, eps: f64) -> Option<bool> {
-    let centre = leaf.centre(eps);
+    let vertices = leaf.vertices(eps);
+    let centre = mean(&vertices);
     if solid(centre) {
         return Some(false);
     }
-    let outside = is_closed(leaf, eps)
-        || leaf.vertices(eps).iter().all(|&v| {
+    let outside = is_closed(leaf, vertices.len(), eps)
+        || vertices.iter().all(|&v| {
             [0.1, 0.5]
                 .iter()
                 .all(|&t| !solid(std::array::from_fn(|i| v[i] + t * (centre[i] - v[i]))))
@@ -206,16 +207,17 @@ fn classify(leaf: &Polytope, solid: &dyn Fn(P3) -> bool, eps: f64) -> Option<boo
     outside.then_some(true)
 }
 
-/// Whether a polytope's faces close up: every side of a face is a side of
-/// exactly one other face (points within `eps` count as one), and
-/// vertices − edges + faces = 2.
-fn is_closed(poly: &Polytope, eps: f64) -> bool {
+/// Whether a polytope with `vertices` distinct vertices (within `eps`)
+/// has faces that close up: every side of a face is a side of exactly one
+/// other face (points within `eps` count as one), and vertices − edges +
+/// faces = 2.
+fn is_closed(poly: &Polytope, vertices: usize, eps: f64) -> bool {
+    let same = |p: P3, q: P3| distance(p, q) <= eps;
     let mut edges: Vec<([P3; 2], usize)> = Vec::new();
     for f in &poly.faces {
         let n = f.points.len();
         for i in 0..n {
             let (a, b) = (f.points[i], f.points[(i + 1) % n]);
-            let same = |p: P3, q: P3| distance(p, q) <= eps;
             match edges
                 .iter_mut()
                 .find(|([p, q], _)| same(*p, b) && same(*q, a) || same(*p, a) && same(*q, b))
@@ -225,8 +227,7 @@ fn is_closed(poly: &Polytope, eps: f64) -> bool {
             }
         }
     }
-    edges.iter().all(|&(_, uses)| uses == 2)
-        && poly.vertices(eps).len() + poly.faces.len() == edges.len() + 2
+    edges.iter().all(|&(_, uses)| uses == 2) && vertices + poly.faces.len() == edges.len() + 2
 }
 
 /// The binary space partition: every leaf of the box but the slivers on
@@ -515,7 +516,7 @@ mod tests {
         let near_x1 = |p: P3| p[0] > 0.9;
         let never = |_: P3| false;
         let cube = unit_cube();
-        assert!(is_closed(&cube, eps));
+        assert!(is_closed(&cube, cube.vertices(eps).len(), eps));
         assert_eq!(classify(&cube, &near_x1, eps), Some(true));
         // Without its face x = 1 (as a sliver loses faces thinner than the
         // tolerance) its faces do not close up; the points a tenth of the
@@ -524,7 +525,7 @@ mod tests {
         let mut open = unit_cube();
         open.faces.retain(|f| f.points.iter().any(|p| p[0] < 0.5));
         assert_eq!(open.faces.len(), 5);
-        assert!(!is_closed(&open, eps));
+        assert!(!is_closed(&open, open.vertices(eps).len(), eps));
         assert_eq!(classify(&open, &near_x1, eps), None);
         assert_eq!(classify(&open, &never, eps), Some(true));
         // A solid centre makes any leaf solid.
@@ -543,6 +544,6 @@ mod tests {
             points: vec![q[0], q[2], q[3]],
             ..f
         });
-        assert!(is_closed(&split, eps));
+        assert!(is_closed(&split, split.vertices(eps).len(), eps));
     }
 }

@@ -262,15 +262,7 @@ impl Polytope {
 
     /// The mean of the vertices: a point of the interior.
     pub fn centre(&self, eps: f64) -> P3 {
-        let v = self.vertices(eps);
-        let k = v.len() as f64;
-        let mut c = [0.0; 3];
-        for p in &v {
-            for i in 0..3 {
-                c[i] += p[i] / k;
-            }
-        }
-        c
+        mean(&self.vertices(eps))
     }
 
     /// Volume (divergence theorem over the faces).
@@ -942,6 +934,18 @@ fn near_edges(
             out.push(i as u32);
         }
     }
+}
+
+/// The mean of `points` (of [`Polytope::vertices`], its centre).
+pub fn mean(points: &[P3]) -> P3 {
+    let k = points.len() as f64;
+    let mut c = [0.0; 3];
+    for p in points {
+        for i in 0..3 {
+            c[i] += p[i] / k;
+        }
+    }
+    c
 }
 
 #[cfg(test)]
