@@ -18,7 +18,7 @@
 use rayon::prelude::*;
 
 use crate::critical::{CriticalDistances, Groups, NodeState, NO_SET};
-use crate::free_space::FreeSpace;
+use crate::free_space::{Cells, FreeSpace};
 use crate::geometry::{distance, Closest, Point};
 use crate::graph::{node_cells, node_count, node_index, Graph};
 
@@ -375,10 +375,14 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
         &self.cage_sets
     }
 
-    /// The cells holding the two fingers, after projecting points outside
-    /// the box onto it (which changes no answer: docs/NOTES.md, note 1).
+    /// The cells of the two fingers, after projecting points outside the
+    /// box onto it (which changes no answer: docs/NOTES.md, note 1): of the
+    /// cells holding each finger ([`FreeSpace::cells_at`]), the pair whose
+    /// node has the least δ* (the first such in ascending order). A finger
+    /// where cells of different components touch escapes through the one
+    /// it can leave.
     fn locate(&self, x: &Placement<D>) -> Result<(Placement<D>, usize, usize), PlacementError> {
-        let mut cells = [0; 2];
+        let mut cells = [Cells::new(), Cells::new()];
         let mut pts = [x.a, x.b];
         for (k, finger) in [Finger::A, Finger::B].into_iter().enumerate() {
             let p = pts[k];
@@ -389,21 +393,31 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
                 });
             }
             pts[k] = self.space.bounds().clamp(p);
-            cells[k] = self
-                .space
-                .locate(pts[k])
-                .ok_or(PlacementError::InsideObject {
+            cells[k] = self.space.cells_at(pts[k]);
+            if cells[k].is_empty() {
+                return Err(PlacementError::InsideObject {
                     finger,
                     point: p.to_vec(),
-                })?;
+                });
+            }
+        }
+        let pair = |i: usize, j: usize| (self.critical.delta(node_index(i, j)), i, j);
+        let mut best = pair(cells[0][0], cells[1][0]);
+        for &i in &cells[0] {
+            for &j in &cells[1] {
+                let c = pair(i, j);
+                if c.0 < best.0 {
+                    best = c;
+                }
+            }
         }
         Ok((
             Placement {
                 a: pts[0],
                 b: pts[1],
             },
-            cells[0],
-            cells[1],
+            best.1,
+            best.2,
         ))
     }
 

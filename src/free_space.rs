@@ -24,6 +24,10 @@ use rstar::{RTree, AABB};
 
 use crate::geometry::{Aabb, Closest, Point};
 
+/// The cells holding a point, ascending ([`FreeSpace::cells_at`]): one in
+/// the interior of a cell, a few on a boundary.
+pub type Cells = smallvec::SmallVec<[usize; 4]>;
+
 /// A portal `W_i ∩ W_j` between two distinct cells.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Portal {
@@ -142,11 +146,21 @@ pub trait FreeSpace<const D: usize>: Sync {
 
     /// The cell holding a point of the box, or `None` when the point lies in
     /// the object's interior. Points on a shared boundary get the
-    /// least-numbered cell holding them (every query answer is the same for
-    /// each). Wherever [`CellTable::locate`] finds a cell this is that cell,
-    /// by whatever index a dimension uses.
+    /// least-numbered cell holding them. Wherever [`CellTable::locate`]
+    /// finds a cell this is that cell, by whatever index a dimension uses.
     fn locate(&self, p: Point<D>) -> Option<usize> {
         self.cell_table().locate(p, |c| self.outside_by(c, p))
+    }
+
+    /// Every cell holding a point of the box to within the tolerance
+    /// (`outside_by` at most it), ascending; empty exactly when
+    /// [`Self::locate`] is `None`, and holding its cell otherwise. A
+    /// placement with a finger on several cells lies in every node they
+    /// form: across a portal their answers agree, but cells that only touch
+    /// (at a vertex, or a rounding gap apart) may lie in different free
+    /// components, and the queries take the best answer over all of them.
+    fn cells_at(&self, p: Point<D>) -> Cells {
+        self.cell_table().cells_at(p, |c| self.outside_by(c, p))
     }
 
     /// The vertices of a cell; its convex hull is the cell.
@@ -356,6 +370,19 @@ impl<const D: usize> CellTable<D> {
         }
     }
 
+    /// Every cell whose box grown by the tolerance holds `p` and whose
+    /// `outside_by` is at most the tolerance, ascending: the cells
+    /// [`Self::locate`] chooses from.
+    pub fn cells_at(&self, p: Point<D>, outside_by: impl Fn(usize) -> f64) -> Cells {
+        let mut cells: Cells = self
+            .index
+            .meeting(&Aabb { min: p, max: p })
+            .filter(|&cell| outside_by(cell) <= self.tolerance)
+            .collect();
+        cells.sort_unstable();
+        cells
+    }
+
     /// A cell's box grown by the tolerance, the box point location tests.
     pub fn grown_bounds(&self, cell: usize) -> Aabb<D> {
         self.cell_bounds[cell].expanded(self.tolerance)
@@ -458,5 +485,12 @@ mod tests {
         assert_eq!(table.locate([0.5, 0.5], |_| 0.0), Some(0));
         assert_eq!(table.locate([0.5, 0.5], |_| 1e-10), Some(0));
         assert_eq!(table.locate([0.5, 0.5], |_| 1.0), None);
+        // Cells of both components touch at (3, 3): both hold it, to
+        // within the tolerance, ascending.
+        assert_eq!(table.cells_at([3.0, 3.0], |_| 0.0).as_slice(), [2, 3]);
+        let out = |far: f64| move |c: usize| if c == 2 { far } else { 0.0 };
+        assert_eq!(table.cells_at([3.0, 3.0], out(1e-10)).as_slice(), [2, 3]);
+        assert_eq!(table.cells_at([3.0, 3.0], out(1e-8)).as_slice(), [3]);
+        assert!(table.cells_at([0.5, 0.5], |_| 1.0).is_empty());
     }
 }

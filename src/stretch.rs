@@ -34,7 +34,7 @@ use std::collections::VecDeque;
 use rayon::prelude::*;
 
 use crate::cage::{Finger, Placement, PlacementError};
-use crate::free_space::FreeSpace;
+use crate::free_space::{Cells, FreeSpace};
 use crate::geometry::{closest_on_segment, distance, dot, farthest, is_finite, sub, Point};
 use crate::graph::{node_cells, node_index};
 use crate::union_find::DisjointSets;
@@ -1129,12 +1129,13 @@ impl<const D: usize> StretchMap<D> {
         self.stats
     }
 
-    /// The cells of both fingers, or `None` for a finger outside the box.
+    /// The cells holding each finger ([`FreeSpace::cells_at`]), or `None`
+    /// for a finger outside the box.
     fn locate<F: FreeSpace<D>>(
         space: &F,
         x: &Placement<D>,
-    ) -> Result<[Option<usize>; 2], PlacementError> {
-        let mut cells = [None; 2];
+    ) -> Result<[Option<Cells>; 2], PlacementError> {
+        let mut cells = [None, None];
         for (k, (finger, p)) in [(Finger::A, x.a), (Finger::B, x.b)].into_iter().enumerate() {
             if !is_finite(p) {
                 return Err(PlacementError::NonFinite {
@@ -1143,13 +1144,57 @@ impl<const D: usize> StretchMap<D> {
                 });
             }
             if space.bounds().contains(p) {
-                cells[k] = Some(space.locate(p).ok_or(PlacementError::InsideObject {
-                    finger,
-                    point: p.to_vec(),
-                })?);
+                let at = space.cells_at(p);
+                if at.is_empty() {
+                    return Err(PlacementError::InsideObject {
+                        finger,
+                        point: p.to_vec(),
+                    });
+                }
+                cells[k] = Some(at);
             }
         }
         Ok(cells)
+    }
+
+    /// The node of x with the greatest σ*: its σ*, and its cells and
+    /// refined node when both fingers are in the box. Of the cells holding
+    /// each finger, the pair whose refined node after the ascent has the
+    /// greatest σ* (the first such in ascending order): a finger where
+    /// cells of different components touch escapes through the one it can
+    /// leave. A finger outside the box is already at a target.
+    fn best<F: FreeSpace<D>>(&self, space: &F, x: &Placement<D>) -> Result<Best, PlacementError> {
+        Ok(match Self::locate(space, x)? {
+            [Some(a), Some(b)] => {
+                let pair = |ca: usize, cb: usize| {
+                    let r = self.refined_at(space, ca, x.a, cb, x.b);
+                    (self.sigma[r as usize], ([ca, cb], r))
+                };
+                let mut best = pair(a[0], b[0]);
+                for &ca in &a {
+                    for &cb in &b {
+                        let c = pair(ca, cb);
+                        if c.0 > best.0 {
+                            best = c;
+                        }
+                    }
+                }
+                Best {
+                    sigma: best.0,
+                    refined: Some(best.1),
+                }
+            }
+            [Some(c), None] | [None, Some(c)] if !c.iter().any(|&c| space.is_escapable(c)) => {
+                Best {
+                    sigma: f64::NEG_INFINITY,
+                    refined: None,
+                }
+            }
+            _ => Best {
+                sigma: x.separation(),
+                refined: None,
+            },
+        })
     }
 
     /// σ*(x) and stretch-cage membership of a placement: point location,
@@ -1163,18 +1208,11 @@ impl<const D: usize> StretchMap<D> {
         space: &F,
         x: &Placement<D>,
     ) -> Result<StretchAnswer, PlacementError> {
-        let cells = Self::locate(space, x)?;
+        let Best {
+            sigma: node_sigma,
+            refined,
+        } = self.best(space, x)?;
         let separation = x.separation();
-        let (node_sigma, refined) = match cells {
-            [Some(ca), Some(cb)] => {
-                let r = self.refined_at(space, ca, x.a, cb, x.b);
-                (self.sigma[r as usize], Some(r))
-            }
-            [Some(c), None] | [None, Some(c)] if !space.is_escapable(c) => {
-                (f64::NEG_INFINITY, None)
-            }
-            _ => (separation, None),
-        };
         let caged = node_sigma < separation - space.tolerance();
         Ok(StretchAnswer {
             separation,
@@ -1183,7 +1221,7 @@ impl<const D: usize> StretchMap<D> {
             caged,
             stretching_set: refined
                 .filter(|_| caged)
-                .map(|r| self.set[r as usize])
+                .map(|(_, r)| self.set[r as usize])
                 .filter(|&s| s != NONE)
                 .map(|s| s as usize),
         })
@@ -1198,16 +1236,19 @@ impl<const D: usize> StretchMap<D> {
         space: &F,
         x: &Placement<D>,
     ) -> Result<StretchPath<D>, StretchPathError> {
-        let cells = Self::locate(space, x)?;
-        let answer = self.query(space, x)?;
-        let level = answer.critical_distance;
+        let Best {
+            sigma: node_sigma,
+            refined,
+        } = self.best(space, x)?;
+        let separation = x.separation();
+        let level = separation.min(node_sigma);
         if level == f64::NEG_INFINITY {
             return Err(StretchPathError::ShutIn);
         }
-        let [Some(ca), Some(cb)] = cells else {
+        let Some(([ca, cb], _)) = refined else {
             return Ok(StretchPath {
                 waypoints: vec![*x],
-                min_separation: answer.separation,
+                min_separation: separation,
             });
         };
         let mut walk = Walk {
@@ -1235,12 +1276,22 @@ impl<const D: usize> StretchMap<D> {
             .waypoints
             .windows(2)
             .map(|w| move_minimum(&w[0], &w[1]))
-            .fold(answer.separation, f64::min);
+            .fold(separation, f64::min);
         Ok(StretchPath {
             waypoints: walk.waypoints,
             min_separation,
         })
     }
+}
+
+/// The node [`StretchMap::best`] picks for a placement.
+struct Best {
+    /// σ* of its refined node; the placement's separation, or −∞ for a
+    /// finger shut in, when a finger is outside the box.
+    sigma: f64,
+    /// The cells of both fingers and the refined node, when both are in
+    /// the box.
+    refined: Option<([usize; 2], u32)>,
 }
 
 /// The least separation along a straight move between two placements that

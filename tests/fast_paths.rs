@@ -86,6 +86,16 @@ fn grid_point_location_answers_as_the_r_tree() {
         for p in probes(&s, &mut rng) {
             let want = s.cell_table().locate(p, |c| s.outside_by(c, p));
             assert_eq!(s.locate(p), want, "{name}: {p:?}");
+            // Every cell within the tolerance, by both, as a scan finds them.
+            let tol = s.tolerance();
+            let all: Vec<usize> = (0..s.cell_count())
+                .filter(|&c| s.outside_by(c, p) <= tol)
+                .collect();
+            assert_eq!(s.cells_at(p).as_slice(), all, "{name}: {p:?}");
+            let table = s.cell_table().cells_at(p, |c| s.outside_by(c, p));
+            assert_eq!(table.as_slice(), all, "{name}: {p:?}");
+            assert_eq!(want.is_some(), !all.is_empty(), "{name}: {p:?}");
+            assert!(want.is_none_or(|c| all.contains(&c)), "{name}: {p:?}");
             if want.is_some() {
                 inside += 1;
             }

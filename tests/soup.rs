@@ -861,3 +861,131 @@ fn stretching_escape_paths_walk_the_ascent_steps() {
     }
     assert!(placements.len() > 3000, "{}", placements.len());
 }
+
+/// A 3-cube whose bottom face is fanned around P = (1.1, 1.6, 0), over a
+/// cavity: an octahedron (half-axes 0.5, 0.5 and 1, centred 1 above P)
+/// facing into itself, whose lowest vertex is P. The cavity touches the
+/// outside at P alone; the mesh is not clean (P is a non-manifold vertex).
+fn cavity_pinched_to_the_outside() -> (RawMesh, [f64; 3]) {
+    let p = [1.1, 1.6, 0.0];
+    let mut m = box_tris([0.0; 3], [3.0; 3]);
+    let corners: Vec<usize> = (0..m.vertices.len())
+        .filter(|&k| m.vertices[k][2] == 0.0)
+        .collect();
+    let bottom: Vec<Vec<usize>> = m
+        .faces
+        .iter()
+        .filter(|f| f.iter().all(|k| corners.contains(k)))
+        .cloned()
+        .collect();
+    // The bottom square's outer edges, in the faces' own orientation, each
+    // fanned to P.
+    let at = m.vertices.len();
+    m.vertices.push(p);
+    m.faces.retain(|f| !bottom.contains(f));
+    for f in &bottom {
+        for e in 0..3 {
+            let (u, v) = (f[e], f[(e + 1) % 3]);
+            let inner = bottom
+                .iter()
+                .any(|g| g != f && g.contains(&u) && g.contains(&v));
+            if !inner {
+                m.faces.push(vec![u, v, at]);
+            }
+        }
+    }
+    let o = m.vertices.len();
+    m.vertices.extend([
+        [p[0] + 0.5, p[1], 1.0],
+        [p[0] - 0.5, p[1], 1.0],
+        [p[0], p[1] + 0.5, 1.0],
+        [p[0], p[1] - 0.5, 1.0],
+        [p[0], p[1], 2.0],
+    ]);
+    let id = |k: usize| if k == 5 { at } else { o + k };
+    // Each octant's face, wound clockwise seen from outside the octahedron:
+    // facing into it.
+    for t in [
+        [0, 2, 4],
+        [2, 1, 4],
+        [1, 3, 4],
+        [3, 0, 4],
+        [2, 0, 5],
+        [1, 2, 5],
+        [3, 1, 5],
+        [0, 3, 5],
+    ] {
+        m.faces.push(vec![id(t[0]), id(t[2]), id(t[1])]);
+    }
+    (m, p)
+}
+
+/// The 24 rotations of the cube, as signed axis permutations.
+fn cube_rotations() -> Vec<([usize; 3], [f64; 3])> {
+    let perms = [
+        ([0, 1, 2], 1.0),
+        ([1, 2, 0], 1.0),
+        ([2, 0, 1], 1.0),
+        ([0, 2, 1], -1.0),
+        ([2, 1, 0], -1.0),
+        ([1, 0, 2], -1.0),
+    ];
+    let mut out = Vec::new();
+    for (perm, parity) in perms {
+        for bits in 0..8 {
+            let s: [f64; 3] = std::array::from_fn(|k| if bits >> k & 1 == 1 { -1.0 } else { 1.0 });
+            if parity * s[0] * s[1] * s[2] > 0.0 {
+                out.push((perm, s));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn a_finger_where_a_cavity_touches_the_outside_leaves_through_the_outside() {
+    // A finger at P lies in cells of both free components. Placed with the
+    // other finger outside (or at P too) the object is not caged: the
+    // fingers squeeze together outside, or pull apart to the box wall,
+    // whichever cell the point location finds first. With the other
+    // finger in the cavity it is shut in: δ* = ∞, σ* = −∞.
+    let (m, p) = cavity_pinched_to_the_outside();
+    let rotations = cube_rotations();
+    assert_eq!(rotations.len(), 24);
+    for (perm, sign) in rotations {
+        // Exact in binary: a signed permutation and a shift by 1/4.
+        let f = |q: [f64; 3]| -> [f64; 3] { std::array::from_fn(|k| sign[k] * q[perm[k]] + 0.25) };
+        let moved = map_mesh(&m, f);
+        let o = repaired(&moved);
+        assert_eq!(o.cavity_count(), 1, "{perm:?} {sign:?}");
+        close(o.volume(), 27.0 - 1.0 / 3.0);
+        let s = solve(&o);
+        assert_eq!(s.map.space().stats().components, 2);
+        let (pin, below, above) = (f(p), f([p[0], p[1], -0.5]), f([p[0], p[1], 0.5]));
+        for (b, free) in [(below, true), (pin, true), (above, false)] {
+            let x = Placement { a: pin, b };
+            let at = format!("{perm:?} {sign:?} b = {b:?}");
+            let sq = s.map.query(&x).expect("free placement");
+            let st = s.stretch.query(s.map.space(), &x).expect("free placement");
+            if free {
+                assert!(!sq.caged, "{at}: {sq:?}");
+                close(sq.critical_distance, x.separation());
+                assert!(!st.caged, "{at}: {st:?}");
+                close(st.critical_distance, x.separation());
+                let path = s.map.escape_path(&x).expect("an escape");
+                close(path.max_separation, x.separation());
+                let path = s.stretch.escape_path(s.map.space(), &x).expect("an escape");
+                close(path.min_separation, x.separation());
+            } else {
+                assert!(
+                    sq.caged && sq.critical_distance.is_infinite(),
+                    "{at}: {sq:?}"
+                );
+                assert!(
+                    st.caged && st.critical_distance == f64::NEG_INFINITY,
+                    "{at}: {st:?}"
+                );
+            }
+        }
+    }
+}

@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use spade::handles::{FixedFaceHandle, InnerTag};
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
-use crate::free_space::{CellTable, FreeSpace, Portal, ZOrder};
+use crate::free_space::{CellTable, Cells, FreeSpace, Portal, ZOrder};
 use crate::geometry::{
     convex_convex, convex_hull, distance, dot, orient, segment_segment_distance, sub, Aabb,
     Closest, ConvexSet, Point,
@@ -415,6 +415,10 @@ impl FreeSpace<2> for PlanarFreeSpace {
         self.grid.locate(p, |c| self.outside_by(c, p))
     }
 
+    fn cells_at(&self, p: Point<2>) -> Cells {
+        self.grid.cells_at(p, |c| self.outside_by(c, p))
+    }
+
     fn cell_vertices(&self, cell: usize) -> &[Point<2>] {
         &self.cells[cell]
     }
@@ -600,8 +604,9 @@ impl CellGrid {
         id as u32
     }
 
-    /// As [`CellTable::locate`] with the same `outside_by`.
-    fn locate(&self, p: Point<2>, outside_by: impl Fn(usize) -> f64) -> Option<usize> {
+    /// The bucket list (ascending) of the bucket holding `p`; `None` when
+    /// `p` lies outside the grid's reach.
+    fn list(&self, p: Point<2>) -> Option<&[u32]> {
         if !self.reach.contains(p) {
             return None;
         }
@@ -613,8 +618,13 @@ impl CellGrid {
             }
             g = &self.grids[a as usize];
         };
+        Some(&self.cells[start..start + len])
+    }
+
+    /// As [`CellTable::locate`] with the same `outside_by`.
+    fn locate(&self, p: Point<2>, outside_by: impl Fn(usize) -> f64) -> Option<usize> {
         let mut best = (f64::INFINITY, usize::MAX);
-        for &c in &self.cells[start..start + len] {
+        for &c in self.list(p)? {
             let c = c as usize;
             if !self.grown[c].contains(p) {
                 continue;
@@ -628,6 +638,17 @@ impl CellGrid {
             }
         }
         (best.0 <= self.tolerance).then_some(best.1)
+    }
+
+    /// As [`CellTable::cells_at`] with the same `outside_by`.
+    fn cells_at(&self, p: Point<2>, outside_by: impl Fn(usize) -> f64) -> Cells {
+        let Some(list) = self.list(p) else {
+            return Cells::new();
+        };
+        list.iter()
+            .map(|&c| c as usize)
+            .filter(|&c| self.grown[c].contains(p) && outside_by(c) <= self.tolerance)
+            .collect()
     }
 }
 

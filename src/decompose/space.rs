@@ -16,7 +16,7 @@ use crate::decompose::polytope::{
     area, clip_polygon, closest_features, features_within, planar_hull, polygon_normal, Face,
     Features, Plane, Polytope, P3,
 };
-use crate::free_space::{BoxIndex, CellTable, FreeSpace, Portal, ZOrder};
+use crate::free_space::{BoxIndex, CellTable, Cells, FreeSpace, Portal, ZOrder};
 use crate::geometry::{cross, distance, dot, normalized, sub, Aabb, Closest, Point};
 use crate::object::space::{GrownPolyhedron, PolyhedralObject};
 use crate::union_find::DisjointSets;
@@ -723,6 +723,17 @@ impl FreeSpace<3> for SpatialFreeSpace {
                 })
                 .flatten()
         })
+    }
+
+    /// As the trait's, with [`Self::locate`]'s nearest cell for a point in
+    /// a rounding gap.
+    fn cells_at(&self, p: Point<3>) -> Cells {
+        let cells = self.table.cells_at(p, |c| self.outside_by(c, p));
+        if cells.is_empty() {
+            self.locate(p).into_iter().collect()
+        } else {
+            cells
+        }
     }
 }
 
