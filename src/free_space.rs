@@ -20,7 +20,7 @@
 
 use rayon::prelude::*;
 use rstar::primitives::{GeomWithData, Rectangle};
-use rstar::{RTree, AABB};
+use rstar::{RTree, RTreeObject, SelectionFunction, AABB};
 
 use crate::geometry::{Aabb, Closest, Point};
 
@@ -215,8 +215,50 @@ pub struct CellTable<const D: usize> {
 }
 
 /// Numbered boxes in an R-tree.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct BoxIndex<const D: usize>(RTree<GeomWithData<Rectangle<[f64; D]>, usize>>);
+
+/// The ray from `p` along `d` (t ≥ 0), as an R-tree search.
+struct Ray<const D: usize> {
+    p: Point<D>,
+    d: Point<D>,
+}
+
+impl<const D: usize> Ray<D> {
+    /// Whether the ray meets the closed box `[lo, hi]` (slab test).
+    fn meets(&self, lo: [f64; D], hi: [f64; D]) -> bool {
+        let (mut t0, mut t1) = (0.0f64, f64::INFINITY);
+        for k in 0..D {
+            if self.d[k] == 0.0 {
+                if self.p[k] < lo[k] || self.p[k] > hi[k] {
+                    return false;
+                }
+                continue;
+            }
+            let (a, b) = (
+                (lo[k] - self.p[k]) / self.d[k],
+                (hi[k] - self.p[k]) / self.d[k],
+            );
+            t0 = t0.max(a.min(b));
+            t1 = t1.min(a.max(b));
+            if t0 > t1 {
+                return false;
+            }
+        }
+        true
+    }
+}
+
+impl<const D: usize> SelectionFunction<GeomWithData<Rectangle<[f64; D]>, usize>> for Ray<D> {
+    fn should_unpack_parent(&self, envelope: &AABB<[f64; D]>) -> bool {
+        self.meets(envelope.lower(), envelope.upper())
+    }
+
+    fn should_unpack_leaf(&self, leaf: &GeomWithData<Rectangle<[f64; D]>, usize>) -> bool {
+        let envelope = leaf.envelope();
+        self.meets(envelope.lower(), envelope.upper())
+    }
+}
 
 impl<const D: usize> BoxIndex<D> {
     /// The index of `boxes`, each numbered by its position.
@@ -234,6 +276,14 @@ impl<const D: usize> BoxIndex<D> {
     pub fn meeting(&self, b: &Aabb<D>) -> impl Iterator<Item = usize> + '_ {
         self.0
             .locate_in_envelope_intersecting(&AABB::from_corners(b.min, b.max))
+            .map(|g| g.data)
+    }
+
+    /// The numbers of the boxes that the ray from `p` along `d` (t ≥ 0)
+    /// meets (boxes closed, up to rounding of the slab test), in no order.
+    pub fn along(&self, p: Point<D>, d: Point<D>) -> impl Iterator<Item = usize> + '_ {
+        self.0
+            .locate_with_selection_function(Ray { p, d })
             .map(|g| g.data)
     }
 }
@@ -465,6 +515,26 @@ mod tests {
             max: [1.0; 3],
         };
         assert_eq!(ZOrder::new(&space, &box3).apply(vec![0, 1, 2]), [0, 2, 1]);
+    }
+
+    #[test]
+    fn a_ray_meets_the_boxes_ahead_of_it() {
+        // Unit boxes from x = k, k = 0..5: rays from inside the third both
+        // ways, along the boxes' top side, above them, and tilted up.
+        let index = BoxIndex::new((0..5).map(|k| Aabb {
+            min: [k as f64, 0.0],
+            max: [k as f64 + 1.0, 1.0],
+        }));
+        let along = |p: Point<2>, d: Point<2>| {
+            let mut hits: Vec<usize> = index.along(p, d).collect();
+            hits.sort_unstable();
+            hits
+        };
+        assert_eq!(along([2.5, 0.5], [1.0, 0.0]), [2, 3, 4]);
+        assert_eq!(along([2.5, 0.5], [-1.0, 0.0]), [0, 1, 2]);
+        assert_eq!(along([-1.0, 1.0], [1.0, 0.0]), [0, 1, 2, 3, 4]);
+        assert!(along([-1.0, 1.5], [1.0, 0.0]).is_empty());
+        assert_eq!(along([0.5, 0.5], [1.0, 1.0]), [0, 1]);
     }
 
     #[test]

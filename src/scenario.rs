@@ -333,7 +333,7 @@ impl Scenario {
         };
         if !o.strict {
             return PolyhedralObject::repaired(&raw)
-                .map(|(obj, notes)| Object::Spatial(obj, notes))
+                .map(|(obj, notes)| Object::Spatial(Box::new(obj), notes))
                 .map_err(|source| ScenarioError::Mesh {
                     key,
                     source: Box::new(source),
@@ -342,7 +342,7 @@ impl Scenario {
         // Strict: the first defect refuses the mesh; the message also says
         // what repairing would do, so every defect is named at once.
         PolyhedralObject::new(&raw)
-            .map(|(obj, notes)| Object::Spatial(obj, notes))
+            .map(|(obj, notes)| Object::Spatial(Box::new(obj), notes))
             .map_err(|e| {
                 let source = Box::new(e);
                 match PolyhedralObject::repaired(&raw) {

@@ -989,3 +989,63 @@ fn a_finger_where_a_cavity_touches_the_outside_leaves_through_the_outside() {
         }
     }
 }
+
+#[test]
+fn containment_by_ray_crossings_is_the_winding_number() {
+    // `contains` counts a ray's signed crossings of the triangles and caps
+    // wherever each crossing is clear: it must agree with the solid-angle
+    // sum off the surface. Points at random, and on lattices through the
+    // meshes' own coordinates and their midpoints, where rays from
+    // symmetric points graze edges and vertices: the torus (closed), the
+    // boxed sandwich (overlapping parts), the skew-rimmed box (capped hole)
+    // and the pinched cavity (a non-manifold vertex).
+    let mut rng = ChaCha8Rng::seed_from_u64(59);
+    let objects = [
+        ("torus", repaired(&torus())),
+        ("boxed sandwich", repaired(&boxed_sandwich())),
+        ("skew rim", repaired(&saddle_rimmed_box(false))),
+        (
+            "pinched cavity",
+            repaired(&cavity_pinched_to_the_outside().0),
+        ),
+    ];
+    for (name, o) in &objects {
+        let b = o.bounds().expanded(0.1 * o.bounds().longest_side());
+        let mut points: Vec<[f64; 3]> = (0..3000)
+            .map(|_| {
+                std::array::from_fn(|a| b.min[a] + rng.random::<f64>() * (b.max[a] - b.min[a]))
+            })
+            .collect();
+        let axis = |a: usize| {
+            let mut c: Vec<f64> = o.vertices().iter().map(|v| v[a]).collect();
+            c.sort_by(f64::total_cmp);
+            c.dedup();
+            let mids: Vec<f64> = c.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+            c.extend(mids);
+            c
+        };
+        let (xs, ys, zs) = (axis(0), axis(1), axis(2));
+        for _ in 0..3000 {
+            points.push([
+                xs[rng.random_range(0..xs.len())],
+                ys[rng.random_range(0..ys.len())],
+                zs[rng.random_range(0..zs.len())],
+            ]);
+        }
+        let (mut inside, mut checked) = (0, 0);
+        for p in points {
+            let w = o.winding_number(p);
+            if (w - w.round()).abs() > 1e-6 {
+                continue; // on the surface: unspecified
+            }
+            checked += 1;
+            let want = w.round() >= 1.0;
+            assert_eq!(o.contains(p), want, "{name}: w = {w} at {p:?}");
+            inside += usize::from(want);
+        }
+        assert!(
+            checked > 4000 && inside > 500,
+            "{name}: {checked}, {inside}"
+        );
+    }
+}

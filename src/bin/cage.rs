@@ -160,6 +160,14 @@ impl SolveProgress {
         }
     }
 
+    /// Shows the object being read, and a mesh checked and repaired, before
+    /// the solve's stages start.
+    fn loading(&self) {
+        if let Some(bar) = &self.bar {
+            bar.set_message("reading and checking the object");
+        }
+    }
+
     fn show(&self, p: Progress) {
         let Some(bar) = &self.bar else {
             return;
@@ -248,9 +256,14 @@ fn solve(
     simplify: Option<usize>,
     memory_limit_gb: Option<f64>,
 ) -> Result<(Solved, Vec<String>), Failure> {
-    let (scenario, object) = load_object(path, strict)?;
-    let bad = |e: cagecheck::solve::SolveError| Failure::input(format!("{}: {e}", path.display()));
     let progress = SolveProgress::new();
+    progress.loading();
+    let loaded = load_object(path, strict);
+    if loaded.is_err() {
+        progress.finish();
+    }
+    let (scenario, object) = loaded?;
+    let bad = |e: cagecheck::solve::SolveError| Failure::input(format!("{}: {e}", path.display()));
     let hook = |p| progress.show(p);
     let mut options = scenario.solver;
     if simplify.is_some() {

@@ -121,13 +121,18 @@ fn run_scenario(
     quick: bool,
     rec: &RecordTo,
 ) -> Result<Validation, Failure> {
-    let (scenario, object) = load_object(path, false)?;
     let name = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "scenario".into());
-    let settings = settings(&scenario, shard, quick, rec);
     let bar = Progress::new(&name);
+    bar.spin("reading and checking the object");
+    let loaded = load_object(path, false);
+    if loaded.is_err() {
+        bar.finish();
+    }
+    let (scenario, object) = loaded?;
+    let settings = settings(&scenario, shard, quick, rec);
     let run = validation::run(&name, &object, &settings, &|p| bar.show(p))
         .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
     bar.finish();
@@ -222,19 +227,20 @@ impl Progress {
         Progress { bar }
     }
 
+    /// A spinner with `message` and the time it has run.
+    fn spin(&self, message: &'static str) {
+        if let Ok(style) = ProgressStyle::with_template("{prefix:>20} {spinner} {msg} {elapsed}") {
+            self.bar.set_style(style);
+        }
+        self.bar.set_message(message);
+        self.bar
+            .enable_steady_tick(std::time::Duration::from_millis(200));
+    }
+
     fn show(&self, p: validation::Progress) {
         use validation::Progress as P;
         match p {
-            P::Solving => {
-                if let Ok(style) =
-                    ProgressStyle::with_template("{prefix:>20} {spinner} {msg} {elapsed}")
-                {
-                    self.bar.set_style(style);
-                }
-                self.bar.set_message("solving");
-                self.bar
-                    .enable_steady_tick(std::time::Duration::from_millis(200));
-            }
+            P::Solving => self.spin("solving"),
             P::Solve(SolveProgress::Started { pass, stage, work }) => {
                 self.bar
                     .set_message(format!("solving: {}", stage_started(pass, stage, work)));

@@ -7,6 +7,7 @@
 //! (ball) that [`Fit`]s it from inside or outside. [`simplify`] gives a
 //! polyhedron's nested inner and outer approximations of few triangles.
 
+mod crossings;
 pub mod mesh_format;
 pub mod plane;
 pub mod repair;
@@ -23,7 +24,7 @@ pub enum Object {
     Planar(PolygonalObject),
     /// A polyhedron, with notes on what was repaired (such as a flipped
     /// orientation, or the repairs of a triangle soup).
-    Spatial(PolyhedralObject, Vec<String>),
+    Spatial(Box<PolyhedralObject>, Vec<String>),
 }
 
 impl Object {

@@ -480,6 +480,7 @@ fn soup(
         bounds,
         repairs: Box::new(repairs),
         caps,
+        crossings: std::sync::OnceLock::new(),
     };
     let (pieces, _, _) = object.convex_pieces();
     if pieces.is_empty() {

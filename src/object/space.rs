@@ -20,9 +20,11 @@
 //! their neighbours.
 
 use std::collections::HashMap;
+use std::sync::OnceLock;
 
 use rayon::prelude::*;
 
+use super::crossings::Crossings;
 use super::mesh_format::RawMesh;
 pub use super::repair::Repairs;
 use super::Fit;
@@ -161,6 +163,9 @@ pub struct PolyhedralObject {
     /// the winding number, and their planes split space, so that the
     /// winding number is constant on every partition leaf.
     pub(super) caps: Vec<[Point<3>; 3]>,
+    /// The triangles and caps indexed for [`Self::contains`], built on
+    /// first use.
+    pub(super) crossings: OnceLock<Box<Crossings>>,
 }
 
 impl PolyhedralObject {
@@ -269,6 +274,7 @@ impl PolyhedralObject {
                     ..Repairs::default()
                 }),
                 caps: Vec::new(),
+                crossings: OnceLock::new(),
             },
             notes,
         ))
@@ -358,10 +364,21 @@ impl PolyhedralObject {
     }
 
     /// True when `p` lies in the open solid (cavities excluded), by the
-    /// winding number. On the surface, or within rounding of it, the answer
-    /// is unspecified; non-finite points are outside.
+    /// winding number: counted as a ray's signed crossings of the triangles
+    /// and caps where every crossing is clear, else summed
+    /// ([`Self::winding_number`]). On the surface, or within rounding of
+    /// it, the answer is unspecified; non-finite points are outside.
     pub fn contains(&self, p: Point<3>) -> bool {
-        is_finite(p) && self.bounds.contains(p) && self.winding_number(p) > 0.5
+        if !is_finite(p) || !self.bounds.contains(p) {
+            return false;
+        }
+        let crossings = self
+            .crossings
+            .get_or_init(|| Box::new(Crossings::new(self.closed_surface().collect())));
+        match crossings.winding_number(p) {
+            Some(w) => w >= 1,
+            None => self.winding_number(p) > 0.5,
+        }
     }
 
     /// The number of reflex (concave) edges: edges whose dihedral angle,
