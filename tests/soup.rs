@@ -1049,3 +1049,125 @@ fn containment_by_ray_crossings_is_the_winding_number() {
         );
     }
 }
+
+/// Asserts `contains` is the summed winding number's answer at `p`.
+#[track_caller]
+fn contains_as_winding(o: &PolyhedralObject, p: [f64; 3], what: &str) {
+    let w = o.winding_number(p);
+    assert!(
+        (w - w.round()).abs() < 1e-6,
+        "{what}: off the surface, w = {w}"
+    );
+    assert_eq!(o.contains(p), w > 0.5, "{what}: w = {w} at {p:?}");
+}
+
+#[test]
+fn containment_survives_slivers_grazing_faces_and_flat_holes() {
+    // Where floating-point crossing tests go wrong: a face nearly along the
+    // first ray direction, a sliver triangle in a fan (clean meshes), and a
+    // hole too flat for a cap (repaired: the surface is no 2-cycle).
+    let add = |a: [f64; 3], b: [f64; 3]| -> [f64; 3] { std::array::from_fn(|k| a[k] + b[k]) };
+    let sc = |s: f64, a: [f64; 3]| a.map(|x| s * x);
+    let unit = |v: [f64; 3]| {
+        let l = dot(v, v).sqrt();
+        v.map(|x| x / l)
+    };
+    let d = unit([0.9131, 0.3517, 0.2053]);
+    // A tetrahedron-like cap (a triangle ring, an inner triangle, an apex)
+    // whose top face is tipped by `alpha` from containing `d`, beside a
+    // small cube; a point 0.8 back along `d` from the face's centre.
+    for alpha in [1e-9f64, 2e-9, 5e-9, 1e-8, 2e-8] {
+        for r in [1e-4, 1e-3] {
+            let n0 = unit(cross(d, [0.0, 0.0, 1.0]));
+            let u2 = unit(cross(d, n0));
+            let n = add(sc(alpha.cos(), n0), sc(-alpha.sin(), d));
+            let u1 = unit(cross(u2, n));
+            let h = [0.5, 0.5, 0.5];
+            let mut v = Vec::new();
+            for rad in [0.3, r] {
+                for k in 0..3 {
+                    let th = 2.0 * std::f64::consts::PI * k as f64 / 3.0 + 0.1;
+                    v.push(add(h, add(sc(rad * th.cos(), u1), sc(rad * th.sin(), u2))));
+                }
+            }
+            v.push(add(h, sc(-0.3, n)));
+            let mut faces = vec![vec![3, 4, 5]];
+            for i in 0..3 {
+                let j = (i + 1) % 3;
+                faces.extend([vec![i, j, 3 + j], vec![i, 3 + j, 3 + i], vec![j, i, 6]]);
+            }
+            let m = merge(&[
+                RawMesh { vertices: v, faces },
+                box_tris([-1.0; 3], [-0.9; 3]),
+            ]);
+            let o = PolyhedralObject::new(&m).expect("clean").0;
+            contains_as_winding(&o, add(h, sc(-0.8, d)), &format!("grazing {alpha} {r}"));
+        }
+    }
+    // A cone over an n-gon fan, one fan triangle split around a vertex
+    // `w` off a radial edge; a point below the sliver, back along `d`.
+    for n in [100, 1000] {
+        for w in [1e-12, 1e-11, 3e-11, 1e-10] {
+            for frac in [0.3, 0.9] {
+                let mut v: Vec<[f64; 3]> = vec![[0.0; 3]];
+                for i in 0..n {
+                    let th = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
+                    v.push([th.cos(), th.sin(), 0.0]);
+                }
+                let apex = v.len();
+                v.push([0.0, 0.0, -1.0]);
+                let k = 1 + n / 3;
+                let perp = unit(cross([0.0, 0.0, 1.0], v[k]));
+                let mid = v.len();
+                v.push(add(sc(frac, v[k]), sc(w, perp)));
+                let mut faces = Vec::new();
+                for i in 1..=n {
+                    let j = 1 + (i % n);
+                    if i == k {
+                        faces.extend([vec![0, mid, j], vec![mid, i, j], vec![0, i, mid]]);
+                    } else {
+                        faces.push(vec![0, i, j]);
+                    }
+                    faces.push(vec![j, i, apex]);
+                }
+                let x = add(sc(frac * 0.999, v[k]), sc(0.5 * w * 0.999, perp));
+                let o = PolyhedralObject::new(&RawMesh { vertices: v, faces })
+                    .expect("clean")
+                    .0;
+                contains_as_winding(&o, add(x, sc(-0.3, d)), &format!("fan {n} {w} {frac}"));
+            }
+        }
+    }
+    // A thin box whose top face is fanned from a vertex `delta` inside one
+    // edge: the hole left there is too flat for a cap.
+    let h = 0.01;
+    for delta in [1e-10, 5e-10, 9e-10] {
+        let mut v: Vec<[f64; 3]> = (0..8)
+            .map(|i| {
+                [
+                    (i & 1) as f64,
+                    if (i >> 1) & 1 == 1 { h } else { 0.0 },
+                    if (i >> 2) & 1 == 1 { h } else { 0.0 },
+                ]
+            })
+            .collect();
+        v.push([0.37, h - delta, h]);
+        let faces = vec![
+            vec![0, 2, 3, 1],
+            vec![0, 1, 5, 4],
+            vec![2, 6, 7, 3],
+            vec![0, 4, 6, 2],
+            vec![1, 3, 7, 5],
+            vec![8, 6, 4],
+            vec![8, 4, 5],
+            vec![8, 5, 7],
+        ];
+        let o = repaired(&RawMesh { vertices: v, faces });
+        let x = [0.185, h - 0.25 * delta, h];
+        contains_as_winding(
+            &o,
+            add(x, sc(-0.005 / d[2], d)),
+            &format!("flat hole {delta}"),
+        );
+    }
+}

@@ -1,89 +1,103 @@
-//! The winding number of a closed surface by counting a ray's signed
+//! The winding number of a closed surface by counting a segment's signed
 //! crossings.
 //!
-//! For a 2-cycle of triangles (every edge used as often in each direction,
-//! as a polyhedral object's triangles and caps are), the winding number of
-//! a point off the surface is the signed number of times any ray from it
-//! crosses the surface: +1 leaving through a triangle's outer side, −1
-//! entering. With the triangles' boxes in an R-tree that costs a few box
-//! tests and the triangles along one ray, against a solid angle per
-//! triangle for the sum. A crossing that rounding could misjudge (the ray
-//! through an edge or a vertex, along a triangle's plane, or the point on
-//! the surface) makes the count unclear, and another ray is tried.
+//! For a 2-cycle of triangles (every edge used as often in each direction),
+//! the winding number of a point p off the surface is the signed number of
+//! times a segment from p to a point q beyond the surface's box crosses it:
+//! +1 leaving through a triangle's outer side, −1 entering. With the
+//! triangles' boxes in an R-tree that costs a few box tests and the
+//! triangles along one segment, against a solid angle per triangle for the
+//! sum. Each crossing is decided by exact orientation predicates on p, q
+//! and the triangle; a segment through an edge or a vertex, or from a point
+//! on a triangle, makes the count unclear, and another direction is tried. A surface that is not exactly a 2-cycle (by its vertices'
+//! coordinates) is never counted.
 
+use std::collections::HashMap;
 use std::fmt;
 
 use crate::free_space::BoxIndex;
-use crate::geometry::{cross, dot, normalized, sub, Aabb, Point};
+use crate::geometry::{collinear, distance, orient3d, segment_meets_triangle, Aabb, Point};
 
-/// Rays tried in turn, skew to the axes and to each other, so that a mesh's
-/// axis-aligned or symmetric features seldom lie along one.
+/// Directions tried in turn, skew to the axes and to each other, so that a
+/// mesh's axis-aligned or symmetric features seldom lie along one.
 const DIRECTIONS: [Point<3>; 3] = [
     [0.9131, 0.3517, 0.2053],
     [-0.2749, 0.8867, 0.3718],
     [0.3301, -0.4283, 0.8413],
 ];
 
-/// A barycentric coordinate within this of 0 (beyond rounding) puts the
-/// ray on an edge or a vertex.
-const EDGE_MARGIN: f64 = 1e-9;
-
-/// A closed surface's triangles, indexed for ray crossings.
+/// A closed surface's triangles, indexed for segment crossings.
 #[derive(Clone)]
 pub struct Crossings {
     triangles: Vec<[Point<3>; 3]>,
     index: BoxIndex<3>,
-    /// Distances along the ray within which a crossing is unclear: 1e-9 of
-    /// the surface's size.
-    reach: f64,
+    bounds: Aabb<3>,
+    /// Every edge used as often in each direction.
+    cycle: bool,
 }
 
 impl fmt::Debug for Crossings {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("Crossings")
             .field("triangles", &self.triangles.len())
+            .field("cycle", &self.cycle)
             .finish()
     }
 }
 
-/// How a ray meets one triangle.
+/// How a segment meets one triangle.
 enum Crossing {
     None,
-    /// Through the side the counter-clockwise normal points to.
+    /// From the side opposite the counter-clockwise normal to its side.
     Out,
     In,
-    /// Too close to call in floating point.
+    /// Through an edge or a vertex, or from a point on the triangle.
     Unclear,
 }
 
 impl Crossings {
     /// The index of `triangles` (counter-clockwise seen from the side they
-    /// face), which should form a 2-cycle.
+    /// face).
     pub fn new(triangles: Vec<[Point<3>; 3]>) -> Self {
-        let size =
-            Aabb::of_points(triangles.iter().flatten().copied()).map_or(0.0, |b| b.longest_side());
-        let reach = 1e-9 * size;
+        let bounds = Aabb::of_points(triangles.iter().flatten().copied()).unwrap_or(Aabb {
+            min: [0.0; 3],
+            max: [0.0; 3],
+        });
+        // Grown well past the rounding of the R-tree's slab tests.
+        let margin = 1e-9 * bounds.longest_side();
         let index = BoxIndex::new(triangles.iter().map(|t| {
             Aabb::of_points(t.iter().copied())
                 .expect("three points")
-                .expanded(reach)
+                .expanded(margin)
         }));
+        let cycle = is_cycle(&triangles);
         Crossings {
             triangles,
             index,
-            reach,
+            bounds,
+            cycle,
         }
     }
 
-    /// The winding number of `p`, counted along the first ray whose every
-    /// crossing is clear; `None` when no ray's is (`p` on or within
-    /// rounding of the surface, or rays through its edges).
+    /// The winding number of `p`, counted along the first segment whose
+    /// every crossing is clear; `None` when none is (`p` on the surface, or
+    /// segments through edges) or the surface is not a 2-cycle.
     pub fn winding_number(&self, p: Point<3>) -> Option<i64> {
+        if !self.cycle {
+            return None;
+        }
+        let centre: Point<3> =
+            std::array::from_fn(|k| 0.5 * (self.bounds.min[k] + self.bounds.max[k]));
+        let diagonal = distance(self.bounds.min, self.bounds.max);
+        // q lies farther than half the diagonal from the centre: outside
+        // the box, where the winding number is 0.
+        let reach = 2.0 * (distance(p, centre) + diagonal) + 1.0;
         DIRECTIONS.iter().find_map(|&d| {
-            let d = normalized(d).expect("a nonzero direction");
+            let q: Point<3> = std::array::from_fn(|k| p[k] + reach * d[k]);
+            let along: Point<3> = std::array::from_fn(|k| q[k] - p[k]);
             let mut w = 0;
-            for k in self.index.along(p, d) {
-                match crossing(p, d, &self.triangles[k], self.reach) {
+            for k in self.index.along(p, along) {
+                match crossing(p, q, &self.triangles[k]) {
                     Crossing::None => {}
                     Crossing::Out => w += 1,
                     Crossing::In => w -= 1,
@@ -95,62 +109,60 @@ impl Crossings {
     }
 }
 
-/// How the ray from `p` along the unit vector `d` meets triangle `t`
-/// (Möller–Trumbore), with margins for the rounding of each quantity.
-fn crossing(p: Point<3>, d: Point<3>, t: &[Point<3>; 3], reach: f64) -> Crossing {
+/// How the segment `p q` meets triangle `t`, exactly.
+fn crossing(p: Point<3>, q: Point<3>, t: &[Point<3>; 3]) -> Crossing {
     let [a, b, c] = *t;
-    let (e1, e2) = (sub(b, a), sub(c, a));
-    let n = cross(e1, e2);
-    let area2 = dot(n, n).sqrt();
-    if area2 == 0.0 {
-        // No area: no solid angle, and a ray through it passes along the
-        // edges of its neighbours.
-        return Crossing::None;
-    }
-    let s = sub(p, a);
-    let h = cross(d, e2);
-    let det = dot(e1, h);
-    let (ls, le1, le2) = (len(s), len(e1), len(e2));
-    // Bounds on the rounding of the barycentric coordinates (`slack`) and
-    // of the distance along the ray (`near`, with the tolerance), each
-    // product's error a few ε of its factors' lengths, over |det|.
-    let k = 64.0 * f64::EPSILON / det.abs();
-    let slack = k * (ls + le1 + le2) * le1.max(le2);
-    if slack.is_nan() || slack >= 1e-3 {
-        // Along the plane (or nearly): unclear near it, missed elsewhere.
-        let off = (dot(s, n) / area2).abs();
-        return if off <= reach {
+    // Positive behind the triangle (opposite its normal), negative in front.
+    let (sp, sq) = (orient3d(a, b, c, p), orient3d(a, b, c, q));
+    if sp == 0.0 {
+        // p on the plane: on the surface if in the triangle. A triangle of
+        // no area has no solid angle (a segment through it meets its
+        // neighbours' edges).
+        return if !collinear(a, b, c) && segment_meets_triangle(p, q, *t) {
             Crossing::Unclear
         } else {
             Crossing::None
         };
     }
-    let u = dot(s, h) / det;
-    let q = cross(s, e1);
-    let v = dot(d, q) / det;
-    let w = 1.0 - u - v;
-    let margin = EDGE_MARGIN + slack;
-    if u < -margin || v < -margin || w < -margin {
-        return Crossing::None;
-    }
-    let along = dot(e2, q) / det;
-    let near = reach + k * le1 * le2 * (2.0 * ls + le1 + le2);
-    if along < -near {
-        return Crossing::None;
-    }
-    if along <= near || u <= margin || v <= margin || w <= margin {
+    if sq == 0.0 {
         return Crossing::Unclear;
     }
-    // det = −d · n: negative when the ray leaves through the outer side.
-    if det < 0.0 {
+    if (sp > 0.0) == (sq > 0.0) {
+        return Crossing::None;
+    }
+    // The segment meets the plane at one point: inside the triangle when
+    // it passes every edge on the same side.
+    let sides = [
+        orient3d(p, q, a, b),
+        orient3d(p, q, b, c),
+        orient3d(p, q, c, a),
+    ];
+    if sides.iter().any(|&s| s > 0.0) && sides.iter().any(|&s| s < 0.0) {
+        return Crossing::None;
+    }
+    if sides.contains(&0.0) {
+        return Crossing::Unclear;
+    }
+    if sp > 0.0 {
         Crossing::Out
     } else {
         Crossing::In
     }
 }
 
-fn len(v: Point<3>) -> f64 {
-    dot(v, v).sqrt()
+/// Whether every edge of `triangles` is used as often in each direction,
+/// its ends compared by their coordinates.
+fn is_cycle(triangles: &[[Point<3>; 3]]) -> bool {
+    let key = |p: Point<3>| p.map(f64::to_bits);
+    let mut net: HashMap<([u64; 3], [u64; 3]), i64> = HashMap::with_capacity(3 * triangles.len());
+    for t in triangles {
+        for k in 0..3 {
+            let (u, v) = (key(t[k]), key(t[(k + 1) % 3]));
+            let (edge, s) = if u < v { ((u, v), 1) } else { ((v, u), -1) };
+            *net.entry(edge).or_insert(0) += s;
+        }
+    }
+    net.values().all(|&n| n == 0)
 }
 
 #[cfg(test)]
@@ -178,7 +190,6 @@ mod tests {
     fn a_cube_winds_once_inside_and_never_outside() {
         let c = Crossings::new(cube());
         assert_eq!(c.winding_number([0.5, 0.5, 0.5]), Some(1));
-        // The centre's rays pass near no edge; so do those of these points.
         assert_eq!(c.winding_number([0.25, 0.7, 0.4]), Some(1));
         assert_eq!(c.winding_number([1.5, 0.5, 0.5]), Some(0));
         assert_eq!(c.winding_number([-0.5, 0.2, 0.9]), Some(0));
@@ -190,5 +201,8 @@ mod tests {
         );
         assert_eq!(c.winding_number([0.5, 0.5, 1.0]), None);
         assert_eq!(c.winding_number([1.0, 1.0, 0.3]), None);
+        // A face missing: not a 2-cycle, never counted.
+        let open: Vec<_> = cube().into_iter().skip(1).collect();
+        assert_eq!(Crossings::new(open).winding_number([0.5, 0.5, 0.5]), None);
     }
 }

@@ -352,9 +352,11 @@ impl PolyhedralObject {
 
     /// The triangles, then the caps closing their boundary (cones over the
     /// holes of an open surface; none for a clean closed one). Together a
-    /// 2-cycle up to cap triangles of zero area left out: every edge used
-    /// as often in each direction, so the winding number is an integer,
-    /// constant on every connected set that meets none of them.
+    /// 2-cycle up to the boundary parts within the weld tolerance of a line,
+    /// which get no cap (their cones would be slivers): every edge used as
+    /// often in each direction, so the winding number is an integer,
+    /// constant on every connected set that meets none of them, except
+    /// within rounding of such a part.
     pub fn closed_surface(&self) -> impl Iterator<Item = [Point<3>; 3]> + '_ {
         let v = &self.vertices;
         self.triangles
@@ -364,10 +366,11 @@ impl PolyhedralObject {
     }
 
     /// True when `p` lies in the open solid (cavities excluded), by the
-    /// winding number: counted as a ray's signed crossings of the triangles
-    /// and caps where every crossing is clear, else summed
-    /// ([`Self::winding_number`]). On the surface, or within rounding of
-    /// it, the answer is unspecified; non-finite points are outside.
+    /// winding number: counted exactly as a segment's signed crossings of
+    /// the triangles and caps where they form a 2-cycle and a segment from
+    /// `p` misses their edges, else summed ([`Self::winding_number`]). On
+    /// the surface, or within rounding of it, the answer is unspecified;
+    /// non-finite points are outside.
     pub fn contains(&self, p: Point<3>) -> bool {
         if !is_finite(p) || !self.bounds.contains(p) {
             return false;
