@@ -9,6 +9,8 @@
 //! (tested against each other's face planes). The free space merges its free
 //! leaves into cells; the object's convex pieces are its merged solid leaves.
 
+use rayon::prelude::*;
+
 use crate::decompose::polytope::{
     area, clip_polygon, mean, planar_hull, polygon_normal, Face, Plane, Polytope, P3,
 };
@@ -146,6 +148,9 @@ const MIN_CANDIDATES: usize = 12;
 /// The plane × piece side tests a region may spend on choosing its split
 /// (fewer candidates where a region holds many pieces).
 const SCORING_BUDGET: usize = 1 << 18;
+/// Regions needing at least this many side tests to choose their plane
+/// score the candidates on several threads.
+const PARALLEL_SCORING: usize = 1 << 15;
 /// How much a cut piece weighs against one piece of imbalance.
 const CUT_WEIGHT: usize = 10;
 
@@ -177,10 +182,22 @@ fn choose_plane(pieces: &[Piece], planes: &[Plane], eps: f64) -> usize {
         }
         CUT_WEIGHT * cut + front.abs_diff(back)
     };
-    candidates
-        .into_iter()
-        .min_by_key(|&c| score(c))
-        .expect("pieces have planes")
+    // The least (score, position): the first of the best, as one thread
+    // would find it; scored on several threads where the region is large.
+    let best = if pieces.len() * candidates.len() >= PARALLEL_SCORING {
+        candidates
+            .par_iter()
+            .enumerate()
+            .map(|(k, &c)| (score(c), k))
+            .min()
+    } else {
+        candidates
+            .iter()
+            .enumerate()
+            .map(|(k, &c)| (score(c), k))
+            .min()
+    };
+    candidates[best.expect("pieces have planes").1]
 }
 
 /// Whether a leaf lies outside the solid (`Some(true)`), inside it
