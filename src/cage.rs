@@ -401,23 +401,19 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
                 });
             }
         }
-        let pair = |i: usize, j: usize| (self.critical.delta(node_index(i, j)), i, j);
-        let mut best = pair(cells[0][0], cells[1][0]);
-        for &i in &cells[0] {
-            for &j in &cells[1] {
-                let c = pair(i, j);
-                if c.0 < best.0 {
-                    best = c;
-                }
-            }
-        }
+        let (_, i, j) = cells[0]
+            .iter()
+            .flat_map(|&i| cells[1].iter().map(move |&j| (i, j)))
+            .map(|(i, j)| (self.critical.delta(node_index(i, j)), i, j))
+            .reduce(|best, c| if c.0 < best.0 { c } else { best })
+            .expect("both fingers in cells");
         Ok((
             Placement {
                 a: pts[0],
                 b: pts[1],
             },
-            best.1,
-            best.2,
+            i,
+            j,
         ))
     }
 

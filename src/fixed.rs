@@ -248,22 +248,10 @@ impl<const D: usize, F: FreeSpace<D>> Planner<'_, D, F> {
             let x = at(t);
             if !b.contains(x) {
                 // Re-enter the box (slab clipping), or stay out to the end.
-                let (mut lo, mut hi) = (t, 1.0f64);
-                for i in 0..D {
-                    let d = q[i] - p[i];
-                    if d == 0.0 {
-                        if x[i] < b.min[i] || x[i] > b.max[i] {
-                            return true;
-                        }
-                        continue;
-                    }
-                    let (s0, s1) = ((b.min[i] - p[i]) / d, (b.max[i] - p[i]) / d);
-                    lo = lo.max(s0.min(s1));
-                    hi = hi.min(s0.max(s1));
-                }
-                if lo > hi || lo >= 1.0 {
-                    return true;
-                }
+                let lo = match b.clip_line(p, sub(q, p), t, 1.0) {
+                    Some((lo, _)) if lo < 1.0 => lo,
+                    _ => return true,
+                };
                 t = lo.max(t + eps).min(1.0);
                 if !b.contains(at(t)) {
                     t = (t + eps).min(1.0);

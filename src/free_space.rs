@@ -225,27 +225,11 @@ struct Ray<const D: usize> {
 }
 
 impl<const D: usize> Ray<D> {
-    /// Whether the ray meets the closed box `[lo, hi]` (slab test).
+    /// Whether the ray meets the closed box `[lo, hi]`.
     fn meets(&self, lo: [f64; D], hi: [f64; D]) -> bool {
-        let (mut t0, mut t1) = (0.0f64, f64::INFINITY);
-        for k in 0..D {
-            if self.d[k] == 0.0 {
-                if self.p[k] < lo[k] || self.p[k] > hi[k] {
-                    return false;
-                }
-                continue;
-            }
-            let (a, b) = (
-                (lo[k] - self.p[k]) / self.d[k],
-                (hi[k] - self.p[k]) / self.d[k],
-            );
-            t0 = t0.max(a.min(b));
-            t1 = t1.min(a.max(b));
-            if t0 > t1 {
-                return false;
-            }
-        }
-        true
+        Aabb { min: lo, max: hi }
+            .clip_line(self.p, self.d, 0.0, f64::INFINITY)
+            .is_some()
     }
 }
 

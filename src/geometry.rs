@@ -126,6 +126,25 @@ impl<const D: usize> Aabb<D> {
         std::array::from_fn(|i| p[i].clamp(self.min[i], self.max[i]))
     }
 
+    /// The parameters t in `[t0, t1]` at which `p + t d` lies in the
+    /// closed box (a slab test in floating point), as an interval; `None`
+    /// when there are none.
+    pub fn clip_line(&self, p: Point<D>, d: Point<D>, t0: f64, t1: f64) -> Option<(f64, f64)> {
+        let (mut lo, mut hi) = (t0, t1);
+        for k in 0..D {
+            if d[k] == 0.0 {
+                if p[k] < self.min[k] || p[k] > self.max[k] {
+                    return None;
+                }
+                continue;
+            }
+            let (s0, s1) = ((self.min[k] - p[k]) / d[k], (self.max[k] - p[k]) / d[k]);
+            lo = lo.max(s0.min(s1));
+            hi = hi.min(s0.max(s1));
+        }
+        (lo <= hi).then_some((lo, hi))
+    }
+
     /// True when `p` lies in the closed box.
     pub fn contains(&self, p: Point<D>) -> bool {
         (0..D).all(|i| p[i] >= self.min[i] && p[i] <= self.max[i])

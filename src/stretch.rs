@@ -1166,22 +1166,18 @@ impl<const D: usize> StretchMap<D> {
     fn best<F: FreeSpace<D>>(&self, space: &F, x: &Placement<D>) -> Result<Best, PlacementError> {
         Ok(match Self::locate(space, x)? {
             [Some(a), Some(b)] => {
-                let pair = |ca: usize, cb: usize| {
-                    let r = self.refined_at(space, ca, x.a, cb, x.b);
-                    (self.sigma[r as usize], ([ca, cb], r))
-                };
-                let mut best = pair(a[0], b[0]);
-                for &ca in &a {
-                    for &cb in &b {
-                        let c = pair(ca, cb);
-                        if c.0 > best.0 {
-                            best = c;
-                        }
-                    }
-                }
+                let (sigma, refined) = a
+                    .iter()
+                    .flat_map(|&ca| b.iter().map(move |&cb| (ca, cb)))
+                    .map(|(ca, cb)| {
+                        let r = self.refined_at(space, ca, x.a, cb, x.b);
+                        (self.sigma[r as usize], ([ca, cb], r))
+                    })
+                    .reduce(|best, c| if c.0 > best.0 { c } else { best })
+                    .expect("both fingers in cells");
                 Best {
-                    sigma: best.0,
-                    refined: Some(best.1),
+                    sigma,
+                    refined: Some(refined),
                 }
             }
             [Some(c), None] | [None, Some(c)] if !c.iter().any(|&c| space.is_escapable(c)) => {

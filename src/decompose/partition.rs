@@ -184,18 +184,11 @@ fn choose_plane(pieces: &[Piece], planes: &[Plane], eps: f64) -> usize {
     };
     // The least (score, position): the first of the best, as one thread
     // would find it; scored on several threads where the region is large.
+    let scored = |(k, &c): (usize, &usize)| (score(c), k);
     let best = if pieces.len() * candidates.len() >= PARALLEL_SCORING {
-        candidates
-            .par_iter()
-            .enumerate()
-            .map(|(k, &c)| (score(c), k))
-            .min()
+        candidates.par_iter().enumerate().map(scored).min()
     } else {
-        candidates
-            .iter()
-            .enumerate()
-            .map(|(k, &c)| (score(c), k))
-            .min()
+        candidates.iter().enumerate().map(scored).min()
     };
     candidates[best.expect("pieces have planes").1]
 }

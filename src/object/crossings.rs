@@ -31,7 +31,9 @@ const DIRECTIONS: [Point<3>; 3] = [
 pub struct Crossings {
     triangles: Vec<[Point<3>; 3]>,
     index: BoxIndex<3>,
-    bounds: Aabb<3>,
+    /// The centre of the triangles' box and its diagonal's length.
+    centre: Point<3>,
+    diagonal: f64,
     /// Every edge used as often in each direction.
     cycle: bool,
 }
@@ -74,7 +76,8 @@ impl Crossings {
         Crossings {
             triangles,
             index,
-            bounds,
+            centre: std::array::from_fn(|k| 0.5 * (bounds.min[k] + bounds.max[k])),
+            diagonal: distance(bounds.min, bounds.max),
             cycle,
         }
     }
@@ -86,12 +89,9 @@ impl Crossings {
         if !self.cycle {
             return None;
         }
-        let centre: Point<3> =
-            std::array::from_fn(|k| 0.5 * (self.bounds.min[k] + self.bounds.max[k]));
-        let diagonal = distance(self.bounds.min, self.bounds.max);
         // q lies farther than half the diagonal from the centre: outside
         // the box, where the winding number is 0.
-        let reach = 2.0 * (distance(p, centre) + diagonal) + 1.0;
+        let reach = 2.0 * (distance(p, self.centre) + self.diagonal) + 1.0;
         DIRECTIONS.iter().find_map(|&d| {
             let q: Point<3> = std::array::from_fn(|k| p[k] + reach * d[k]);
             let along: Point<3> = std::array::from_fn(|k| q[k] - p[k]);
