@@ -5,9 +5,10 @@
 //! replaced by nested inner and outer approximations of at most K
 //! triangles ([`crate::object::simplify`]), feeding the same bracket
 //! (note 12). Before the edge weights, the memory the rest of a solve will
-//! take is estimated from the cells and portals ([`MemoryEstimate`]); over
-//! `memory_limit_gb` a polyhedron is solved on nested approximations
-//! instead and a polygon is refused. A progress hook hears each stage start
+//! take is estimated from the cells and portals ([`MemoryEstimate`]; a
+//! polyhedron's decomposition is given up as soon as its merged cells are
+//! over); over `memory_limit_gb` a polyhedron is solved on nested
+//! approximations instead and a polygon is refused. A progress hook hears each stage start
 //! and finish (the library draws nothing).
 
 use std::time::{Duration, Instant};
@@ -79,6 +80,9 @@ pub const FALLBACK_TRIANGLES: usize = 4000;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MemoryEstimate {
     pub cells: usize,
+    /// The portals counted: for a polyhedron refused during its
+    /// decomposition, those between its merged cells before the gap
+    /// bridging adds its own (so the estimate is then a lower bound).
     pub portals: usize,
     /// Estimated peak bytes.
     pub bytes: f64,
@@ -422,19 +426,39 @@ pub type SpatialSolution = Solution<3, PolyhedralObject, SpatialFreeSpace>;
 /// `decompose`, telling `hook`; refuses (before the edge weights) a free
 /// space whose solve [`MemoryEstimate`] puts over `limit` bytes with
 /// `reserved` bytes already taken (by the answer, for the bracket's pass).
-/// Returns the estimate too.
+/// `decompose` is handed that test as a function of cells and portals, to
+/// stop early where it can; a refusal by it is the refusal. Returns the
+/// estimate too.
 fn solve_space<const D: usize, F: FreeSpace<D>>(
-    decompose: impl FnOnce() -> Result<F, SolveError>,
+    decompose: impl FnOnce(&dyn Fn(usize, usize) -> bool) -> Result<F, SolveError>,
     pass: Pass,
     (reserved, limit): (f64, f64),
     hook: Hook,
 ) -> Result<(CageMap<D, F>, Timings, MemoryEstimate), SolveError> {
     let mut t = Timings::default();
-    let (space, elapsed) = stage(hook, pass, Stage::Decompose, None, decompose, |r| {
-        r.as_ref().ok().map(F::cell_count)
-    });
-    let space = space?;
+    // A decomposition may stop early once its size is known to be over.
+    let refused = std::cell::Cell::new(None);
+    let fits = |cells, portals| {
+        let mut estimate = MemoryEstimate::new(cells, portals, limit);
+        estimate.bytes += reserved;
+        if estimate.over() {
+            refused.set(Some(estimate));
+        }
+        !estimate.over()
+    };
+    let (space, elapsed) = stage(
+        hook,
+        pass,
+        Stage::Decompose,
+        None,
+        || decompose(&fits),
+        |r| r.as_ref().ok().map(F::cell_count),
+    );
     t.decompose = elapsed;
+    if let Some(estimate) = refused.get() {
+        return Err(SolveError::OverMemory(estimate));
+    }
+    let space = space?;
     let mut estimate = MemoryEstimate::of(&space, limit);
     estimate.bytes += reserved;
     if estimate.over() {
@@ -487,7 +511,7 @@ fn solve_grown<const D: usize, O: Clone, F: FreeSpace<D>>(
     hook: Hook,
     grow: impl Fn(Fit) -> Result<F::Obstacle, SolveError>,
     bounds_of: impl Fn(&F::Obstacle) -> Aabb<D>,
-    decompose: impl Fn(&F::Obstacle, Aabb<D>) -> Result<F, SolveError>,
+    decompose: impl Fn(&F::Obstacle, Aabb<D>, &dyn Fn(usize, usize) -> bool) -> Result<F, SolveError>,
 ) -> Result<Solution<D, O, F>, SolveError> {
     let (grown, mut grow_time) = stage(
         hook,
@@ -516,7 +540,7 @@ fn solve_grown<const D: usize, O: Clone, F: FreeSpace<D>>(
     let bounds = reach.expanded(options.box_margin * reach.longest_side());
     let limit = options.memory_limit_gb * 1e9;
     let (map, mut timings, answer) = solve_space(
-        || decompose(&grown, bounds),
+        |fits| decompose(&grown, bounds, fits),
         Pass::Answer,
         (0.0, limit),
         hook,
@@ -529,7 +553,7 @@ fn solve_grown<const D: usize, O: Clone, F: FreeSpace<D>>(
         None => None,
         Some(outer) => {
             let (outer_map, t, _) = solve_space(
-                || decompose(&outer, bounds),
+                |fits| decompose(&outer, bounds, fits),
                 Pass::Bracket,
                 (answer.bytes, limit),
                 hook,
@@ -585,7 +609,7 @@ pub fn solve_planar_with_progress(
         hook,
         |fit| Ok(object.grown(radius, sides, fit)?),
         PolygonalObject::bounds,
-        |grown, bounds| Ok(PlanarFreeSpace::new(grown, bounds)?),
+        |grown, bounds, _| Ok(PlanarFreeSpace::new(grown, bounds)?),
     )
 }
 
@@ -644,7 +668,7 @@ pub fn solve_spatial_with_progress(
             hook,
             |fit| Ok(object.grown(radius, level, fit)?),
             GrownPolyhedron::bounds,
-            |grown, bounds| Ok(SpatialFreeSpace::new(grown, bounds)?),
+            |grown, bounds, fits| Ok(SpatialFreeSpace::within(grown, bounds, fits)?),
         );
         let estimate = match exact {
             Err(SolveError::OverMemory(estimate)) => estimate,
@@ -711,7 +735,7 @@ fn solve_simplified(
             Fit::Circumscribed => Ok(outer.grown(radius, level, fit)?),
         },
         GrownPolyhedron::bounds,
-        |grown, bounds| Ok(SpatialFreeSpace::new(grown, bounds)?),
+        |grown, bounds, fits| Ok(SpatialFreeSpace::within(grown, bounds, fits)?),
     )?;
     solution.timings.simplify = elapsed;
     solution.simplification = Some(simplified);

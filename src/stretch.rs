@@ -176,6 +176,36 @@ impl Split {
     }
 }
 
+/// A ball holding a cell's vertices: the centre of their box and the
+/// farthest vertex's distance from it, rounded up.
+#[derive(Clone, Copy)]
+struct Ball<const D: usize> {
+    centre: Point<D>,
+    radius: f64,
+}
+
+impl<const D: usize> Ball<D> {
+    fn around(points: &[Point<D>]) -> Self {
+        let mut lo = [f64::INFINITY; D];
+        let mut hi = [f64::NEG_INFINITY; D];
+        for p in points {
+            for i in 0..D {
+                lo[i] = lo[i].min(p[i]);
+                hi[i] = hi[i].max(p[i]);
+            }
+        }
+        let centre = std::array::from_fn(|i| lo[i] + 0.5 * (hi[i] - lo[i]));
+        let radius = points
+            .iter()
+            .map(|&p| distance(p, centre))
+            .fold(0.0, f64::max);
+        Ball {
+            centre,
+            radius: radius * (1.0 + 1e-9),
+        }
+    }
+}
+
 /// A node's skeleton: vertex (p, q) is the p-th vertex of the first cell
 /// (lower index) and the q-th of the second, numbered `p * kb + q`.
 struct Skeleton<'a, const D: usize> {
@@ -239,6 +269,12 @@ impl<'a, const D: usize> Skeleton<'a, D> {
         }
     }
 
+    /// The separation at vertex `v`, as [`Self::separations_into`] gives it.
+    fn separation(&self, v: usize) -> f64 {
+        let (p, q) = self.split(v);
+        distance(self.va[p], self.vb[q])
+    }
+
     fn placement(&self, v: usize) -> Placement<D> {
         let (p, q) = self.split(v);
         Placement {
@@ -288,6 +324,67 @@ impl<'a, const D: usize> Skeleton<'a, D> {
                 }
             }
         }
+    }
+
+    /// The skeleton's one local maximum (as [`Self::local_maxima`] finds
+    /// them), when the two cells are far apart for their size; `None` when
+    /// that is not shown, which says nothing. `ba` and `bb` hold the two
+    /// cells' vertices; `beaten` is scratch.
+    ///
+    /// Let p0 be the vertex of the first cell farthest along c_a − c_b (the
+    /// balls' centres). Every other vertex p needs a *witness* w with
+    /// ⟨w − p, p − q⟩ ≥ τ for every vertex q of the second cell: a
+    /// neighbour along a cell edge or p0 with ⟨w − p, p − c_b⟩ − ‖w − p‖ r_b
+    /// ≥ τ, or else p0 checked against each q. Then at every vertex (p, q)
+    /// with p ≠ p0 the ascent's first step moves finger a to a vertex at
+    /// least as far along p − q as w, raising the squared separation by at
+    /// least 2τ. Likewise q0 in the second cell: every vertex (p0, q) with
+    /// q ≠ q0 steps finger b up. So (p0, q0) is the only local maximum, and
+    /// the vertex of greatest separation. τ is 10⁻¹¹ of the largest squared
+    /// vertex norm, thousands of times any rounding in those dot products
+    /// and distances, so the steps are taken in floating point too.
+    fn lone_peak(&self, ba: &Ball<D>, bb: &Ball<D>, beaten: &mut Vec<bool>) -> Option<usize> {
+        if self.diagonal || self.len() == 0 {
+            return None;
+        }
+        let norm = |b: &Ball<D>| dot(b.centre, b.centre).sqrt() + b.radius;
+        let largest = norm(ba).max(norm(bb));
+        if !(1e-60..1e60).contains(&largest) {
+            return None;
+        }
+        let tau = 1e-11 * largest * largest;
+        let mut top = |points: &[Point<D>],
+                       edges: &[[u32; 2]],
+                       own: &Ball<D>,
+                       other: &Ball<D>,
+                       others: &[Point<D>]| {
+            let beats = |w: Point<D>, p: Point<D>| {
+                let step = sub(w, p);
+                dot(step, sub(p, other.centre)) - dot(step, step).sqrt() * other.radius >= tau
+            };
+            let beats_all = |w: Point<D>, p: Point<D>| {
+                let step = sub(w, p);
+                let h = others
+                    .iter()
+                    .fold(f64::NEG_INFINITY, |h, &q| h.max(dot(step, q)));
+                dot(step, p) - h >= tau
+            };
+            beaten.clear();
+            beaten.resize(points.len(), false);
+            for &[u, v] in edges {
+                let (u, v) = (u as usize, v as usize);
+                beaten[u] |= beats(points[v], points[u]);
+                beaten[v] |= beats(points[u], points[v]);
+            }
+            let top = farthest(points, sub(own.centre, other.centre));
+            let p0 = points[top];
+            (0..points.len())
+                .all(|i| i == top || beaten[i] || beats(p0, points[i]) || beats_all(p0, points[i]))
+                .then_some(top)
+        };
+        let p0 = top(self.va, self.ea, ba, bb, self.vb)?;
+        let q0 = top(self.vb, self.eb, bb, ba, self.va)?;
+        Some(self.index(p0, q0))
     }
 
     /// The first step of the ascent from vertex `v` (finger a to the vertex
@@ -619,8 +716,8 @@ struct Scratch {
 fn face_maxima<'s, const D: usize, F: FreeSpace<D>>(
     space: &F,
     portal: usize,
-    ring: &[[u32; 2]],
-    cell: usize,
+    (ring, cell): (&[[u32; 2]], usize),
+    [portal_ball, cell_ball]: [&Ball<D>; 2],
     scratch: &'s mut Scratch,
 ) -> impl Iterator<Item = (usize, usize)> + 's {
     let s = Skeleton {
@@ -630,13 +727,21 @@ fn face_maxima<'s, const D: usize, F: FreeSpace<D>>(
         eb: space.cell_edges(cell),
         diagonal: false,
     };
-    s.separations_into(&mut scratch.f);
-    s.local_maxima(
-        &scratch.f,
-        &mut scratch.has_up,
-        &mut scratch.maxima,
-        &mut scratch.climbs,
-    );
+    match s.lone_peak(portal_ball, cell_ball, &mut scratch.has_up) {
+        Some(v) => {
+            scratch.maxima.clear();
+            scratch.maxima.push(v);
+        }
+        None => {
+            s.separations_into(&mut scratch.f);
+            s.local_maxima(
+                &scratch.f,
+                &mut scratch.has_up,
+                &mut scratch.maxima,
+                &mut scratch.climbs,
+            );
+        }
+    }
     let kb = s.vb.len();
     scratch.maxima.iter().map(move |&v| (v / kb, v % kb))
 }
@@ -766,6 +871,10 @@ impl<const D: usize> StretchMap<D> {
             .map(|c| space.cell_vertices(c).iter().any(|&p| space.on_box_wall(p)))
             .collect();
         let walled = &walled;
+        let balls: Vec<Ball<D>> = (0..m)
+            .map(|c| Ball::around(space.cell_vertices(c)))
+            .collect();
+        let balls = &balls;
         // Node pass: refined nodes and targets, in node order.
         let facts: Vec<NodeFacts> = (0..m)
             .into_par_iter()
@@ -776,7 +885,23 @@ impl<const D: usize> StretchMap<D> {
                     if s.len() == 0 {
                         return None;
                     }
-                    let mut local = s.refine_with(&mut scratch);
+                    let mut local = match s.lone_peak(&balls[lo], &balls[hi], &mut scratch.has_up) {
+                        Some(top) => {
+                            // The separations only where targets may need them.
+                            let mut f = std::mem::take(&mut scratch.f);
+                            f.clear();
+                            if walled[lo] || walled[hi] {
+                                s.separations_into(&mut f);
+                            }
+                            Local {
+                                f,
+                                births: vec![top as u32],
+                                of_vertex: Vec::new(),
+                                saddles: Vec::new(),
+                            }
+                        }
+                        None => s.refine_with(&mut scratch),
+                    };
                     let t = targets(space, [lo, hi], walled, &s, &local);
                     if local.births.len() == 1 {
                         scratch.f = std::mem::take(&mut local.f);
@@ -868,14 +993,17 @@ impl<const D: usize> StretchMap<D> {
         let faces = (0..blocks).into_par_iter().flat_map_iter(|block| {
             let map = &map;
             let block = block * FACE_BLOCK..((block + 1) * FACE_BLOCK).min(portals.len());
-            let rings: Vec<Vec<[u32; 2]>> = block
+            let rings: Vec<(Vec<[u32; 2]>, Ball<D>)> = block
                 .clone()
-                .map(|p| portal_ring(space.portal_vertices(p).len()))
+                .map(|p| {
+                    let v = space.portal_vertices(p);
+                    (portal_ring(v.len()), Ball::around(v))
+                })
                 .collect();
             let mut scratch = Scratch::default();
             let mut out = Vec::new();
             let faces = (0..m).flat_map(|j| block.clone().zip(&rings).map(move |pr| (j, pr)));
-            for (j, (p, ring)) in faces {
+            for (j, (p, (ring, ball))) in faces {
                 let [i, k] = portals[p].cells;
                 let (n1, n2) = (node_index(i, j), node_index(k, j));
                 let (s1, s2) = (map.split_of(n1), map.split_of(n2));
@@ -890,7 +1018,8 @@ impl<const D: usize> StretchMap<D> {
                     }
                     continue;
                 }
-                for (r, q) in face_maxima(space, p, ring, j, &mut scratch) {
+                let balls = [ball, &balls[j]];
+                for (r, q) in face_maxima(space, p, (ring, j), balls, &mut scratch) {
                     let a = space.portal_vertices(p)[r];
                     let b = space.cell_vertices(j)[q];
                     // A node that is one refined node needs no ascent.
@@ -923,7 +1052,7 @@ impl<const D: usize> StretchMap<D> {
         let (sigma, root) = sweep(total, &edges);
         drop(edges);
         map.sigma = sigma;
-        map.build_sets(space, &root);
+        map.build_sets(space, balls, &root);
         map
     }
 
@@ -1000,7 +1129,7 @@ impl<const D: usize> StretchMap<D> {
     }
 
     /// The stretching sets from the sweep's groups.
-    fn build_sets<F: FreeSpace<D>>(&mut self, space: &F, root: &[u32]) {
+    fn build_sets<F: FreeSpace<D>>(&mut self, space: &F, balls: &[Ball<D>], root: &[u32]) {
         let m = space.cell_count();
         let tie = space.tolerance();
         let this = &*self;
@@ -1009,7 +1138,7 @@ impl<const D: usize> StretchMap<D> {
         let peaks: Vec<(u32, f64, u32, u32)> = (0..m)
             .into_par_iter()
             .flat_map_iter(|hi| {
-                let (mut f, mut out) = (Vec::new(), Vec::new());
+                let (mut f, mut out, mut beaten) = (Vec::new(), Vec::new(), Vec::new());
                 for lo in 0..=hi {
                     let node = node_index(lo, hi);
                     if let Some(i) = this.split_index(node) {
@@ -1024,12 +1153,18 @@ impl<const D: usize> StretchMap<D> {
                         }
                     } else {
                         // The widest vertex, the first of equals.
-                        Skeleton::of_node(space, lo, hi).separations_into(&mut f);
-                        let top = f
-                            .iter()
-                            .enumerate()
-                            .max_by(|x, y| x.1.total_cmp(y.1).then(y.0.cmp(&x.0)));
-                        if let Some((v, &w)) = top {
+                        let s = Skeleton::of_node(space, lo, hi);
+                        let top = match s.lone_peak(&balls[lo], &balls[hi], &mut beaten) {
+                            Some(v) => Some((v, s.separation(v))),
+                            None => {
+                                s.separations_into(&mut f);
+                                f.iter()
+                                    .enumerate()
+                                    .max_by(|x, y| x.1.total_cmp(y.1).then(y.0.cmp(&x.0)))
+                                    .map(|(v, &w)| (v, w))
+                            }
+                        };
+                        if let Some((v, w)) = top {
                             out.push((node as u32, w, v as u32, node as u32));
                         }
                     }
@@ -1471,8 +1606,18 @@ impl<const D: usize, F: FreeSpace<D>> Walk<'_, D, F> {
                 let to = portals[p].other(moving);
                 let ring = portal_ring(space.portal_vertices(p).len());
                 let mut scratch = Scratch::default();
-                let maxima: Vec<(usize, usize)> =
-                    face_maxima(space, p, &ring, fixed, &mut scratch).collect();
+                let balls = [
+                    Ball::around(space.portal_vertices(p)),
+                    Ball::around(space.cell_vertices(fixed)),
+                ];
+                let maxima: Vec<(usize, usize)> = face_maxima(
+                    space,
+                    p,
+                    (&ring, fixed),
+                    [&balls[0], &balls[1]],
+                    &mut scratch,
+                )
+                .collect();
                 for (rv, q) in maxima {
                     let a = space.portal_vertices(p)[rv];
                     let b = space.cell_vertices(fixed)[q];
@@ -1826,6 +1971,112 @@ mod tests {
         }
         // Nodes with several maxima were among them.
         assert!(split > 20, "{split}");
+    }
+
+    /// Wherever `lone_peak` answers, `local_maxima` finds that vertex and no
+    /// other, and it is the strictly widest: over point clouds far apart,
+    /// near and overlapping, on a grid (ties: aligned cubes have four
+    /// widest pairs), with repeated points, far from the origin, and with
+    /// every vertex pair an edge or only a ring of edges.
+    #[test]
+    fn a_lone_peak_is_the_only_local_maximum() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(15);
+        let (mut shown, mut lone, mut trials) = (0, 0, 0);
+        for trial in 0..4000 {
+            let grid = trial % 5 == 0;
+            let far = [0.0, 1e3, 1e6][trial % 3];
+            let gap = [0.0, 0.5, 1.0, 2.0, 4.0, 10.0, 100.0][trial % 7];
+            let dir: Point<3> = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+            let mut cell = |n: usize, shift: f64| -> Vec<Point<3>> {
+                let mut pts: Vec<Point<3>> = (0..n)
+                    .map(|_| {
+                        std::array::from_fn(|i| {
+                            let c = if grid {
+                                rng.random_range(0..2) as f64
+                            } else {
+                                rng.random_range(-1.0..1.0) * [1.0, 0.3, 0.05][i]
+                            };
+                            far + shift * dir[i] + c
+                        })
+                    })
+                    .collect();
+                if trial % 11 == 0 {
+                    pts.push(pts[0]);
+                }
+                pts
+            };
+            let (va, vb) = (cell(1 + trial % 8, 0.0), cell(1 + trial % 6, gap));
+            let edges = |n: usize| -> Vec<[u32; 2]> {
+                if trial % 2 == 0 {
+                    (0..n as u32)
+                        .flat_map(|i| (i + 1..n as u32).map(move |j| [i, j]))
+                        .collect()
+                } else {
+                    (1..n as u32).map(|i| [i - 1, i]).collect()
+                }
+            };
+            let (ea, eb) = (edges(va.len()), edges(vb.len()));
+            let s = Skeleton {
+                va: &va,
+                vb: &vb,
+                ea: &ea,
+                eb: &eb,
+                diagonal: false,
+            };
+            let mut f = Vec::new();
+            s.separations_into(&mut f);
+            let (mut has_up, mut got, mut climbs) = (Vec::new(), Vec::new(), Vec::new());
+            s.local_maxima(&f, &mut has_up, &mut got, &mut climbs);
+            trials += 1;
+            lone += usize::from(got.len() == 1);
+            let (ba, bb) = (Ball::around(&va), Ball::around(&vb));
+            if let Some(v) = s.lone_peak(&ba, &bb, &mut has_up) {
+                shown += 1;
+                assert_eq!(got, [v], "trial {trial}");
+                assert!((0..f.len()).all(|u| u == v || f[u] < f[v]), "trial {trial}");
+                assert_eq!(s.separation(v), f[v]);
+            }
+        }
+        // It answers for most nodes with one maximum, not for all.
+        assert!(
+            shown > trials / 4 && shown < lone,
+            "{shown} of {lone} of {trials}"
+        );
+        // Two unit cubes side by side, aligned: four widest pairs of equal
+        // separation, each a local maximum.
+        let cube: Vec<Point<3>> = (0..8)
+            .map(|i| [(i & 1) as f64, (i >> 1 & 1) as f64, (i >> 2 & 1) as f64])
+            .collect();
+        let edges: Vec<[u32; 2]> = (0..8u32)
+            .flat_map(|i| [1, 2, 4].map(|b| [i, i ^ b]))
+            .filter(|[i, j]| i < j)
+            .collect();
+        let other: Vec<Point<3>> = cube.iter().map(|p| [p[0] + 3.0, p[1], p[2]]).collect();
+        let s = Skeleton {
+            va: &cube,
+            vb: &other,
+            ea: &edges,
+            eb: &edges,
+            diagonal: false,
+        };
+        let mut f = Vec::new();
+        s.separations_into(&mut f);
+        let (mut has_up, mut got, mut climbs) = (Vec::new(), Vec::new(), Vec::new());
+        s.local_maxima(&f, &mut has_up, &mut got, &mut climbs);
+        assert_eq!(got.len(), 4);
+        let balls = (Ball::around(&cube), Ball::around(&other));
+        assert_eq!(s.lone_peak(&balls.0, &balls.1, &mut has_up), None);
+        // Moved along the diagonal instead, only the far corners (0, 0, 0)
+        // and (4, 4, 4) form a local maximum (every a − b points into the
+        // negative octant), and it is shown so.
+        let other: Vec<Point<3>> = cube.iter().map(|p| p.map(|c| c + 3.0)).collect();
+        let s = Skeleton { vb: &other, ..s };
+        s.separations_into(&mut f);
+        s.local_maxima(&f, &mut has_up, &mut got, &mut climbs);
+        assert_eq!(got, [s.index(0, 7)]);
+        let bb = Ball::around(&other);
+        assert_eq!(s.lone_peak(&balls.0, &bb, &mut has_up), Some(s.index(0, 7)));
     }
 
     /// Finger a at the origin, b at `vb` with edges `eb` only.

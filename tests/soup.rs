@@ -13,7 +13,7 @@
 mod common;
 
 use cagecheck::cage::Placement;
-use cagecheck::decompose::space::SpatialFreeSpace;
+use cagecheck::decompose::space::{SpatialDecomposeError, SpatialFreeSpace};
 use cagecheck::free_space::FreeSpace;
 use cagecheck::geometry::{cross, dot, sub, Aabb};
 use cagecheck::object::mesh_format::{parse_by_extension, parse_obj, RawMesh};
@@ -1170,4 +1170,38 @@ fn containment_survives_slivers_grazing_faces_and_flat_holes() {
             &format!("flat hole {delta}"),
         );
     }
+}
+
+#[test]
+fn a_decomposition_over_its_budget_stops_with_the_portals_found_so_far() {
+    // `within` gives up right after merging, before the gap bridging, which
+    // only adds portals: the count it reports is the finished free space's
+    // less its bridges, so an estimate over the limit then is over after.
+    let mut bridged = 0;
+    let soups = (0..3).map(|seed| map_mesh(&boxed_sandwich(), random_rigid(seed)));
+    for (seed, soup) in soups.chain([torus()]).enumerate() {
+        let o = repaired(&soup);
+        let full = free_space(&o);
+        let grown = o.grown(0.0, 0, cagecheck::object::Fit::Inscribed).unwrap();
+        let b = grown.bounds();
+        let bounds: Aabb<3> = b.expanded(0.5 * b.longest_side());
+        let asked = std::cell::Cell::new(None);
+        let refused = SpatialFreeSpace::within(&grown, bounds, &|cells, portals| {
+            asked.set(Some((cells, portals)));
+            false
+        });
+        let Err(SpatialDecomposeError::TooLarge { cells, portals }) = refused else {
+            panic!("seed {seed}: refused");
+        };
+        let stats = full.stats();
+        assert_eq!(asked.get(), Some((cells, portals)));
+        assert_eq!(cells, full.cell_count(), "seed {seed}");
+        assert_eq!(portals + stats.bridges, full.portals().len(), "seed {seed}");
+        bridged += usize::from(stats.bridges > 0);
+        // Let through, it is the decomposition `new` gives.
+        let kept = SpatialFreeSpace::within(&grown, bounds, &|_, _| true).expect("decomposes");
+        assert_eq!(kept.stats(), stats);
+        assert_eq!(kept.portals(), full.portals());
+    }
+    assert!(bridged > 0, "the torus has gaps to bridge");
 }

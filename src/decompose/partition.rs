@@ -14,6 +14,7 @@ use rayon::prelude::*;
 use crate::decompose::polytope::{
     area, clip_polygon, mean, planar_hull, polygon_normal, Face, Plane, Polytope, P3,
 };
+use crate::free_space::BoxIndex;
 use crate::geometry::{cross, distance, dot, normalized, sub, Aabb};
 use crate::union_find::DisjointSets;
 
@@ -338,43 +339,61 @@ fn find_portals(leaves: &[Polytope], planes: &[Plane], eps: f64) -> Vec<LeafPort
             by_plane[face.plane].push((c, f));
         }
     }
-    let mut out = Vec::new();
-    for (plane, faces) in by_plane.iter().enumerate() {
-        let mut boxes: Vec<(Aabb<3>, usize, usize)> = faces
-            .iter()
-            .map(|&(c, f)| {
-                (
-                    Aabb::of_points(leaves[c].faces[f].points.iter().copied())
-                        .expect("face has points")
-                        .expanded(eps),
-                    c,
-                    f,
-                )
-            })
-            .collect();
-        boxes.sort_by(|x, y| x.0.min[0].total_cmp(&y.0.min[0]));
-        for i in 0..boxes.len() {
-            let (bi, ci, fi) = boxes[i];
-            for &(bj, cj, fj) in boxes[i + 1..]
+    let per_plane: Vec<Vec<LeafPortal>> = by_plane
+        .par_iter()
+        .enumerate()
+        .map(|(plane, faces)| {
+            // Faces in the order of their boxes' least x (ties in face
+            // order): pairs are taken in that order, earlier face first.
+            let mut boxes: Vec<(Aabb<3>, usize, usize)> = faces
                 .iter()
-                .take_while(|b| b.0.min[0] <= bi.max[0])
-            {
-                let (x, y) = (&leaves[ci].faces[fi], &leaves[cj].faces[fj]);
-                if x.outward == y.outward || ci == cj || bi.distance(&bj) > 0.0 {
-                    continue;
-                }
-                let polygon = intersect_coplanar(&x.points, &y.points, y.normal(planes), eps);
-                if polygon.len() >= 3 && area(&polygon) > eps * eps * 1e3 {
-                    out.push(LeafPortal {
-                        leaves: [ci, cj],
-                        plane,
-                        polygon,
-                    });
+                .map(|&(c, f)| (face_box(&leaves[c].faces[f], eps), c, f))
+                .collect();
+            boxes.sort_by(|x, y| x.0.min[0].total_cmp(&y.0.min[0]));
+            let index = BoxIndex::new(boxes.iter().map(|b| widened(&b.0, eps)));
+            let mut out = Vec::new();
+            let mut meeting = Vec::new();
+            for (i, &(bi, ci, fi)) in boxes.iter().enumerate() {
+                meeting.clear();
+                meeting.extend(index.meeting(&bi).filter(|&j| {
+                    let (bj, cj, fj) = boxes[j];
+                    j > i
+                        && bj.min[0] <= bi.max[0]
+                        && bi.distance(&bj) <= 0.0
+                        && cj != ci
+                        && leaves[ci].faces[fi].outward != leaves[cj].faces[fj].outward
+                }));
+                meeting.sort_unstable();
+                for &j in &meeting {
+                    let (_, cj, fj) = boxes[j];
+                    let (x, y) = (&leaves[ci].faces[fi], &leaves[cj].faces[fj]);
+                    let polygon = intersect_coplanar(&x.points, &y.points, y.normal(planes), eps);
+                    if polygon.len() >= 3 && area(&polygon) > eps * eps * 1e3 {
+                        out.push(LeafPortal {
+                            leaves: [ci, cj],
+                            plane,
+                            polygon,
+                        });
+                    }
                 }
             }
-        }
-    }
-    out
+            out
+        })
+        .collect();
+    per_plane.into_iter().flatten().collect()
+}
+
+/// A face's box, grown by `eps`.
+fn face_box(face: &Face, eps: f64) -> Aabb<3> {
+    Aabb::of_points(face.points.iter().copied())
+        .expect("face has points")
+        .expanded(eps)
+}
+
+/// `b` grown by a thousandth of `eps` (and at least 1e-150): boxes whose
+/// gap [`Aabb::distance`] rounds to zero meet it.
+fn widened(b: &Aabb<3>, eps: f64) -> Aabb<3> {
+    b.expanded((1e-3 * eps).max(1e-150))
 }
 
 /// For each face of each of `shapes`, the area of it that faces of
@@ -388,25 +407,32 @@ pub fn covered_by(
     let mut by_plane: Vec<Vec<(Aabb<3>, &Face)>> = vec![Vec::new(); planes.len()];
     for o in others {
         for f in &o.faces {
-            let b = Aabb::of_points(f.points.iter().copied())
-                .expect("face has points")
-                .expanded(eps);
-            by_plane[f.plane].push((b, f));
+            by_plane[f.plane].push((face_box(f, eps), f));
         }
     }
+    let index: Vec<BoxIndex<3>> = by_plane
+        .par_iter()
+        .map(|faces| BoxIndex::new(faces.iter().map(|(b, _)| widened(b, eps))))
+        .collect();
     shapes
-        .iter()
-        .map(|s| {
+        .par_iter()
+        .map_init(Vec::new, |meeting, s| {
             s.faces
                 .iter()
                 .map(|f| {
-                    let b = Aabb::of_points(f.points.iter().copied())
-                        .expect("face has points")
-                        .expanded(eps);
-                    by_plane[f.plane]
+                    let b = face_box(f, eps);
+                    let faces = &by_plane[f.plane];
+                    meeting.clear();
+                    meeting.extend(index[f.plane].meeting(&b).filter(|&j| {
+                        let (ob, g) = faces[j];
+                        g.outward != f.outward && ob.distance(&b) <= 0.0
+                    }));
+                    // Summed in the order of `others`.
+                    meeting.sort_unstable();
+                    meeting
                         .iter()
-                        .filter(|(ob, g)| g.outward != f.outward && ob.distance(&b) <= 0.0)
-                        .map(|(_, g)| {
+                        .map(|&j| {
+                            let g = faces[j].1;
                             area(&intersect_coplanar(
                                 &f.points,
                                 &g.points,
@@ -423,15 +449,9 @@ pub fn covered_by(
 
 /// The union of two convex leaves (or merged shapes) meeting across
 /// `plane`, if it is convex.
-fn merged(
-    a: &Polytope,
-    b: &Polytope,
-    plane: usize,
-    planes: &[Plane],
-    eps: f64,
-) -> Option<Polytope> {
-    let va = a.vertices(eps);
-    let vb = b.vertices(eps);
+fn merged(a: &Shape, b: &Shape, plane: usize, planes: &[Plane], eps: f64) -> Option<Shape> {
+    let (va, vb) = (&a.vertices, &b.vertices);
+    let (a, b, volume) = (&a.poly, &b.poly, a.volume + b.volume);
     let inside = |p: &Polytope, others: &[P3]| {
         p.faces.iter().filter(|f| f.plane != plane).all(|f| {
             let n = f.normal(planes);
@@ -439,10 +459,10 @@ fn merged(
             others.iter().all(|&q| dot(n, q) - off <= eps)
         })
     };
-    if !inside(a, &vb) || !inside(b, &va) {
+    if !inside(a, vb) || !inside(b, va) {
         return None;
     }
-    let all: Vec<P3> = va.iter().chain(&vb).copied().collect();
+    let all: Vec<P3> = va.iter().chain(vb).copied().collect();
     let mut keys: Vec<(usize, bool)> = a
         .faces
         .iter()
@@ -474,8 +494,30 @@ fn merged(
         }
     }
     let m = Polytope { faces };
-    let (vm, vs) = (m.volume(), a.volume() + b.volume());
-    ((vm - vs).abs() <= 1e-9 * vs.max(eps * eps * eps)).then_some(m)
+    let (vm, vs) = (m.volume(), volume);
+    ((vm - vs).abs() <= 1e-9 * vs.max(eps * eps * eps)).then(|| Shape {
+        vertices: m.vertices(eps),
+        volume: vm,
+        poly: m,
+    })
+}
+
+/// A leaf or merged shape with its vertices and volume, worked out once
+/// for all the merges it is tried in.
+struct Shape {
+    poly: Polytope,
+    vertices: Vec<P3>,
+    volume: f64,
+}
+
+impl Shape {
+    fn new(poly: Polytope, eps: f64) -> Self {
+        Shape {
+            vertices: poly.vertices(eps),
+            volume: poly.volume(),
+            poly,
+        }
+    }
 }
 
 /// Greedy merging of leaves across their largest portals while the union
@@ -484,7 +526,10 @@ pub fn merge_leaves(leaves: Vec<Polytope>, planes: &[Plane], eps: f64) -> Merged
     let mut portals = find_portals(&leaves, planes, eps);
     portals.sort_by(|x, y| area(&y.polygon).total_cmp(&area(&x.polygon)));
     let mut sets = DisjointSets::new(leaves.len());
-    let mut shapes: Vec<Option<Polytope>> = leaves.into_iter().map(Some).collect();
+    let mut shapes: Vec<Option<Shape>> = leaves
+        .into_par_iter()
+        .map(|l| Some(Shape::new(l, eps)))
+        .collect();
     for p in &portals {
         let [ra, rb] = p.leaves.map(|l| sets.find(l));
         if ra == rb {
@@ -500,7 +545,7 @@ pub fn merge_leaves(leaves: Vec<Polytope>, planes: &[Plane], eps: f64) -> Merged
         }
     }
     Merged {
-        shapes,
+        shapes: shapes.into_iter().map(|s| s.map(|s| s.poly)).collect(),
         portals,
         sets,
     }

@@ -26,6 +26,11 @@ use crate::union_find::DisjointSets;
 pub enum SpatialDecomposeError {
     #[error("the box {bounds:?} does not strictly contain the object")]
     BoxTooSmall { bounds: Aabb<3> },
+    /// Refused by the `fits` test of [`SpatialFreeSpace::within`].
+    #[error(
+        "{cells} cells meeting in at least {portals} portals are more than the solve may take"
+    )]
+    TooLarge { cells: usize, portals: usize },
 }
 
 /// Sizes of the decomposition, for reports.
@@ -73,6 +78,19 @@ impl SpatialFreeSpace {
     /// the other within 1e-5 of the object's size (a pair may have several
     /// portals); cells of the component touching the box are escapable.
     pub fn new(obstacle: &GrownPolyhedron, bounds: Aabb<3>) -> Result<Self, SpatialDecomposeError> {
+        Self::within(obstacle, bounds, &|_, _| true)
+    }
+
+    /// [`Self::new`], giving up with [`SpatialDecomposeError::TooLarge`]
+    /// as soon as the cells are merged when `fits(cells, portals)` is
+    /// false. The portals counted then are those between the merged
+    /// leaves; the gap bridging that follows only adds portals, so a free
+    /// space refused here would have at least as many.
+    pub fn within(
+        obstacle: &GrownPolyhedron,
+        bounds: Aabb<3>,
+        fits: &dyn Fn(usize, usize) -> bool,
+    ) -> Result<Self, SpatialDecomposeError> {
         let ob = obstacle.bounds();
         if !(0..3).all(|i| bounds.min[i] < ob.min[i] && bounds.max[i] > ob.max[i]) {
             return Err(SpatialDecomposeError::BoxTooSmall { bounds });
@@ -88,6 +106,12 @@ impl SpatialFreeSpace {
         let (cells, cell_of_leaf) = number_cells(merged.shapes, &mut merged.sets, &bounds, eps);
         let (mut portals, mut portal_polygons) =
             cell_portals(&merged.portals, &cell_of_leaf, &planes, eps);
+        if !fits(cells.len(), portals.len()) {
+            return Err(SpatialDecomposeError::TooLarge {
+                cells: cells.len(),
+                portals: portals.len(),
+            });
+        }
         let on_box: Vec<bool> = cells
             .iter()
             .map(|c| c.faces.iter().any(|f| f.plane >= partition.facet_planes))
