@@ -441,10 +441,11 @@ fn solve_space<const D: usize, F: FreeSpace<D>>(
     let fits = |cells, portals| {
         let mut estimate = MemoryEstimate::new(cells, portals, limit);
         estimate.bytes += reserved;
-        if estimate.over() {
+        let over = estimate.over();
+        if over {
             refused.set(Some(estimate));
         }
-        !estimate.over()
+        !over
     };
     let (space, elapsed) = stage(
         hook,

@@ -35,7 +35,7 @@ use rayon::prelude::*;
 
 use crate::cage::{Finger, Placement, PlacementError};
 use crate::free_space::{Cells, FreeSpace};
-use crate::geometry::{closest_on_segment, distance, dot, farthest, is_finite, sub, Point};
+use crate::geometry::{closest_on_segment, distance, dot, farthest, is_finite, sub, Aabb, Point};
 use crate::graph::{node_cells, node_index};
 use crate::union_find::DisjointSets;
 
@@ -186,15 +186,11 @@ struct Ball<const D: usize> {
 
 impl<const D: usize> Ball<D> {
     fn around(points: &[Point<D>]) -> Self {
-        let mut lo = [f64::INFINITY; D];
-        let mut hi = [f64::NEG_INFINITY; D];
-        for p in points {
-            for i in 0..D {
-                lo[i] = lo[i].min(p[i]);
-                hi[i] = hi[i].max(p[i]);
-            }
-        }
-        let centre = std::array::from_fn(|i| lo[i] + 0.5 * (hi[i] - lo[i]));
+        let b = Aabb::of_points(points.iter().copied()).unwrap_or(Aabb {
+            min: [0.0; D],
+            max: [0.0; D],
+        });
+        let centre = std::array::from_fn(|i| b.min[i] + 0.5 * (b.max[i] - b.min[i]));
         let radius = points
             .iter()
             .map(|&p| distance(p, centre))
@@ -1973,6 +1969,15 @@ mod tests {
         assert!(split > 20, "{split}");
     }
 
+    /// The separations of `s` and its local maxima.
+    fn separations_and_maxima(s: &Skeleton<'_, 3>) -> (Vec<f64>, Vec<usize>) {
+        let mut f = Vec::new();
+        s.separations_into(&mut f);
+        let (mut has_up, mut got, mut climbs) = (Vec::new(), Vec::new(), Vec::new());
+        s.local_maxima(&f, &mut has_up, &mut got, &mut climbs);
+        (f, got)
+    }
+
     /// Wherever `lone_peak` answers, `local_maxima` finds that vertex and no
     /// other, and it is the strictly widest: over point clouds far apart,
     /// near and overlapping, on a grid (ties: aligned cubes have four
@@ -2024,10 +2029,8 @@ mod tests {
                 eb: &eb,
                 diagonal: false,
             };
-            let mut f = Vec::new();
-            s.separations_into(&mut f);
-            let (mut has_up, mut got, mut climbs) = (Vec::new(), Vec::new(), Vec::new());
-            s.local_maxima(&f, &mut has_up, &mut got, &mut climbs);
+            let (f, got) = separations_and_maxima(&s);
+            let mut has_up = Vec::new();
             trials += 1;
             lone += usize::from(got.len() == 1);
             let (ba, bb) = (Ball::around(&va), Ball::around(&vb));
@@ -2060,10 +2063,8 @@ mod tests {
             eb: &edges,
             diagonal: false,
         };
-        let mut f = Vec::new();
-        s.separations_into(&mut f);
-        let (mut has_up, mut got, mut climbs) = (Vec::new(), Vec::new(), Vec::new());
-        s.local_maxima(&f, &mut has_up, &mut got, &mut climbs);
+        let (_, got) = separations_and_maxima(&s);
+        let mut has_up = Vec::new();
         assert_eq!(got.len(), 4);
         let balls = (Ball::around(&cube), Ball::around(&other));
         assert_eq!(s.lone_peak(&balls.0, &balls.1, &mut has_up), None);
@@ -2072,9 +2073,7 @@ mod tests {
         // negative octant), and it is shown so.
         let other: Vec<Point<3>> = cube.iter().map(|p| p.map(|c| c + 3.0)).collect();
         let s = Skeleton { vb: &other, ..s };
-        s.separations_into(&mut f);
-        s.local_maxima(&f, &mut has_up, &mut got, &mut climbs);
-        assert_eq!(got, [s.index(0, 7)]);
+        assert_eq!(separations_and_maxima(&s).1, [s.index(0, 7)]);
         let bb = Ball::around(&other);
         assert_eq!(s.lone_peak(&balls.0, &bb, &mut has_up), Some(s.index(0, 7)));
     }
