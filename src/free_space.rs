@@ -58,7 +58,9 @@ pub trait FreeSpace<const D: usize>: Sync {
     /// The cells' boxes, portals, components, box and tolerance.
     fn cell_table(&self) -> &CellTable<D>;
 
-    /// The exact closest pair between a portal (first) and a cell (second).
+    /// The closest pair between a portal (first) and a cell (second), its
+    /// distance the least one to within 10⁻¹³ of the largest coordinate
+    /// (the rounding of the geometry, far below [`Self::tolerance`]).
     /// Distance 0 when they touch.
     fn portal_to_cell(&self, portal: usize, cell: usize) -> Closest<D>;
 
@@ -82,7 +84,8 @@ pub trait FreeSpace<const D: usize>: Sync {
         }
     }
 
-    /// The exact closest pair between two cells (0 when they touch).
+    /// The closest pair between two cells, as [`Self::portal_to_cell`]'s
+    /// (0 when they touch).
     fn cell_to_cell(&self, a: usize, b: usize) -> Closest<D>;
 
     /// The distance between two cells: bit for bit

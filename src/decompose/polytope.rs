@@ -1,5 +1,5 @@
 //! Convex polytopes in 3-D for the spatial decomposition: clipping by
-//! planes, and exact closest pairs between convex polygons and polytopes.
+//! planes, and closest pairs between convex polygons and polytopes.
 //!
 //! Every face lies on a plane from a shared table (`plane` indexes it), with
 //! the face's outward normal either along the plane's normal (`outward =
@@ -747,16 +747,77 @@ fn scale(a: &Features, b: &Features) -> f64 {
         .fold(0.0f64, |m, x| m.max(x.abs()))
 }
 
+/// How far the GJK pair's distance may exceed its support planes' gap,
+/// relative to the largest coordinate of either set, for it to be taken as
+/// the closest pair's: ten times the rounding (`ROUNDING`), and far below
+/// the free space's tie tolerance (10⁻⁹ of the object's size).
+const CERTIFIED: f64 = 1e-13;
+
+/// Closest pair of two convex sets with disjoint interiors, from their
+/// features, within `CERTIFIED` of the largest coordinate of the least
+/// distance (besides the rounding of the features' own points).
+///
+/// First the GJK iteration over every point of the features (a vertex
+/// as each face holds it, which may differ from the vertex list by the
+/// partition's snapping), from the nearest vertex pair: its pair is an
+/// upper bound, and the gap between the support planes of those points
+/// across its direction a lower bound; when the two are within
+/// `CERTIFIED`, that pair is the answer. Otherwise (a simplex degenerated
+/// before it converged) the answer is [`in_slab`]'s, the minimum over
+/// every candidate feature pair.
+pub fn closest_features(a: &Features, b: &Features) -> Closest<3> {
+    let nearest = closest_vertices(&a.vertices, &b.vertices);
+    match certified(a, b, nearest) {
+        Ok(pair) => pair,
+        Err(direction) => in_slab(a, b, nearest, direction),
+    }
+}
+
+/// The GJK pair of [`closest_features`] from the nearest vertex pair
+/// `nearest` when its support planes certify it (or the sets touch),
+/// else the direction of the slab for the feature pairs.
+fn certified(a: &Features, b: &Features, nearest: Closest<3>) -> Result<Closest<3>, P3> {
+    if nearest.distance == 0.0 {
+        return Ok(nearest);
+    }
+    let hulls = nearest_in_hulls(&a.points, &b.points, (nearest.on_first, nearest.on_second));
+    if hulls.distance == 0.0 {
+        return Ok(hulls);
+    }
+    let unit = |c: &Closest<3>| {
+        let d = sub(c.on_first, c.on_second);
+        (c.distance > 0.0 && c.distance.is_finite()).then(|| d.map(|x| x / c.distance))
+    };
+    match unit(&hulls) {
+        Some(u) if hulls.distance - support_gap(a, b, u) <= CERTIFIED * scale(a, b) => Ok(hulls),
+        Some(u) => Err(u),
+        None => Err(unit(&nearest).unwrap_or([1.0, 0.0, 0.0])),
+    }
+}
+
+/// The gap along unit `u` between the lowest point of `a`'s features and
+/// the highest of `b`'s: a lower bound on the distance of any point of one
+/// to any point of the other.
+fn support_gap(a: &Features, b: &Features, u: P3) -> f64 {
+    let low = a
+        .points
+        .iter()
+        .map(|&p| dot(u, p))
+        .fold(f64::INFINITY, f64::min);
+    let high = (b.points.iter().map(|&p| dot(u, p))).fold(f64::NEG_INFINITY, f64::max);
+    low - high
+}
+
 /// Exact closest pair of two convex sets with disjoint interiors, from
-/// their features: the nearest of vertex pairs, vertex–face pairs both ways
+/// their features and their nearest vertex pair `nearest` (apart): the nearest of vertex pairs, vertex–face pairs both ways
 /// where the vertex projects into the face, and edge–edge pairs (which hold
 /// every vertex–edge pair, a vertex being an end of its edges). A closest
 /// pair of convex polytopes is one of these: a vertex whose nearest point
 /// of a face lies on the face's boundary is nearest to one of its edges.
 ///
 /// Pairs are skipped only on a valid lower bound, against the best pair so
-/// far: first a slab across the direction of the nearest pair of the sets'
-/// vertex hulls (by GJK), which leaves out at a few operations each the
+/// far: first a slab across `direction` (any unit vector; the tightest is
+/// the one GJK gives), which leaves out at a few operations each the
 /// features far from the other set, then a vertex or an edge farther from
 /// the other set's box, or wholly beyond one of its face planes by more
 /// (less the slack by which its own points stick out of those planes); a
@@ -769,19 +830,14 @@ fn scale(a: &Features, b: &Features) -> f64 {
 /// the answer is the one the other bounds alone give, bit for bit. The
 /// distance is that of the unpruned minimum over every candidate pair; the
 /// points are a pair at that distance.
-pub fn closest_features(a: &Features, b: &Features) -> Closest<3> {
-    let nearest = closest_vertices(&a.vertices, &b.vertices);
-    if nearest.distance == 0.0 {
-        return nearest;
-    }
+fn in_slab(a: &Features, b: &Features, nearest: Closest<3>, direction: P3) -> Closest<3> {
     SLAB.with_borrow_mut(|slab| {
-        slab.fill(a, b, slab_direction(a, b, &nearest));
+        slab.fill(a, b, direction);
         closest_in_slab(a, b, nearest, slab)
     })
 }
 
-/// [`closest_features`] from the nearest vertex pair `nearest` and the
-/// slab across [`slab_direction`], filled.
+/// [`in_slab`] with the slab filled.
 fn closest_in_slab(a: &Features, b: &Features, nearest: Closest<3>, slab: &mut Slab) -> Closest<3> {
     let scale = scale(a, b);
     let margin = SLAB_MARGIN * scale + a.flatness + b.flatness;
@@ -792,40 +848,20 @@ fn closest_in_slab(a: &Features, b: &Features, nearest: Closest<3>, slab: &mut S
 /// `slack` not below `reach` such that a distance above `slack` is above
 /// `reach` by far more than the rounding of either. Without trying feature
 /// pairs when the nearest vertex pair is within reach (then so is the
-/// closest pair), or when the slab of [`closest_features`] is wider than
-/// `slack` (every pair of features is at least that far apart).
+/// closest pair), when GJK's pair is certified, or when the slab is wider
+/// than `slack` (every pair of features is at least that far apart).
 pub fn features_within(a: &Features, b: &Features, reach: f64, slack: f64) -> bool {
     let nearest = closest_vertices(&a.vertices, &b.vertices);
     if nearest.distance <= reach {
         return true;
     }
-    if nearest.distance == 0.0 {
-        // Touching (the closest pair), and reach below 0.
-        return false;
+    match certified(a, b, nearest) {
+        Ok(pair) => pair.distance <= reach,
+        Err(direction) => SLAB.with_borrow_mut(|slab| {
+            slab.fill(a, b, direction);
+            slab.gap <= slack && closest_in_slab(a, b, nearest, slab).distance <= reach
+        }),
     }
-    SLAB.with_borrow_mut(|slab| {
-        slab.fill(a, b, slab_direction(a, b, &nearest));
-        slab.gap <= slack && closest_in_slab(a, b, nearest, slab).distance <= reach
-    })
-}
-
-/// The unit direction from `b` towards `a` of the nearest pair of their
-/// vertex hulls (by GJK from the nearest vertex pair `nearest`), else of
-/// `nearest`, else the x axis. Any direction gives a valid slab; this one
-/// the tightest.
-fn slab_direction(a: &Features, b: &Features, nearest: &Closest<3>) -> P3 {
-    let hulls = nearest_in_hulls(
-        &a.vertices,
-        &b.vertices,
-        (nearest.on_first, nearest.on_second),
-    );
-    let unit = |c: &Closest<3>| {
-        let d = sub(c.on_first, c.on_second);
-        (c.distance > 0.0 && c.distance.is_finite()).then(|| d.map(|x| x / c.distance))
-    };
-    unit(&hulls)
-        .or_else(|| unit(nearest))
-        .unwrap_or([1.0, 0.0, 0.0])
 }
 
 /// The nearest of `start` and the candidate pairs of [`closest_features`],
@@ -1115,6 +1151,19 @@ mod tests {
         })
     }
 
+    /// `f` with every point moved by `shift`, each copy of it (in the
+    /// vertex list, an edge, a face) on its own.
+    fn moved(f: &Features, mut shift: impl FnMut(P3) -> P3) -> Features {
+        Features::new(
+            f.vertices.iter().map(|&p| shift(p)).collect(),
+            f.edges.iter().map(|e| e.map(&mut shift)).collect(),
+            f.faces
+                .iter()
+                .map(|(poly, n)| (poly.iter().map(|&p| shift(p)).collect(), *n))
+                .collect(),
+        )
+    }
+
     #[test]
     fn pruning_keeps_the_unpruned_distance() {
         use rand::SeedableRng;
@@ -1150,11 +1199,12 @@ mod tests {
                     "trial {trial}"
                 );
                 let want = unpruned(x, y);
-                assert!(
-                    (got.distance - want).abs() <= 1e-12 * (1.0 + want),
-                    "trial {trial}: {} vs {want}",
-                    got.distance
-                );
+                for d in [got.distance, enumerated(x, y).distance] {
+                    assert!(
+                        (d - want).abs() <= 1e-12 * (1.0 + want),
+                        "trial {trial}: {d} vs {want}"
+                    );
+                }
                 // Leaving out the vertex–face pairs off the faces' interiors
                 // loses nothing.
                 let all = every_pair(x, y);
@@ -1176,8 +1226,20 @@ mod tests {
         pub(super) static SLAB_SKIPS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
     }
 
-    /// [`closest_features`] without the slab: every pair the other bounds
-    /// let through.
+    /// The exact minimum over the candidate pairs ([`in_slab`] across
+    /// GJK's direction), whether or not GJK's pair is certified.
+    fn enumerated(a: &Features, b: &Features) -> Closest<3> {
+        let nearest = closest_vertices(&a.vertices, &b.vertices);
+        if nearest.distance == 0.0 {
+            return nearest;
+        }
+        let hulls = nearest_in_hulls(&a.points, &b.points, (nearest.on_first, nearest.on_second));
+        let direction = normalized(sub(hulls.on_first, hulls.on_second)).unwrap_or([1.0, 0.0, 0.0]);
+        in_slab(a, b, nearest, direction)
+    }
+
+    /// [`enumerated`] without the slab: every pair the other bounds let
+    /// through.
     fn without_slab(a: &Features, b: &Features) -> Closest<3> {
         let nearest = closest_vertices(&a.vertices, &b.vertices);
         if nearest.distance == 0.0 {
@@ -1205,21 +1267,11 @@ mod tests {
             // Half the trials exact, a quarter moved by up to 1e-6 and a
             // quarter by up to 0.05, far off their faces' planes.
             let jitter = [0.0, 1e-6, 0.0, 0.05][trial % 4];
-            let moved = |f: &Features, rng: &mut rand_chacha::ChaCha8Rng| {
-                let mut shift =
-                    |p: P3| -> P3 { std::array::from_fn(|i| p[i] + jitter * rng.random::<f64>()) };
-                Features::new(
-                    f.vertices.iter().map(|&p| shift(p)).collect(),
-                    f.edges.iter().map(|e| e.map(&mut shift)).collect(),
-                    f.faces
-                        .iter()
-                        .map(|(poly, n)| (poly.iter().map(|&p| shift(p)).collect(), *n))
-                        .collect(),
-                )
-            };
-            let (a, b) = (moved(&a, &mut rng), moved(&b, &mut rng));
+            let mut shift =
+                |p: P3| -> P3 { std::array::from_fn(|i| p[i] + jitter * rng.random::<f64>()) };
+            let (a, b) = (moved(&a, &mut shift), moved(&b, &mut shift));
             for (x, y) in [(&a, &b), (&b, &a), (&poly, &b), (&b, &poly), (&a, &poly)] {
-                let (got, want) = (closest_features(x, y), without_slab(x, y));
+                let (got, want) = (enumerated(x, y), without_slab(x, y));
                 assert_eq!(
                     got.distance.to_bits(),
                     want.distance.to_bits(),
@@ -1233,6 +1285,106 @@ mod tests {
         // it never does).
         let skipped = SLAB_SKIPS.with(|n| n.get());
         assert!(skipped > 10_000, "{skipped}");
+    }
+
+    #[test]
+    fn the_gjk_pair_is_taken_only_when_its_planes_certify_it() {
+        // Random polytopes apart, faces of them as polygons, and copies
+        // with every point moved (each face's copy of a vertex apart from
+        // the vertex list's, as the partition's snapping leaves them): a
+        // certified GJK pair is within CERTIFIED of the exact minimum over
+        // the candidate pairs, and the same pair otherwise, to the last bit.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        let (mut taken, mut refused, mut gap) = (0, 0, 0.0f64);
+        for trial in 0..600 {
+            let [(pa, planes_a, a), (_, _, b)] = random_pair(&mut rng, trial);
+            let face = &pa.faces[trial % pa.faces.len()];
+            let poly = Features::of_polygon(&face.points, face.normal(&planes_a));
+            let jitter = [0.0, 0.0, 1e-9, 1e-3][trial % 4];
+            let mut shift = |p: P3| -> P3 {
+                std::array::from_fn(|i| p[i] + jitter * rng.random_range(-1.0..1.0))
+            };
+            let (a, b, poly) = (
+                moved(&a, &mut shift),
+                moved(&b, &mut shift),
+                moved(&poly, &mut shift),
+            );
+            for (x, y) in [(&a, &b), (&b, &a), (&poly, &b), (&b, &poly)] {
+                if !apart(x, y) {
+                    continue;
+                }
+                let (got, exact) = (closest_features(x, y), enumerated(x, y));
+                let nearest = closest_vertices(&x.vertices, &y.vertices);
+                if certified(x, y, nearest).is_ok() {
+                    // Never farther than the candidate pairs but for the
+                    // faces' flatness (a point projected on a face's plane
+                    // may lie off the points' hull by it); as near as them
+                    // when the features are a convex polytope's, else
+                    // within the points' moves.
+                    let margin = (CERTIFIED + 1e-15) * scale(x, y);
+                    let (d, e) = (got.distance, exact.distance);
+                    let flat = x.flatness + y.flatness;
+                    assert!(d <= e + margin + flat, "trial {trial}: {d} vs {e}");
+                    assert!(d >= e - margin - 8.0 * jitter, "trial {trial}: {d} vs {e}");
+                    assert!((distance(got.on_first, got.on_second) - d).abs() <= 1e-15);
+                    if jitter == 0.0 {
+                        gap = gap.max((d - e).abs() / scale(x, y));
+                    }
+                    taken += 1;
+                } else {
+                    assert_eq!(
+                        got.distance.to_bits(),
+                        exact.distance.to_bits(),
+                        "trial {trial}"
+                    );
+                    assert_eq!(
+                        (got.on_first, got.on_second),
+                        (exact.on_first, exact.on_second)
+                    );
+                    refused += 1;
+                }
+            }
+        }
+        // Nearly every pair is certified, moved points or not.
+        assert!(
+            taken > 2000 && refused < taken / 100,
+            "{taken} taken, {refused} refused"
+        );
+        assert!(gap < CERTIFIED, "{gap}");
+    }
+
+    #[test]
+    fn the_support_gap_is_below_every_pair_of_points() {
+        // Random polytopes with every point moved (so the edges' and faces'
+        // copies of a vertex stick out of the vertex list's hull), across
+        // the direction between their centres and random directions: the
+        // gap never exceeds the distance of a point of one to a point of
+        // the other, and along the centres' direction it is often positive.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(18);
+        let mut positive = 0;
+        for trial in 0..300 {
+            let [(_, _, a), (_, _, b)] = random_pair(&mut rng, trial);
+            let mut shift = |p: P3| -> P3 {
+                std::array::from_fn(|i| p[i] + 1e-3 * rng.random_range(-1.0..1.0))
+            };
+            let (a, b) = (moved(&a, &mut shift), moved(&b, &mut shift));
+            let least = (a.points.iter())
+                .flat_map(|&p| b.points.iter().map(move |&q| distance(p, q)))
+                .fold(f64::INFINITY, f64::min);
+            let towards = normalized(sub(mean(&a.points), mean(&b.points)));
+            let random = normalized(std::array::from_fn(|_| rng.random_range(-1.0..1.0)));
+            for u in [towards, random].into_iter().flatten() {
+                let gap = support_gap(&a, &b, u);
+                assert!(
+                    gap <= least + 1e-15 * scale(&a, &b),
+                    "trial {trial}: {gap} > {least}"
+                );
+                positive += usize::from(gap > 0.0);
+            }
+        }
+        assert!(positive > 100, "{positive}");
     }
 
     #[test]
@@ -1362,16 +1514,9 @@ mod tests {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
         let jitter = |f: &Features, rng: &mut rand_chacha::ChaCha8Rng| {
-            let mut moved =
-                |p: P3| -> P3 { std::array::from_fn(|i| p[i] + rng.random_range(-1e-3..1e-3)) };
-            let vertices = f.vertices.iter().map(|&p| moved(p)).collect();
-            let edges = f.edges.iter().map(|e| e.map(&mut moved)).collect();
-            let faces = f
-                .faces
-                .iter()
-                .map(|(poly, n)| (poly.iter().map(|&p| moved(p)).collect(), *n))
-                .collect();
-            Features::new(vertices, edges, faces)
+            moved(f, |p| {
+                std::array::from_fn(|i| p[i] + rng.random_range(-1e-3..1e-3))
+            })
         };
         let mut slack = 0.0f64;
         for trial in 0..300 {
@@ -1386,7 +1531,7 @@ mod tests {
             );
             slack = slack.max(a.slack);
             for (x, y) in [(&a, &b), (&b, &a), (&poly, &b), (&b, &poly)] {
-                let (got, want) = (closest_features(x, y).distance, unpruned(x, y));
+                let (got, want) = (enumerated(x, y).distance, unpruned(x, y));
                 assert!(
                     (got - want).abs() <= 1e-12 * (1.0 + want),
                     "trial {trial}: {got} vs {want}"
