@@ -53,7 +53,7 @@ pub struct Merged {
 /// Guarantees: the leaves are convex polytopes with disjoint interiors,
 /// each wholly inside or outside the solid (as `solid` says of its centre),
 /// covering the box but for slivers whose faces do not close up and that
-/// `solid` finds on both sides ([`classify`]): within rounding of the
+/// `solid` finds on both sides (`classify`): within rounding of the
 /// surface, neither free nor solid. Points within `eps` of a plane count as
 /// on it.
 pub fn autopartition(

@@ -754,17 +754,19 @@ fn scale(a: &Features, b: &Features) -> f64 {
 const CERTIFIED: f64 = 1e-13;
 
 /// Closest pair of two convex sets with disjoint interiors, from their
-/// features, within `CERTIFIED` of the largest coordinate of the least
-/// distance (besides the rounding of the features' own points).
+/// features: its distance exceeds the least one by at most `CERTIFIED`
+/// times the largest coordinate (besides the rounding of the features' own
+/// points).
 ///
 /// First the GJK iteration over every point of the features (a vertex
 /// as each face holds it, which may differ from the vertex list by the
 /// partition's snapping), from the nearest vertex pair: its pair is an
 /// upper bound, and the gap between the support planes of those points
 /// across its direction a lower bound; when the two are within
-/// `CERTIFIED`, that pair is the answer. Otherwise (a simplex degenerated
-/// before it converged) the answer is [`in_slab`]'s, the minimum over
-/// every candidate feature pair.
+/// `CERTIFIED` times the largest coordinate, that pair is the answer.
+/// Otherwise (GJK stopped short, about 1% of a real mesh's pairs) the
+/// answer is `in_slab`'s, the minimum over every candidate feature
+/// pair.
 pub fn closest_features(a: &Features, b: &Features) -> Closest<3> {
     let nearest = closest_vertices(&a.vertices, &b.vertices);
     match certified(a, b, nearest) {
