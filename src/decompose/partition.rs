@@ -58,7 +58,7 @@ pub struct Merged {
 /// on it.
 pub fn autopartition(
     facets: Vec<Vec<P3>>,
-    solid: &dyn Fn(P3) -> bool,
+    solid: &(dyn Fn(P3) -> bool + Sync),
     bounds: &Aabb<3>,
     eps: f64,
 ) -> Partition {
@@ -71,7 +71,7 @@ pub fn autopartition(
         .zip(plane_of)
         .map(|(points, plane)| Piece { plane, points })
         .collect();
-    let leaves = partition(solid, &planes, root, pieces, eps);
+    let leaves = region(solid, &planes, root, pieces, eps, 0);
     Partition {
         planes,
         facet_planes,
@@ -84,7 +84,7 @@ pub fn autopartition(
 /// over the partition's plane table.
 pub fn convex_decomposition(
     facets: Vec<Vec<P3>>,
-    solid: &dyn Fn(P3) -> bool,
+    solid: &(dyn Fn(P3) -> bool + Sync),
     bounds: &Aabb<3>,
     eps: f64,
 ) -> (Vec<Polytope>, Vec<Plane>) {
@@ -154,6 +154,12 @@ const SCORING_BUDGET: usize = 1 << 18;
 const PARALLEL_SCORING: usize = 1 << 15;
 /// How much a cut piece weighs against one piece of imbalance.
 const CUT_WEIGHT: usize = 10;
+/// Regions with at least this many pieces split on two threads
+/// ([`region`]), down to [`PARALLEL_DEPTH`] splits (the partitions of real
+/// meshes are deep and lopsided: a shallower limit leaves one thread most
+/// of the work).
+const PARALLEL_PIECES: usize = 16;
+const PARALLEL_DEPTH: usize = 200;
 
 /// The plane a region holding `pieces` is split by: among the first
 /// distinct planes of its pieces (at most [`MAX_CANDIDATES`], fewer where
@@ -203,7 +209,7 @@ fn choose_plane(pieces: &[Piece], planes: &[Plane], eps: f64) -> usize {
 /// off) is solid if its centre is; it is free only if the points a tenth
 /// and half of the way from each vertex to the centre are outside too, and
 /// otherwise on both sides.
-fn classify(leaf: &Polytope, solid: &dyn Fn(P3) -> bool, eps: f64) -> Option<bool> {
+fn classify(leaf: &Polytope, solid: &(dyn Fn(P3) -> bool + Sync), eps: f64) -> Option<bool> {
     let vertices = leaf.vertices(eps);
     let centre = mean(&vertices);
     if solid(centre) {
@@ -241,67 +247,116 @@ fn is_closed(poly: &Polytope, vertices: usize, eps: f64) -> bool {
     edges.iter().all(|&(_, uses)| uses == 2) && vertices + poly.faces.len() == edges.len() + 2
 }
 
-/// The binary space partition: every leaf of the box but the slivers on
-/// both sides of the solid, with whether it is free (outside the solid).
-fn partition(
-    solid: &dyn Fn(P3) -> bool,
+/// The leaves of a region of the binary space partition, but the slivers
+/// on both sides of the solid, with whether each is free (outside the
+/// solid), in depth-first order (the back of each split before its
+/// front). The two sides of a split go to two threads while the region
+/// holds many pieces and `depth` (the splits above it) is small, then one
+/// thread takes the rest by a stack: the leaves come in the same order
+/// either way.
+fn region(
+    solid: &(dyn Fn(P3) -> bool + Sync),
     planes: &[Plane],
-    box_poly: Polytope,
+    poly: Polytope,
     pieces: Vec<Piece>,
     eps: f64,
+    depth: usize,
 ) -> Vec<(Polytope, bool)> {
-    let mut leaves = Vec::new();
-    let mut stack = vec![(box_poly, pieces)];
-    while let Some((poly, pieces)) = stack.pop() {
-        if pieces.is_empty() {
-            if let Some(free) = classify(&poly, solid, eps) {
-                leaves.push((poly, free));
-            }
-            continue;
-        }
-        let id = choose_plane(&pieces, planes, eps);
-        let plane = planes[id];
-        let (front, back) = poly.split(id, planes, eps);
-        let mut fp = Vec::new();
-        let mut bp = Vec::new();
-        for p in pieces {
-            if p.plane == id {
-                continue;
-            }
-            match sides(&p.points, &plane, eps) {
-                (true, false) => fp.push(p),
-                (false, true) => bp.push(p),
-                (true, true) => {
-                    let f = clip_polygon(&p.points, &plane, 1.0, eps);
-                    let b = clip_polygon(&p.points, &plane, -1.0, eps);
-                    if f.len() >= 3 && area(&f) > eps * eps {
-                        fp.push(Piece {
-                            plane: p.plane,
-                            points: f,
-                        });
-                    }
-                    if b.len() >= 3 && area(&b) > eps * eps {
-                        bp.push(Piece {
-                            plane: p.plane,
-                            points: b,
-                        });
-                    }
+    if pieces.len() < PARALLEL_PIECES || depth >= PARALLEL_DEPTH {
+        let mut leaves = Vec::new();
+        let mut stack = vec![(poly, pieces)];
+        while let Some((poly, pieces)) = stack.pop() {
+            match split(solid, planes, poly, pieces, eps) {
+                Split::Leaf(leaf) => leaves.extend(leaf),
+                Split::One(only) => stack.push(only),
+                Split::Two { front, back } => {
+                    stack.push(front);
+                    stack.push(back);
                 }
-                (false, false) => {}
             }
         }
-        match (front, back) {
-            (Some(f), Some(b)) => {
-                stack.push((f, fp));
-                stack.push((b, bp));
-            }
-            // The plane misses the region's interior: nothing to split.
-            (Some(only), None) => stack.push((only, fp.into_iter().chain(bp).collect())),
-            (None, Some(only)) => stack.push((only, fp.into_iter().chain(bp).collect())),
-            (None, None) => {}
+        return leaves;
+    }
+    match split(solid, planes, poly, pieces, eps) {
+        Split::Leaf(leaf) => leaf.into_iter().collect(),
+        Split::One((poly, pieces)) => region(solid, planes, poly, pieces, eps, depth + 1),
+        Split::Two { front, back } => {
+            let (mut leaves, more) = rayon::join(
+                || region(solid, planes, back.0, back.1, eps, depth + 1),
+                || region(solid, planes, front.0, front.1, eps, depth + 1),
+            );
+            leaves.extend(more);
+            leaves
         }
     }
-    leaves
+}
+
+/// What one step of the partition makes of a region.
+enum Split {
+    /// No piece crosses it: a leaf, unless a sliver on both sides.
+    Leaf(Option<(Polytope, bool)>),
+    /// The chosen plane misses its interior: the region with its pieces.
+    One((Polytope, Vec<Piece>)),
+    Two {
+        front: (Polytope, Vec<Piece>),
+        back: (Polytope, Vec<Piece>),
+    },
+}
+
+/// Splits a region by the plane [`choose_plane`] picks among its pieces,
+/// and the pieces with it.
+fn split(
+    solid: &(dyn Fn(P3) -> bool + Sync),
+    planes: &[Plane],
+    poly: Polytope,
+    pieces: Vec<Piece>,
+    eps: f64,
+) -> Split {
+    if pieces.is_empty() {
+        return Split::Leaf(classify(&poly, solid, eps).map(|free| (poly, free)));
+    }
+    let id = choose_plane(&pieces, planes, eps);
+    let plane = planes[id];
+    let (front, back) = poly.split(id, planes, eps);
+    let mut fp = Vec::new();
+    let mut bp = Vec::new();
+    for p in pieces {
+        if p.plane == id {
+            continue;
+        }
+        match sides(&p.points, &plane, eps) {
+            (true, false) => fp.push(p),
+            (false, true) => bp.push(p),
+            (true, true) => {
+                let f = clip_polygon(&p.points, &plane, 1.0, eps);
+                let b = clip_polygon(&p.points, &plane, -1.0, eps);
+                if f.len() >= 3 && area(&f) > eps * eps {
+                    fp.push(Piece {
+                        plane: p.plane,
+                        points: f,
+                    });
+                }
+                if b.len() >= 3 && area(&b) > eps * eps {
+                    bp.push(Piece {
+                        plane: p.plane,
+                        points: b,
+                    });
+                }
+            }
+            (false, false) => {}
+        }
+    }
+    match (front, back) {
+        (Some(f), Some(b)) => Split::Two {
+            front: (f, fp),
+            back: (b, bp),
+        },
+        // The plane misses the region's interior: nothing to split.
+        (Some(only), None) | (None, Some(only)) => {
+            Split::One((only, fp.into_iter().chain(bp).collect()))
+        }
+        (None, None) => Split::Leaf(None),
+    }
 }
 
 /// The intersection of two convex coplanar polygons (`b` counter-clockwise
@@ -561,6 +616,68 @@ mod tests {
             max: [1.0; 3],
         };
         Polytope::cuboid(&b, 0).0
+    }
+
+    /// 27 boxes, each a little skewed from its grid place, their 162 faces
+    /// as facets: the partition split on two threads gives the leaves one
+    /// thread gives, in the same order, bit for bit.
+    #[test]
+    fn the_leaves_are_the_same_on_one_thread_and_on_two() {
+        let eps = 1e-10;
+        let boxes: Vec<Aabb<3>> = (0..27)
+            .map(|i| {
+                let g = [i % 3, i / 3 % 3, i / 9].map(|c| 2.0 * c as f64);
+                let min = [g[0] + 0.1 * g[1], g[1] + 0.2 * g[2], g[2] + 0.3 * g[0]];
+                Aabb {
+                    min,
+                    max: min.map(|c| c + 1.0),
+                }
+            })
+            .collect();
+        let facets: Vec<Vec<P3>> = boxes
+            .iter()
+            .flat_map(|b| Polytope::cuboid(b, 0).0.faces.into_iter().map(|f| f.points))
+            .collect();
+        let solid = |p: P3| {
+            boxes
+                .iter()
+                .any(|b| (0..3).all(|i| b.min[i] < p[i] && p[i] < b.max[i]))
+        };
+        let bounds = Aabb {
+            min: [-1.0; 3],
+            max: [8.0; 3],
+        };
+        let two = autopartition(facets.clone(), &solid, &bounds, eps);
+        // One thread: the same region from a depth past the limit.
+        let (root, _) = Polytope::cuboid(&bounds, two.facet_planes);
+        let (_, plane_of) = polygon_planes(&facets, eps);
+        let pieces: Vec<Piece> = facets
+            .into_iter()
+            .zip(plane_of)
+            .map(|(points, plane)| Piece { plane, points })
+            .collect();
+        assert!(pieces.len() >= 10 * PARALLEL_PIECES);
+        let one = region(&solid, &two.planes, root, pieces, eps, PARALLEL_DEPTH);
+        // Each leaf as numbers: free, then each face's plane, side, number
+        // of points and coordinates' bits.
+        let bits = |leaves: &[(Polytope, bool)]| -> Vec<Vec<u64>> {
+            leaves
+                .iter()
+                .map(|(l, free)| {
+                    let faces = l.faces.iter().flat_map(|f| {
+                        let points = f.points.iter().flatten().map(|c| c.to_bits());
+                        let head = [f.plane as u64, f.outward as u64, f.points.len() as u64];
+                        head.into_iter().chain(points)
+                    });
+                    std::iter::once(*free as u64).chain(faces).collect()
+                })
+                .collect()
+        };
+        assert!(two.leaves.len() > 100, "{}", two.leaves.len());
+        assert_eq!(bits(&two.leaves), bits(&one));
+        // Each box is one solid leaf.
+        let solid_leaves = two.leaves.iter().filter(|l| !l.1).count();
+        assert_eq!(solid_leaves, 27);
     }
 
     #[test]
