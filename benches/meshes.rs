@@ -161,11 +161,6 @@ fn child(path: &str) {
                 key(stage),
                 cpu_seconds() - cpu_start.get()
             ));
-            if stage == Stage::CageSets {
-                // Point fingers: the stretching search comes next.
-                cpu_start.set(cpu_seconds());
-                say("stage stretch".into());
-            }
             if let (Stage::Decompose, Some(c)) = (stage, count) {
                 say(format!("cells {c}"));
                 say(format!("nodes {}", c * (c + 1) / 2));
@@ -174,8 +169,6 @@ fn child(path: &str) {
     };
     let s = solve_spatial_with_progress(&object, 0.0, &Default::default(), &hook)
         .unwrap_or_else(|e| panic!("{path}: {e}"));
-    say(format!("time stretch {}", s.timings.stretch.as_secs_f64()));
-    say(format!("cpu stretch {}", cpu_seconds() - cpu_start.get()));
     say(format!("cpu total {}", cpu_seconds() - cpu_solve));
     say(format!("time total {}", s.timings.total().as_secs_f64()));
     let space = s.map.space();
@@ -212,6 +205,7 @@ fn key(s: Stage) -> &'static str {
         Stage::Graph => "preprocess",
         Stage::Search => "search",
         Stage::CageSets => "cage_sets",
+        Stage::Stretch => "stretch",
     }
 }
 

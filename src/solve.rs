@@ -296,6 +296,9 @@ pub enum Stage {
     Search,
     /// Grouping nodes into cage sets; counts nodes.
     CageSets,
+    /// The stretching search: σ* and the stretching sets (of the answer's
+    /// free space only); counts nodes.
+    Stretch,
 }
 
 impl Stage {
@@ -308,6 +311,7 @@ impl Stage {
             Stage::Graph => "edge weights",
             Stage::Search => "search",
             Stage::CageSets => "cage sets",
+            Stage::Stretch => "stretching",
         }
     }
 
@@ -318,7 +322,7 @@ impl Stage {
             Stage::Simplify | Stage::Grow => None,
             Stage::Decompose => Some("cells"),
             Stage::Graph | Stage::Search => Some("edges"),
-            Stage::CageSets => Some("nodes"),
+            Stage::CageSets | Stage::Stretch => Some("nodes"),
         }
     }
 }
@@ -547,9 +551,16 @@ fn solve_grown<const D: usize, O: Clone, F: FreeSpace<D>>(
         hook,
     )?;
     timings.grow = grow_time;
-    let clock = Instant::now();
-    let stretch = StretchMap::new(map.space());
-    timings.stretch = clock.elapsed();
+    let nodes = map.graph().node_count();
+    let (stretch, elapsed) = stage(
+        hook,
+        Pass::Answer,
+        Stage::Stretch,
+        Some(nodes),
+        || StretchMap::new(map.space()),
+        |_| Some(nodes),
+    );
+    timings.stretch = elapsed;
     let brackets = match outer {
         None => None,
         Some(outer) => {

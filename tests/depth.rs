@@ -347,11 +347,14 @@ fn progress_hook_hears_every_stage() {
                     Stage::Simplify | Stage::Grow => None,
                     Stage::Decompose => Some(space.cell_count()),
                     Stage::Graph | Stage::Search => Some(graph.edge_count()),
-                    Stage::CageSets => Some(graph.node_count()),
+                    Stage::CageSets | Stage::Stretch => Some(graph.node_count()),
                 };
                 assert_eq!(count, expected, "{stage:?}");
                 if matches!(stage, Stage::Graph | Stage::Search) {
                     assert_eq!(work, Some(graph.edge_count()));
+                }
+                if matches!(stage, Stage::CageSets | Stage::Stretch) {
+                    assert_eq!(work, Some(graph.node_count()));
                 }
             }
         }
@@ -366,6 +369,8 @@ fn progress_hook_hears_every_stage() {
             expected.push((Pass::Bracket, Stage::Grow));
         }
         expected.extend(pipeline.map(|st| (Pass::Answer, st)));
+        // The stretching search runs on the answer only.
+        expected.push((Pass::Answer, Stage::Stretch));
         if radius > 0.0 {
             expected.extend(pipeline.map(|st| (Pass::Bracket, st)));
         }
