@@ -137,6 +137,10 @@ fn child(path: &str) {
     ));
     let cpu_start = std::cell::Cell::new(cpu_seconds());
     let cpu_solve = cpu_start.get();
+    // Time and CPU seconds per stage, summed over the passes that run it
+    // (an exact attempt over the memory limit, the inner and the outer
+    // approximation), as the solution's timings sum them.
+    let spent = std::cell::RefCell::new(std::collections::HashMap::<&str, (f64, f64)>::new());
     let hook = |p: Progress| match p {
         Progress::Started { stage, work, .. } => {
             cpu_start.set(cpu_seconds());
@@ -155,12 +159,12 @@ fn child(path: &str) {
             count,
             ..
         } => {
-            say(format!("time {} {}", key(stage), elapsed.as_secs_f64()));
-            say(format!(
-                "cpu {} {}",
-                key(stage),
-                cpu_seconds() - cpu_start.get()
-            ));
+            let mut spent = spent.borrow_mut();
+            let (time, cpu) = spent.entry(key(stage)).or_default();
+            *time += elapsed.as_secs_f64();
+            *cpu += cpu_seconds() - cpu_start.get();
+            say(format!("time {} {time}", key(stage)));
+            say(format!("cpu {} {cpu}", key(stage)));
             if let (Stage::Decompose, Some(c)) = (stage, count) {
                 say(format!("cells {c}"));
                 say(format!("nodes {}", c * (c + 1) / 2));
