@@ -18,6 +18,9 @@ use crate::free_space::BoxIndex;
 use crate::geometry::{cross, distance, dot, normalized, sub, Aabb};
 use crate::union_find::DisjointSets;
 
+/// Whether a point is inside the solid; shared by the partition's threads.
+pub type Solid<'a> = dyn Fn(P3) -> bool + Sync + 'a;
+
 /// An autopartition: its plane table and every leaf.
 pub struct Partition {
     /// The facets' distinct planes, then the box's six.
@@ -56,12 +59,7 @@ pub struct Merged {
 /// `solid` finds on both sides (`classify`): within rounding of the
 /// surface, neither free nor solid. Points within `eps` of a plane count as
 /// on it.
-pub fn autopartition(
-    facets: Vec<Vec<P3>>,
-    solid: &(dyn Fn(P3) -> bool + Sync),
-    bounds: &Aabb<3>,
-    eps: f64,
-) -> Partition {
+pub fn autopartition(facets: Vec<Vec<P3>>, solid: &Solid, bounds: &Aabb<3>, eps: f64) -> Partition {
     let (mut planes, plane_of) = polygon_planes(&facets, eps);
     let facet_planes = planes.len();
     let (root, box_planes) = Polytope::cuboid(bounds, facet_planes);
@@ -84,7 +82,7 @@ pub fn autopartition(
 /// over the partition's plane table.
 pub fn convex_decomposition(
     facets: Vec<Vec<P3>>,
-    solid: &(dyn Fn(P3) -> bool + Sync),
+    solid: &Solid,
     bounds: &Aabb<3>,
     eps: f64,
 ) -> (Vec<Polytope>, Vec<Plane>) {
@@ -209,7 +207,7 @@ fn choose_plane(pieces: &[Piece], planes: &[Plane], eps: f64) -> usize {
 /// off) is solid if its centre is; it is free only if the points a tenth
 /// and half of the way from each vertex to the centre are outside too, and
 /// otherwise on both sides.
-fn classify(leaf: &Polytope, solid: &(dyn Fn(P3) -> bool + Sync), eps: f64) -> Option<bool> {
+fn classify(leaf: &Polytope, solid: &Solid, eps: f64) -> Option<bool> {
     let vertices = leaf.vertices(eps);
     let centre = mean(&vertices);
     if solid(centre) {
@@ -255,7 +253,7 @@ fn is_closed(poly: &Polytope, vertices: usize, eps: f64) -> bool {
 /// thread takes the rest by a stack: the leaves come in the same order
 /// either way.
 fn region(
-    solid: &(dyn Fn(P3) -> bool + Sync),
+    solid: &Solid,
     planes: &[Plane],
     poly: Polytope,
     pieces: Vec<Piece>,
@@ -305,13 +303,7 @@ enum Split {
 
 /// Splits a region by the plane [`choose_plane`] picks among its pieces,
 /// and the pieces with it.
-fn split(
-    solid: &(dyn Fn(P3) -> bool + Sync),
-    planes: &[Plane],
-    poly: Polytope,
-    pieces: Vec<Piece>,
-    eps: f64,
-) -> Split {
+fn split(solid: &Solid, planes: &[Plane], poly: Polytope, pieces: Vec<Piece>, eps: f64) -> Split {
     if pieces.is_empty() {
         return Split::Leaf(classify(&poly, solid, eps).map(|free| (poly, free)));
     }
