@@ -344,29 +344,45 @@ struct Mask {
 
 /// Face-connected (or empty) subsets of a 2×2×2 block, by the bit mask of
 /// their cells (bit `x + 2y + 4z`).
-fn connected_in_block(bits: u8) -> bool {
+const fn connected_in_block(bits: u8) -> bool {
     if bits == 0 {
         return true;
     }
-    let first = bits.trailing_zeros() as u8;
-    let mut seen = 1u8 << first;
-    let mut stack = vec![first];
-    while let Some(c) = stack.pop() {
-        for axis in [1u8, 2, 4] {
-            let d = c ^ axis;
-            if bits & (1 << d) != 0 && seen & (1 << d) == 0 {
-                seen |= 1 << d;
-                stack.push(d);
+    // Grow the set reached from the lowest cell by face neighbours (cells
+    // differing in one bit of their index) until it stops growing.
+    let mut seen = 1u8 << bits.trailing_zeros();
+    loop {
+        let mut next = seen;
+        let mut c = 0;
+        while c < 8 {
+            if seen & (1 << c) != 0 {
+                next |= (1 << (c ^ 1)) | (1 << (c ^ 2)) | (1 << (c ^ 4));
             }
+            c += 1;
         }
+        next &= bits;
+        if next == seen {
+            return seen == bits;
+        }
+        seen = next;
     }
-    seen == bits
 }
+
+/// [`composed`] of every block, worked out once.
+const COMPOSED: [bool; 256] = {
+    let mut table = [false; 256];
+    let mut bits = 0;
+    while bits < 256 {
+        table[bits] = connected_in_block(bits as u8) && connected_in_block(!(bits as u8));
+        bits += 1;
+    }
+    table
+};
 
 /// True when a block's union cells (`bits`) and its other cells are both
 /// face-connected.
 fn composed(bits: u8) -> bool {
-    connected_in_block(bits) && connected_in_block(!bits)
+    COMPOSED[bits as usize]
 }
 
 impl Mask {
@@ -393,11 +409,17 @@ impl Mask {
 
     /// The union's cells in the block of the 8 cells with least corner
     /// `(i, j, k)`, as bits.
+    #[cfg(test)]
     fn block(&self, i: isize, j: isize, k: isize) -> u8 {
+        self.column(i, j, k) | self.column(i + 1, j, k) << 1
+    }
+
+    /// The block bits of the cells at `x = i` (bits `2y + 4z`) of the
+    /// block at (i, j, k).
+    fn column(&self, i: isize, j: isize, k: isize) -> u8 {
         let mut bits = 0u8;
-        for c in 0..8u8 {
-            let (x, y, z) = ((c & 1) as isize, ((c >> 1) & 1) as isize, (c >> 2) as isize);
-            if self.at(i + x, j + y, k + z) {
+        for (c, y, z) in [(0, 0, 0), (2, 1, 0), (4, 0, 1), (6, 1, 1)] {
+            if self.at(i, j + y, k + z) {
                 bits |= 1 << c;
             }
         }
@@ -419,8 +441,12 @@ impl Mask {
                 let mut failing = false;
                 for k in -1..n {
                     for j in -1..n {
+                        // Each block's lower column is the one before's upper.
+                        let mut lower = self.column(-1, j, k);
                         for i in -1..n {
-                            let bits = self.block(i, j, k);
+                            let upper = self.column(i + 1, j, k);
+                            let bits = lower | upper << 1;
+                            lower = upper;
                             if composed(bits) {
                                 continue;
                             }
@@ -450,6 +476,7 @@ impl Mask {
                                 self.cells[at] = grow;
                                 changed = true;
                             }
+                            lower = self.column(i + 1, j, k);
                         }
                     }
                 }
