@@ -1,7 +1,8 @@
 //! Physics regression over every shipped scenario, quick settings and fixed
-//! seeds: no violations (clearly caged placements never escape), invalid
-//! trials within the scenario's allowance, and outcome counts within
-//! tolerance of the baselines in `reports/<scenario>/baseline.json`.
+//! seeds: no violations (clearly caged placements never escape), every
+//! expectation of the scenario's `[expect]` holding (as `validate --quick`
+//! judges it), and outcome counts within tolerance of the baselines in
+//! `reports/<scenario>/baseline.json`.
 //!
 //! `CAGECHECK_BLESS=1 cargo test --release --test regression` rewrites the
 //! baselines after a deliberate change.
@@ -56,8 +57,9 @@ fn every_scenario_holds_against_physics() {
                 s.violations[0].seed
             ));
         }
-        if s.invalid_share > v.expect.max_invalid_share.max(0.1) {
-            problems.push(format!("{name}: invalid share {:.3}", s.invalid_share));
+        // The scenario's own [expect], judged as `validate --quick` does.
+        for f in &v.failures {
+            problems.push(format!("{name}: {f}"));
         }
         let baseline = root.join("reports").join(&name).join("baseline.json");
         let now = figures(s);
