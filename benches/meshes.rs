@@ -135,15 +135,18 @@ fn child(path: &str) {
             kinds.join(", ")
         }
     ));
-    let cpu_start = std::cell::Cell::new(cpu_seconds());
-    let cpu_solve = cpu_start.get();
+    let cpu_solve = cpu_seconds();
+    let cpu_start = std::sync::Mutex::new(cpu_solve);
+    fn lock<T>(m: &std::sync::Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+        m.lock().unwrap_or_else(|e| e.into_inner())
+    }
     // Time and CPU seconds per stage, summed over the passes that run it
     // (an exact attempt over the memory limit, the inner and the outer
     // approximation), as the solution's timings sum them.
-    let spent = std::cell::RefCell::new(std::collections::HashMap::<&str, (f64, f64)>::new());
+    let spent = std::sync::Mutex::new(std::collections::HashMap::<&str, (f64, f64)>::new());
     let hook = |p: Progress| match p {
         Progress::Started { stage, work, .. } => {
-            cpu_start.set(cpu_seconds());
+            *lock(&cpu_start) = cpu_seconds();
             say(format!("stage {}", key(stage)));
             // The sizes, known before the stages that take long.
             if let (Stage::Graph, Some(edges)) = (stage, work) {
@@ -153,16 +156,17 @@ fn child(path: &str) {
                 say(format!("nodes {nodes}"));
             }
         }
+        Progress::Running { .. } => {}
         Progress::Finished {
             stage,
             elapsed,
             count,
             ..
         } => {
-            let mut spent = spent.borrow_mut();
+            let mut spent = lock(&spent);
             let (time, cpu) = spent.entry(key(stage)).or_default();
             *time += elapsed.as_secs_f64();
-            *cpu += cpu_seconds() - cpu_start.get();
+            *cpu += cpu_seconds() - *lock(&cpu_start);
             say(format!("time {} {time}", key(stage)));
             say(format!("cpu {} {cpu}", key(stage)));
             if let (Stage::Decompose, Some(c)) = (stage, count) {

@@ -136,7 +136,7 @@ impl CageOrder {
 /// Why a placement cannot be answered.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum PlacementError {
-    #[error("finger {finger} at {point:?} is inside the object")]
+    #[error("finger {finger} at {point:?} is inside the object (or, for round fingers, within a finger radius of it)")]
     InsideObject { finger: Finger, point: Vec<f64> },
     #[error("finger {finger} has a non-finite coordinate {point:?}")]
     NonFinite { finger: Finger, point: Vec<f64> },
@@ -180,7 +180,8 @@ pub enum PathError {
     ShutIn { fingers: Vec<Finger> },
 }
 
-fn shut_in(fingers: &[Finger]) -> String {
+/// "finger a is shut", or "both fingers are shut".
+pub(crate) fn shut_in(fingers: &[Finger]) -> String {
     match fingers {
         [f] => format!("finger {f} is shut"),
         _ => "both fingers are shut".into(),

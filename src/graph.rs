@@ -18,6 +18,7 @@ use rayon::prelude::*;
 
 use crate::free_space::{FreeSpace, Portal};
 use crate::geometry::distance;
+use crate::tally::{Tally, Unit};
 
 /// Index of the unordered pair `{i, j}` among `m(m+1)/2` nodes.
 pub fn node_index(i: usize, j: usize) -> usize {
@@ -169,6 +170,12 @@ impl Bucketed {
     /// # Panics
     /// As [`Graph::build`].
     pub fn build<const D: usize, F: FreeSpace<D>>(space: &F) -> Self {
+        Self::build_counted(space, &Tally::default())
+    }
+
+    /// [`Self::build`], counting the edge weights in `tally` as they are
+    /// computed.
+    pub fn build_counted<const D: usize, F: FreeSpace<D>>(space: &F, tally: &Tally) -> Self {
         let m = space.cell_count();
         let portals = space.portals().to_vec();
         let shift = usize::BITS - m.max(1).leading_zeros();
@@ -179,7 +186,8 @@ impl Bucketed {
         let (edges, bucket_len) = if m == 0 || portals.is_empty() {
             (Vec::new(), Vec::new())
         } else {
-            bucketed_edges(space, &portals, shift)
+            tally.start(Unit::Edges, Some(portals.len() * m));
+            bucketed_edges(space, &portals, shift, tally)
         };
         Bucketed {
             graph: Graph {
@@ -285,6 +293,7 @@ fn bucketed_edges<const D: usize, F: FreeSpace<D>>(
     space: &F,
     portals: &[Portal],
     shift: u32,
+    tally: &Tally,
 ) -> (Vec<Edge>, Vec<usize>) {
     let m = space.cell_count();
     let count = portals.len() * m;
@@ -312,6 +321,7 @@ fn bucketed_edges<const D: usize, F: FreeSpace<D>>(
             for (b, block) in chunk.chunks_mut(PORTAL_BLOCK * m).enumerate() {
                 let first = c * rows_per_chunk + b * PORTAL_BLOCK;
                 space.portal_rows(first..first + block.len() / m, block);
+                tally.add(block.len());
                 for (r, row) in block.chunks_mut(m).enumerate() {
                     // The portal lies on its own two cells.
                     for k in portals[first + r].cells {

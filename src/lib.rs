@@ -48,6 +48,7 @@ pub mod report;
 pub mod scenario;
 pub mod solve;
 pub mod stretch;
+pub mod tally;
 pub mod union_find;
 
 #[cfg(feature = "harness")]

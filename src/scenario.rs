@@ -131,7 +131,7 @@ pub struct ObjectSpec {
 /// `mesh = "file"` or `mesh = ["file", ...]`: the files of one rigid object
 /// (a convex decomposition written part by part, say).
 #[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(untagged)]
+#[serde(untagged, expecting = "a mesh file name, or a list of file names")]
 pub enum MeshFiles {
     One(String),
     Many(Vec<String>),

@@ -11,6 +11,7 @@
 //! approximations instead and a polygon is refused. A progress hook hears each stage start
 //! and finish (the library draws nothing).
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use crate::cage::{CageMap, Placement};
@@ -27,6 +28,7 @@ use crate::object::space::{
 };
 use crate::object::Fit;
 use crate::stretch::StretchMap;
+use crate::tally::{Count, Tally};
 
 /// Solver options: the `[solver]` table of a scenario.
 #[derive(Clone, Copy, Debug, serde::Deserialize)]
@@ -337,7 +339,7 @@ pub enum Pass {
     Bracket,
 }
 
-/// A stage starting or finishing, as a progress hook hears it.
+/// A stage starting, running or finishing, as a progress hook hears it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Progress {
     /// `work`: how many of the stage's unit it will handle, when known
@@ -348,6 +350,15 @@ pub enum Progress {
         stage: Stage,
         work: Option<usize>,
     },
+    /// The work a stage has done so far, heard about four times a second
+    /// while the decomposition (3-D partition leaves), the edge weights or
+    /// the stretching search (nodes, then portal faces) runs, after a first
+    /// quarter second; never after the stage's `Finished`.
+    Running {
+        pass: Pass,
+        stage: Stage,
+        count: Count,
+    },
     /// `count`: how many of its unit the stage handled (none for growth).
     Finished {
         pass: Pass,
@@ -357,8 +368,13 @@ pub enum Progress {
     },
 }
 
-/// A progress hook: called from the solving thread, in order.
-pub type Hook<'a> = &'a dyn Fn(Progress);
+/// A progress hook: called with one event at a time, in order (a stage's
+/// `Running` events from a thread of their own, between its `Started` and
+/// `Finished`).
+pub type Hook<'a> = &'a (dyn Fn(Progress) + Sync);
+
+/// How often a running stage's [`Tally`] is read.
+const TALLY_PERIOD: Duration = Duration::from_millis(250);
 
 /// Runs one stage between its two events.
 fn stage<T>(
@@ -369,9 +385,62 @@ fn stage<T>(
     run: impl FnOnce() -> T,
     count: impl FnOnce(&T) -> Option<usize>,
 ) -> (T, Duration) {
+    counted_stage(hook, pass, stage, work, |_| run(), count, false)
+}
+
+/// [`stage`] for a stage that counts its work in a [`Tally`]: when
+/// `watched`, a thread reads the tally every [`TALLY_PERIOD`] while `run`
+/// works and tells `hook` of each new count above zero, and stops before
+/// `Finished`.
+fn counted_stage<T>(
+    hook: Hook,
+    pass: Pass,
+    stage: Stage,
+    work: Option<usize>,
+    run: impl FnOnce(&Tally) -> T,
+    count: impl FnOnce(&T) -> Option<usize>,
+    watched: bool,
+) -> (T, Duration) {
     hook(Progress::Started { pass, stage, work });
     let clock = Instant::now();
-    let out = run();
+    let tally = Tally::default();
+    let finished = AtomicBool::new(false);
+    let out = std::thread::scope(|s| {
+        let watch = || {
+            let mut heard = None;
+            loop {
+                std::thread::park_timeout(TALLY_PERIOD);
+                if finished.load(Ordering::Acquire) {
+                    return;
+                }
+                if let Some(count) = tally.read() {
+                    if count.done > 0 && heard != Some((count.unit, count.done)) {
+                        heard = Some((count.unit, count.done));
+                        hook(Progress::Running { pass, stage, count });
+                    }
+                }
+            }
+        };
+        // Without a thread to spare, the stage runs unwatched.
+        let watcher = watched
+            .then(|| {
+                std::thread::Builder::new()
+                    .name("cagecheck-progress".into())
+                    .spawn_scoped(s, watch)
+                    .ok()
+            })
+            .flatten();
+        let out = run(&tally);
+        finished.store(true, Ordering::Release);
+        if let Some(w) = watcher {
+            w.thread().unpark();
+            // A panic in the hook resurfaces here.
+            if let Err(panic) = w.join() {
+                std::panic::resume_unwind(panic);
+            }
+        }
+        out
+    });
     let elapsed = clock.elapsed();
     hook(Progress::Finished {
         pass,
@@ -434,7 +503,7 @@ pub type SpatialSolution = Solution<3, PolyhedralObject, SpatialFreeSpace>;
 /// stop early where it can; a refusal by it is the refusal. Returns the
 /// estimate too.
 fn solve_space<const D: usize, F: FreeSpace<D>>(
-    decompose: impl FnOnce(&dyn Fn(usize, usize) -> bool) -> Result<F, SolveError>,
+    decompose: impl FnOnce(&dyn Fn(usize, usize) -> bool, &Tally) -> Result<F, SolveError>,
     pass: Pass,
     (reserved, limit): (f64, f64),
     hook: Hook,
@@ -451,13 +520,14 @@ fn solve_space<const D: usize, F: FreeSpace<D>>(
         }
         !over
     };
-    let (space, elapsed) = stage(
+    let (space, elapsed) = counted_stage(
         hook,
         pass,
         Stage::Decompose,
         None,
-        || decompose(&fits),
+        |tally| decompose(&fits, tally),
         |r| r.as_ref().ok().map(F::cell_count),
+        D == 3,
     );
     t.decompose = elapsed;
     if let Some(estimate) = refused.get() {
@@ -470,13 +540,14 @@ fn solve_space<const D: usize, F: FreeSpace<D>>(
         return Err(SolveError::OverMemory(estimate));
     }
     let edges = space.portals().len() * space.cell_count();
-    let (graph, elapsed) = stage(
+    let (graph, elapsed) = counted_stage(
         hook,
         pass,
         Stage::Graph,
         Some(edges),
-        || Bucketed::build(&space),
+        |tally| Bucketed::build_counted(&space, tally),
         |g| Some(g.edge_count()),
+        true,
     );
     t.preprocess = elapsed;
     let edges = graph.edge_count();
@@ -516,7 +587,12 @@ fn solve_grown<const D: usize, O: Clone, F: FreeSpace<D>>(
     hook: Hook,
     grow: impl Fn(Fit) -> Result<F::Obstacle, SolveError>,
     bounds_of: impl Fn(&F::Obstacle) -> Aabb<D>,
-    decompose: impl Fn(&F::Obstacle, Aabb<D>, &dyn Fn(usize, usize) -> bool) -> Result<F, SolveError>,
+    decompose: impl Fn(
+        &F::Obstacle,
+        Aabb<D>,
+        &dyn Fn(usize, usize) -> bool,
+        &Tally,
+    ) -> Result<F, SolveError>,
 ) -> Result<Solution<D, O, F>, SolveError> {
     let (grown, mut grow_time) = stage(
         hook,
@@ -545,27 +621,28 @@ fn solve_grown<const D: usize, O: Clone, F: FreeSpace<D>>(
     let bounds = reach.expanded(options.box_margin * reach.longest_side());
     let limit = options.memory_limit_gb * 1e9;
     let (map, mut timings, answer) = solve_space(
-        |fits| decompose(&grown, bounds, fits),
+        |fits, tally| decompose(&grown, bounds, fits, tally),
         Pass::Answer,
         (0.0, limit),
         hook,
     )?;
     timings.grow = grow_time;
     let nodes = map.graph().node_count();
-    let (stretch, elapsed) = stage(
+    let (stretch, elapsed) = counted_stage(
         hook,
         Pass::Answer,
         Stage::Stretch,
         Some(nodes),
-        || StretchMap::new(map.space()),
+        |tally| StretchMap::new_counted(map.space(), tally),
         |_| Some(nodes),
+        true,
     );
     timings.stretch = elapsed;
     let brackets = match outer {
         None => None,
         Some(outer) => {
             let (outer_map, t, _) = solve_space(
-                |fits| decompose(&outer, bounds, fits),
+                |fits, tally| decompose(&outer, bounds, fits, tally),
                 Pass::Bracket,
                 (answer.bytes, limit),
                 hook,
@@ -621,7 +698,7 @@ pub fn solve_planar_with_progress(
         hook,
         |fit| Ok(object.grown(radius, sides, fit)?),
         PolygonalObject::bounds,
-        |grown, bounds, _| Ok(PlanarFreeSpace::new(grown, bounds)?),
+        |grown, bounds, _, _| Ok(PlanarFreeSpace::new(grown, bounds)?),
     )
 }
 
@@ -680,7 +757,11 @@ pub fn solve_spatial_with_progress(
             hook,
             |fit| Ok(object.grown(radius, level, fit)?),
             GrownPolyhedron::bounds,
-            |grown, bounds, fits| Ok(SpatialFreeSpace::within(grown, bounds, fits)?),
+            |grown, bounds, fits, tally| {
+                Ok(SpatialFreeSpace::within_counted(
+                    grown, bounds, fits, tally,
+                )?)
+            },
         );
         let estimate = match exact {
             Err(SolveError::OverMemory(estimate)) => estimate,
@@ -747,7 +828,11 @@ fn solve_simplified(
             Fit::Circumscribed => Ok(outer.grown(radius, level, fit)?),
         },
         GrownPolyhedron::bounds,
-        |grown, bounds, fits| Ok(SpatialFreeSpace::within(grown, bounds, fits)?),
+        |grown, bounds, fits, tally| {
+            Ok(SpatialFreeSpace::within_counted(
+                grown, bounds, fits, tally,
+            )?)
+        },
     )?;
     solution.timings.simplify = elapsed;
     solution.simplification = Some(simplified);
@@ -782,4 +867,105 @@ fn brackets<const D: usize, F: FreeSpace<D>>(
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tally::Unit;
+    use std::sync::Mutex;
+
+    fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+        m.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    #[test]
+    fn a_running_stage_is_heard_between_its_start_and_finish() {
+        let events = Mutex::new(Vec::new());
+        let hook = |p: Progress| lock(&events).push(p);
+        let heard = |done: usize| {
+            lock(&events)
+                .iter()
+                .any(|p| matches!(p, Progress::Running { count, .. } if count.done == done))
+        };
+        let (out, _) = counted_stage(
+            &hook,
+            Pass::Bracket,
+            Stage::Stretch,
+            Some(10),
+            |tally| {
+                tally.start(Unit::Nodes, Some(10));
+                // The watcher reads every quarter second: wait until it has.
+                for done in [4, 10] {
+                    tally.add(if done == 4 { 4 } else { 6 });
+                    let deadline = Instant::now() + Duration::from_secs(60);
+                    while !heard(done) {
+                        assert!(Instant::now() < deadline, "count {done} never heard");
+                        std::thread::sleep(Duration::from_millis(5));
+                    }
+                }
+                "answer"
+            },
+            |_| Some(10),
+            true,
+        );
+        assert_eq!(out, "answer");
+        // Nothing is heard once the stage has finished.
+        std::thread::sleep(3 * TALLY_PERIOD);
+        let events = lock(&events).clone();
+        assert!(matches!(
+            events[0],
+            Progress::Started {
+                pass: Pass::Bracket,
+                stage: Stage::Stretch,
+                work: Some(10)
+            }
+        ));
+        assert!(matches!(
+            events.last(),
+            Some(Progress::Finished {
+                pass: Pass::Bracket,
+                stage: Stage::Stretch,
+                count: Some(10),
+                ..
+            })
+        ));
+        let running: Vec<(usize, Option<usize>, Unit)> = events[1..events.len() - 1]
+            .iter()
+            .map(|p| match *p {
+                Progress::Running {
+                    pass: Pass::Bracket,
+                    stage: Stage::Stretch,
+                    count,
+                } => (count.done, count.of, count.unit),
+                other => panic!("not a running event of the stage: {other:?}"),
+            })
+            .collect();
+        // Each count once, in order.
+        assert_eq!(
+            running,
+            vec![(4, Some(10), Unit::Nodes), (10, Some(10), Unit::Nodes)]
+        );
+    }
+
+    #[test]
+    fn an_unwatched_stage_is_heard_only_starting_and_finishing() {
+        let events = Mutex::new(Vec::new());
+        let hook = |p: Progress| lock(&events).push(p);
+        counted_stage(
+            &hook,
+            Pass::Answer,
+            Stage::Graph,
+            None,
+            |tally| {
+                tally.start(Unit::Edges, None);
+                tally.add(3);
+                std::thread::sleep(3 * TALLY_PERIOD);
+            },
+            |_| None,
+            false,
+        );
+        let events = lock(&events).clone();
+        assert_eq!(events.len(), 2, "{events:?}");
+    }
 }

@@ -33,15 +33,19 @@ use std::collections::VecDeque;
 
 use rayon::prelude::*;
 
-use crate::cage::{Finger, Placement, PlacementError};
+use crate::cage::{shut_in, Finger, Placement, PlacementError};
 use crate::free_space::{Cells, FreeSpace};
 use crate::geometry::{closest_on_segment, distance, dot, farthest, is_finite, sub, Aabb, Point};
 use crate::graph::{node_cells, node_index};
+use crate::tally::{Tally, Unit};
 use crate::union_find::DisjointSets;
 
 const NONE: u32 = u32::MAX;
 /// Portals whose faces with every cell are found together.
 const FACE_BLOCK: usize = 64;
+
+/// The sweep tells its tally of every this many edges.
+const TALLY_EDGES: usize = 1 << 16;
 
 /// One stretching set: a group of refined nodes sharing σ*, joined by
 /// edges wider than it, holding placements wider than σ*.
@@ -112,10 +116,13 @@ pub struct StretchPath<const D: usize> {
 pub enum StretchPathError {
     #[error(transparent)]
     Placement(#[from] PlacementError),
+    /// The named fingers are in bounded free regions (holes, sealed
+    /// cavities) they can never leave: no separation escapes.
     #[error(
-        "no escape: a finger is shut in a bounded free region, the stretching critical distance is -inf"
+        "no stretching escape: {} in a bounded free region (a hole or sealed cavity), so the stretching critical distance is -inf",
+        shut_in(.fingers)
     )]
-    ShutIn,
+    ShutIn { fingers: Vec<Finger> },
 }
 
 /// Sizes of the stretching search.
@@ -860,6 +867,13 @@ impl<const D: usize> StretchMap<D> {
     /// σ* by more than the tolerance, ordered by σ* ascending (−∞ first),
     /// then by first node.
     pub fn new<F: FreeSpace<D>>(space: &F) -> Self {
+        Self::new_counted(space, &Tally::default())
+    }
+
+    /// [`Self::new`], counting its work in `tally` in three phases: the
+    /// nodes, the portal faces (every portal with every cell), then the
+    /// edges of the sweep.
+    pub fn new_counted<F: FreeSpace<D>>(space: &F, tally: &Tally) -> Self {
         let m = space.cell_count();
         let n_nodes = m * (m + 1) / 2;
         // Cells with a vertex on the box wall.
@@ -872,11 +886,15 @@ impl<const D: usize> StretchMap<D> {
             .collect();
         let balls = &balls;
         // Node pass: refined nodes and targets, in node order.
+        tally.start(Unit::Nodes, Some(n_nodes));
         let facts: Vec<NodeFacts> = (0..m)
             .into_par_iter()
             .flat_map_iter(|hi| {
                 let mut scratch = Scratch::default();
                 (0..=hi).filter_map(move |lo| {
+                    if lo == hi {
+                        tally.add(hi + 1);
+                    }
                     let s = Skeleton::of_node(space, lo, hi);
                     if s.len() == 0 {
                         return None;
@@ -985,6 +1003,7 @@ impl<const D: usize> StretchMap<D> {
         // cell's vertices and edges, and its nodes' entries, are read from
         // memory once per block; the order the edges come in is undone by
         // the sort below.
+        tally.start(Unit::Faces, Some(portals.len() * m));
         let blocks = portals.len().div_ceil(FACE_BLOCK);
         let faces = (0..blocks).into_par_iter().flat_map_iter(|block| {
             let map = &map;
@@ -1029,6 +1048,7 @@ impl<const D: usize> StretchMap<D> {
                     }
                 }
             }
+            tally.add(block.len() * m);
             out
         });
         edges.par_extend(faces);
@@ -1045,7 +1065,8 @@ impl<const D: usize> StretchMap<D> {
             split_nodes: map.split.len(),
             edges: edges.len(),
         };
-        let (sigma, root) = sweep(total, &edges);
+        tally.start(Unit::Edges, Some(edges.len()));
+        let (sigma, root) = sweep(total, &edges, tally);
         drop(edges);
         map.sigma = sigma;
         map.build_sets(space, balls, &root);
@@ -1370,7 +1391,18 @@ impl<const D: usize> StretchMap<D> {
         let separation = x.separation();
         let level = separation.min(node_sigma);
         if level == f64::NEG_INFINITY {
-            return Err(StretchPathError::ShutIn);
+            // A finger none of whose cells is escapable never leaves them
+            // (a finger beyond the box, on no cell, is already out).
+            let shut = |p: Point<D>| {
+                let cells = space.cells_at(p);
+                !cells.is_empty() && !cells.iter().any(|&c| space.is_escapable(c))
+            };
+            let fingers = [(Finger::A, x.a), (Finger::B, x.b)]
+                .into_iter()
+                .filter(|&(_, p)| shut(p))
+                .map(|(f, _)| f)
+                .collect();
+            return Err(StretchPathError::ShutIn { fingers });
         }
         let Some(([ca, cb], _)) = refined else {
             return Ok(StretchPath {
@@ -1436,13 +1468,14 @@ fn move_minimum<const D: usize>(x: &Placement<D>, y: &Placement<D>) -> f64 {
 /// The descending sweep over edges `(weight, u, v)` sorted widest first,
 /// where `v == total` is the target. Returns σ* of every refined node and
 /// its group's root.
-fn sweep(total: usize, edges: &[(f64, u32, u32)]) -> (Vec<f64>, Vec<u32>) {
+fn sweep(total: usize, edges: &[(f64, u32, u32)], tally: &Tally) -> (Vec<f64>, Vec<u32>) {
     let mut sets = DisjointSets::new(total + 1);
     // σ* at frozen roots; NaN at live ones.
     let mut sigma = vec![f64::NAN; total + 1];
     sigma[total] = f64::INFINITY;
     let mut i = 0;
     let mut joins: Vec<[usize; 2]> = Vec::new();
+    let mut counted = 0;
     while i < edges.len() {
         let w = edges[i].0;
         let mut j = i;
@@ -1491,8 +1524,13 @@ fn sweep(total: usize, edges: &[(f64, u32, u32)]) -> (Vec<f64>, Vec<u32>) {
                 }
             }
         }
+        if j / TALLY_EDGES > i / TALLY_EDGES {
+            tally.add(j - counted);
+            counted = j;
+        }
         i = j;
     }
+    tally.add(edges.len() - counted);
     let root: Vec<u32> = (0..total).map(|x| sets.find(x) as u32).collect();
     let out = root
         .iter()
@@ -1869,7 +1907,7 @@ mod tests {
         let edges: [(f64, u32, u32); 4] = [(5.0, 0, 5), (4.0, 0, 1), (4.0, 1, 2), (3.5, 3, 4)];
         let mut sorted = edges.to_vec();
         sorted.sort_by(|x, y| y.0.total_cmp(&x.0));
-        let (sigma, root) = sweep(5, &sorted);
+        let (sigma, root) = sweep(5, &sorted, &Tally::default());
         assert_eq!(&sigma[..3], &[5.0, 4.0, 4.0]);
         assert_eq!(sigma[3], f64::NEG_INFINITY);
         assert_eq!(sigma[4], f64::NEG_INFINITY);

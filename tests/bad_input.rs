@@ -112,6 +112,12 @@ fn non_finite_coordinates() {
         &second_ring("[[nan, 0], [1, 0], [1, 1]]"),
         &["ring 1 vertex 0", "non-finite"],
     );
+    // Finite, but too far out for the triangulation and the products.
+    assert_scenario_rejected(
+        "huge",
+        &polygon("[[0, 0], [1e308, 0], [1e308, 1e308], [0, 1e308]]"),
+        &["[object].polygon", "ring 0 vertex 1", "beyond ±1e100"],
+    );
 }
 
 #[test]
@@ -528,6 +534,18 @@ fn query_malformed_lines() {
             2,
             "`0z` is not a number",
         ),
+        (
+            "nan.txt",
+            "-1 0 1 0\nnan 0 1 0\n",
+            2,
+            "`nan` is not a finite number",
+        ),
+        (
+            "inf.txt",
+            "\n\n-1 0 inf 0\n",
+            3,
+            "`inf` is not a finite number",
+        ),
     ];
     for (name, text, line, why) in cases {
         let file = dir.write(name, text);
@@ -584,27 +602,13 @@ fn query_finger_inside_object() {
 
 #[test]
 fn query_non_finite_placement() {
+    // Not a placement: bad input naming the line, and no answers at all.
     let dir = TempDir::new("query-nonfinite");
     let scenario = i_beam_file(&dir);
-    let file = dir.write("p.txt", "nan 0 1 0\n-1 0 1 0\n-1 0 inf 0\n");
+    let file = dir.write("p.txt", "-1 0 1 0\n-1 0 inf 0\nnan 0 1 0\n");
     let out = query(&scenario, &file);
-    assert_eq!(out.status.code(), Some(0), "stderr:\n{}", stderr(&out));
-    let lines: Vec<Value> = stdout(&out)
-        .lines()
-        .map(|l| serde_json::from_str(l).expect("JSON line"))
-        .collect();
-    assert_eq!(lines.len(), 3);
-    assert!(
-        lines[0]["error"].as_str().unwrap().contains("finger a"),
-        "{}",
-        lines[0]
-    );
-    assert_eq!(lines[1]["caged"], Value::Bool(true));
-    assert!(
-        lines[2]["error"].as_str().unwrap().contains("finger b"),
-        "{}",
-        lines[2]
-    );
+    assert_rejected(&out, &["p.txt:2:", "`inf` is not a finite number"]);
+    assert!(stdout(&out).is_empty(), "{}", stdout(&out));
 }
 
 #[test]
@@ -626,6 +630,8 @@ fn path_malformed_point() {
         ("-1,0,2", "1,0", "--a", "expected 2 numbers, found 3"),
         ("", "1,0", "--a", "expected 2 numbers, found 0"),
         ("-1,0", "1;0,0", "--b", "`1;0` is not a number"),
+        ("NaN,0", "1,0", "--a", "`NaN` is not a finite number"),
+        ("-1,0", "1,-inf", "--b", "`-inf` is not a finite number"),
     ] {
         let out = path(&scenario, a, b, &[]);
         assert_rejected(&out, &[&format!("{flag} "), why]);

@@ -497,7 +497,7 @@ fn index_out_of_range() {
         "range-obj",
         "range.obj",
         text.as_bytes(),
-        &["face 12", "only 8 vertices", "indices count from 0"],
+        &["line 21", "vertex index 99", "the file has 8"],
     );
     let mut m = unit_cube();
     m.faces[5][2] = 8;

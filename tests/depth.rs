@@ -315,15 +315,32 @@ fn listed_text_is_the_value_text() {
 /// pass.
 #[test]
 fn progress_hook_hears_every_stage() {
-    use std::cell::RefCell;
+    use std::sync::Mutex;
     let rings = u_shape(2.0, 1.0, 0.5, 3.0);
     let object = cagecheck::object::plane::PolygonalObject::new(&rings).expect("valid");
     for radius in [0.0, 0.1] {
-        let events = RefCell::new(Vec::new());
-        let hook = |p: Progress| events.borrow_mut().push(p);
+        let events = Mutex::new(Vec::new());
+        let hook = |p: Progress| events.lock().expect("not poisoned").push(p);
         let s = solve_planar_with_progress(&object, radius, &Default::default(), &hook)
             .expect("solvable");
-        let events = events.into_inner();
+        let events = events.into_inner().expect("not poisoned");
+        // A slow moment may let a stage be heard running: only between its
+        // start and finish, within its work.
+        let mut open = None;
+        for e in &events {
+            match *e {
+                Progress::Started { pass, stage, .. } => open = Some((pass, stage)),
+                Progress::Running { pass, stage, count } => {
+                    assert_eq!(open, Some((pass, stage)), "{e:?} outside its stage");
+                    assert!(count.of.is_none_or(|of| count.done <= of), "{e:?}");
+                }
+                Progress::Finished { .. } => open = None,
+            }
+        }
+        let events: Vec<Progress> = events
+            .into_iter()
+            .filter(|e| !matches!(e, Progress::Running { .. }))
+            .collect();
         let mut heard = Vec::new();
         for pair in events.chunks(2) {
             let (

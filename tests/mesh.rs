@@ -321,6 +321,14 @@ fn obj_errors_name_the_line() {
         ),
         ("v 0 0 0\nf 0 1 1\n", FormatError::ZeroIndex { line: 2 }),
         (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n# c\nf 1 2 9\nv 0 0 1\n",
+            FormatError::IndexPastEnd {
+                line: 6,
+                index: 9,
+                vertices: 4,
+            },
+        ),
+        (
             "v 0 0 0\nv 1 0 0\nf -1 -2 -3\n",
             FormatError::RelativeIndexBeforeStart {
                 line: 3,
@@ -348,8 +356,21 @@ fn obj_errors_name_the_line() {
         assert_eq!(got, want, "{text:?}");
         assert!(got.to_string().starts_with("line "), "{got}");
     }
-    // Positive indices past the end are the mesh check's business.
-    let m = parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n").unwrap();
+    // Positive indices past the file's last vertex, once it is read,
+    // named as the file numbers them; a mesh built otherwise is checked by
+    // the mesh check, from 0.
+    assert_eq!(
+        parse_obj("v 0 0 0\nv 1 0 0\nf 1 2 4\nv 0 1 0\n").unwrap_err(),
+        FormatError::IndexPastEnd {
+            line: 3,
+            index: 4,
+            vertices: 3
+        }
+    );
+    let m = RawMesh {
+        vertices: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        faces: vec![vec![0, 1, 3]],
+    };
     assert_eq!(
         rejected(&m),
         MeshError::IndexOutOfRange {
@@ -603,6 +624,13 @@ fn empty_meshes_and_bad_vertices() {
     assert!(matches!(
         rejected(&m),
         MeshError::NonFinite { vertex: 8, .. }
+    ));
+    // Finite, but too far out for the geometry's products.
+    let mut m = unit_cube();
+    m.vertices[3][2] = -2e100;
+    assert!(matches!(
+        rejected(&m),
+        MeshError::OutOfRange { vertex: 3, .. }
     ));
 }
 

@@ -494,3 +494,32 @@ fn round_fingers_never_raise_sigma() {
     assert!(stretch_at(&round, [1.4, 1.4], [-1.4, -1.4]).caged);
     assert!(!round.stretch.stretching_sets().is_empty());
 }
+
+/// The edge weights and the stretching search count their work to the
+/// end, so a progress display ends at the whole; counting changes nothing.
+#[test]
+fn the_searches_count_their_work_to_the_end() {
+    use cagecheck::graph::Bucketed;
+    use cagecheck::stretch::StretchMap;
+    use cagecheck::tally::{Tally, Unit};
+    for rings in [c_shape(-0.25, 0.25), random_star(60, 0.4, 7)] {
+        let s = solve(&rings, 0.0);
+        let space = s.map.space();
+        let tally = Tally::default();
+        let graph = Bucketed::build_counted(space, &tally);
+        let c = tally.read().expect("counted");
+        let edges = space.portals().len() * space.cell_count();
+        assert_eq!(graph.edge_count(), edges);
+        assert_eq!((c.unit, c.done, c.of), (Unit::Edges, edges, Some(edges)));
+        let tally = Tally::default();
+        let counted = StretchMap::new_counted(space, &tally);
+        let c = tally.read().expect("counted");
+        let n = counted.stats().edges;
+        assert_eq!((c.unit, c.done, c.of), (Unit::Edges, n, Some(n)));
+        assert_eq!(counted.stats(), s.stretch.stats());
+        assert_eq!(
+            counted.stretching_sets().len(),
+            s.stretch.stretching_sets().len()
+        );
+    }
+}

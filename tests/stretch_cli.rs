@@ -124,10 +124,18 @@ fn path_stretch_never_narrows_below_sigma() {
     assert!(num(&v["min_separation"]) >= sigma - 1e-9);
     let text = assert_ok(&stretch_path(&file, "-0.45,0.35", "0.65,2.85", false));
     assert!(text.starts_with("stretching escape path:"), "{text}");
-    // A finger shut in the hole: no escape, a bad-input exit naming why.
-    let out = stretch_path(&scenario("square-hole.toml"), "0,0", "3,0", false);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(stderr(&out).contains("-inf"), "{}", stderr(&out));
+    // A finger shut in the hole: no escape, an answer (exit 0) naming it.
+    let hole = scenario("square-hole.toml");
+    let text = assert_ok(&stretch_path(&hole, "0,0", "3,0", false));
+    assert!(
+        text.contains("finger a is shut in") && text.contains("-inf"),
+        "{text}"
+    );
+    let out = stretch_path(&hole, "3,0", "0,0", true);
+    let v: Value = serde_json::from_str(assert_ok(&out).trim()).expect("JSON");
+    assert_eq!(v["stretch_critical_distance"], "-inf", "{v}");
+    assert_eq!(v["shut_in"], serde_json::json!(["b"]), "{v}");
+    assert!(v["waypoints"].is_null(), "{v}");
 }
 
 #[test]
@@ -199,6 +207,15 @@ fn path_fixed_names_the_cage_that_holds() {
     assert_eq!(v["squeeze_caged"], false, "{v}");
     assert!(v["escape_path"].is_null());
     assert_close(num(&v["stretch_critical_distance"]), 3.4f64.sqrt());
+    // The placement's critical distances, as a query gives them: δ*(x) is
+    // at least the separation, σ*(x) at most it.
+    let separation = num(&v["separation"]);
+    assert_close(separation, (1.1f64 * 1.1 + 2.5 * 2.5).sqrt());
+    assert!(num(&v["critical_distance"]) >= separation, "{v}");
+    let out = fixed_path(&file, "0.6,2.85", "0.6,3.25", &["--json"]);
+    let v: Value = serde_json::from_str(assert_ok(&out).trim()).expect("JSON");
+    assert_eq!(v["squeeze_caged"], true, "{v}");
+    assert_close(num(&v["stretch_critical_distance"]), 0.4);
     // A search that gives up is not bad input: exit 1, saying so.
     let out = fixed_path(&file, "-0.2,0.5", "0.2,0.5", &["--samples", "1"]);
     assert_eq!(out.status.code(), Some(1));

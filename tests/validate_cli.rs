@@ -289,6 +289,37 @@ fn an_unmet_expectation_exits_1() {
     }
 }
 
+/// `validate … | head`: a reader that closes the pipe before the summary
+/// cannot hide a failed expectation; every scenario still runs and writes
+/// its report.
+#[test]
+fn a_closed_output_keeps_the_verdict() {
+    use std::process::{Command, Stdio};
+    let dir = TempDir::new("validate-closed");
+    dir.write(
+        "beam.toml",
+        &format!("{BEAM}\n[expect]\nmin_confirmed = 100000\n"),
+    );
+    dir.write("other.toml", &format!("{BEAM}\n"));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_validate"))
+        .args(["beam.toml", "other.toml", "--quick", "--out", "out"])
+        .current_dir(dir.path(""))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run validate");
+    // Closed before anything is written.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("validate ends");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.is_empty(), "stderr: {err}");
+    assert!(report(&dir.path("out"), "beam")["failures"][0].is_string());
+    assert!(report(&dir.path("out"), "other")["failures"]
+        .as_array()
+        .is_some_and(|f| f.is_empty()));
+}
+
 #[test]
 fn bad_input_exits_2_naming_the_problem() {
     let dir = TempDir::new("validate-bad");
@@ -384,7 +415,8 @@ fn record_writes_rrd_and_mcap_beside_the_report() {
         files,
         [
             "../../recordings/beam/seed-1.rrd",
-            "../../recordings/beam/seed-1.mcap"
+            "../../recordings/beam/seed-1.mcap",
+            "../../recordings/beam/seed-1.svg"
         ],
         "{files:?}"
     );
@@ -394,6 +426,7 @@ fn record_writes_rrd_and_mcap_beside_the_report() {
     assert_eq!(v["options"]["record"], "default", "the selection used");
     let md = std::fs::read_to_string(dir.path("out/beam/report.md")).unwrap();
     assert!(md.contains("(../../recordings/beam/seed-1.rrd)") && md.contains("seed-1.mcap"));
+    assert!(md.contains("(../../recordings/beam/seed-1.svg)"), "{md}");
     // The frame strip beside them renders: the fingers (blue) and the
     // object's darkest outline, its last instant.
     let strip = std::fs::read_to_string(dir.path("recordings/beam/seed-1.svg")).unwrap();

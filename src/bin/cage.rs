@@ -19,7 +19,8 @@ use cagecheck::solve::{
     solve_planar_with_progress, solve_spatial_with_progress, PlanarSolution, Progress, Solution,
     SpatialSolution,
 };
-use cli::{count, load_object, pass_prefix, stage_started, Failure};
+use cagecheck::stretch::StretchPathError;
+use cli::{count, load_object, pass_prefix, stage_running, stage_started, Failure};
 
 #[derive(Parser)]
 #[command(
@@ -79,6 +80,8 @@ enum Command {
     /// for polyhedra, per line) as JSON Lines.
     Query {
         scenario: PathBuf,
+        /// The placements, one per line (`#` starts a comment); each answer
+        /// is a JSON object on its own line, in order.
         #[arg(long, value_name = "FILE")]
         placements: PathBuf,
     },
@@ -91,6 +94,7 @@ enum Command {
         /// Finger b, as X,Y (or X,Y,Z).
         #[arg(long, value_name = "X,Y[,Z]", allow_hyphen_values = true)]
         b: String,
+        /// Print the path (or why there is none) as one JSON object.
         #[arg(long)]
         json: bool,
         /// A stretching escape path instead: separation never below the
@@ -148,7 +152,7 @@ impl SolveProgress {
     fn new() -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
             let bar = ProgressBar::new_spinner();
-            if let Ok(style) = ProgressStyle::with_template("{spinner} {elapsed:>4} {msg}") {
+            if let Ok(style) = ProgressStyle::with_template("{spinner} {elapsed:>4} {wide_msg}") {
                 bar.set_style(style);
             }
             bar.enable_steady_tick(std::time::Duration::from_millis(120));
@@ -181,6 +185,14 @@ impl SolveProgress {
                     format!(" · {last}")
                 };
                 bar.set_message(format!("{}{done}", stage_started(pass, stage, work)));
+            }
+            Progress::Running { pass, stage, count } => {
+                let done = if last.is_empty() {
+                    String::new()
+                } else {
+                    format!(" · {last}")
+                };
+                bar.set_message(format!("{}{done}", stage_running(pass, stage, count)));
             }
             Progress::Finished {
                 pass,
@@ -424,7 +436,7 @@ fn stretch_summary<const D: usize, O, F: FreeSpace<D>>(
     out
 }
 
-/// Parses `count` numbers separated by commas and/or white space.
+/// Parses `count` finite numbers separated by commas and/or white space.
 fn numbers(text: &str, count: usize) -> Result<Vec<f64>, String> {
     let parts: Vec<&str> = text
         .split(|c: char| c == ',' || c.is_whitespace())
@@ -435,9 +447,10 @@ fn numbers(text: &str, count: usize) -> Result<Vec<f64>, String> {
     }
     parts
         .iter()
-        .map(|p| {
-            p.parse::<f64>()
-                .map_err(|_| format!("`{p}` is not a number"))
+        .map(|p| match p.parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(x),
+            Ok(_) => Err(format!("`{p}` is not a finite number")),
+            Err(_) => Err(format!("`{p}` is not a number")),
         })
         .collect()
 }
@@ -581,10 +594,23 @@ fn stretch_path<const D: usize, O, F: FreeSpace<D>>(
     out: &mut impl Write,
 ) -> Result<(), Failure> {
     let x = placement::<D>(a, b)?;
-    let p = s
-        .stretch
-        .escape_path(s.map.space(), &x)
-        .map_err(|e| Failure::input(format!("placement a=({a}) b=({b}): {e}")))?;
+    let p = match s.stretch.escape_path(s.map.space(), &x) {
+        Ok(p) => p,
+        Err(StretchPathError::ShutIn { fingers }) => {
+            // An answer, not bad input: stretch-caged at every separation.
+            let text = if as_json {
+                json::stretch_shut_in(&fingers).to_string()
+            } else {
+                format!(
+                    "{}; the placement is stretch-caged at every separation",
+                    StretchPathError::ShutIn { fingers }
+                )
+            };
+            writeln!(out, "{text}").map_err(Failure::stdout)?;
+            return Ok(());
+        }
+        Err(e) => return Err(Failure::input(format!("placement a=({a}) b=({b}): {e}"))),
+    };
     let header = format!(
         "stretching escape path: {} waypoints, least separation {:.6}",
         p.waypoints.len(),
@@ -742,7 +768,7 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
                             "{} vertices, {} triangles, {} reflex edges",
                             s.object.vertices().len(),
                             s.object.triangles().len(),
-                            st.reflex_edges
+                            s.object.reflex_edge_count()
                         );
                         let space = format!(
                             "{} facet planes, {} partition leaves, {} components",

@@ -24,7 +24,7 @@ use cagecheck::validation::report::{
     escape_rate_svg, markdown, placements_svg, trace_svg, views, View,
 };
 use cagecheck::validation::{self, merge, Settings, Validation};
-use cli::{load_object, stage_started, write_atomic, Failure};
+use cli::{load_object, stage_running, stage_started, write_atomic, Failure};
 
 #[derive(Parser)]
 #[command(
@@ -52,7 +52,8 @@ struct Args {
     /// few held and escaped trials per cage set) or `all`.
     #[arg(long, value_name = "WHICH", num_args = 0..=1, default_missing_value = "default", value_parser = ["default", "all", "off"])]
     record: Option<String>,
-    /// Where recordings go: DIR/<scenario>/<run>.rrd and .mcap.
+    /// Where recordings go: DIR/<scenario>/<run>.rrd and .mcap, and a
+    /// frame strip .svg.
     #[arg(long, value_name = "DIR", default_value = "recordings")]
     recordings: PathBuf,
     /// Stream the rerun recording to a running viewer (at URL, or the
@@ -151,6 +152,10 @@ fn run_scenario(
             files.push(base.with_extension("rrd"));
         }
         files.push(base.with_extension("mcap"));
+        if !traces.is_empty() {
+            // The frame strip of one recorded trial.
+            files.push(base.with_extension("svg"));
+        }
         let report_dir = out_dir.join(&name);
         v.recordings = files.iter().map(|f| relative(f, &report_dir)).collect();
         // The recording carries where it came from, and the report that
@@ -229,7 +234,9 @@ impl Progress {
 
     /// A spinner with `message` and the time it has run.
     fn spin(&self, message: &'static str) {
-        if let Ok(style) = ProgressStyle::with_template("{prefix:>20} {spinner} {msg} {elapsed}") {
+        if let Ok(style) =
+            ProgressStyle::with_template("{prefix:>20} {spinner} {elapsed:>4} {wide_msg}")
+        {
             self.bar.set_style(style);
         }
         self.bar.set_message(message);
@@ -244,6 +251,10 @@ impl Progress {
             P::Solve(SolveProgress::Started { pass, stage, work }) => {
                 self.bar
                     .set_message(format!("solving: {}", stage_started(pass, stage, work)));
+            }
+            P::Solve(SolveProgress::Running { pass, stage, count }) => {
+                self.bar
+                    .set_message(format!("solving: {}", stage_running(pass, stage, count)));
             }
             P::Solve(SolveProgress::Finished { .. }) => {}
             P::Planned { trials } | P::Recording { trials } => {
@@ -321,7 +332,12 @@ fn write_report(v: &Validation, dir: &Path, views: Option<&[View]>) -> Result<()
     write_atomic(&dir.join("report.json"), json.as_bytes())?;
     let mut links = vec![("escape rate against d/δ*", "escape-rate.svg".to_string())];
     for r in &v.recordings {
-        links.push(("recording", r.clone()));
+        let what = if r.ends_with(".svg") {
+            "frame strip of a recorded trial"
+        } else {
+            "recording"
+        };
+        links.push((what, r.clone()));
     }
     write_atomic(&dir.join("escape-rate.svg"), escape_rate_svg(v).as_bytes())?;
     if let Some(o) = views {
@@ -457,7 +473,7 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
             .map_err(|e| Failure::output(format!("cannot encode the report: {e}")))?;
         write_atomic(&file, json.as_bytes())?;
         write_atomic(&dir.join("report.md"), markdown(&merged, &[]).as_bytes())?;
-        writeln!(out, "{}", screen(&merged, &dir)).map_err(Failure::stdout)?;
+        say(&mut out, &mut false, &screen(&merged, &dir))?;
         return Ok(verdict(merged.failures.is_empty()));
     }
     let shard = args
@@ -476,13 +492,33 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
         dir: args.recordings.clone(),
         connect: args.connect.clone(),
     };
-    let mut passed = true;
+    let (mut passed, mut closed) = (true, false);
     for f in &files {
         let v = run_scenario(f, &args.out, shard, args.quick, &rec)?;
-        writeln!(out, "{}", screen(&v, &args.out.join(&v.scenario))).map_err(Failure::stdout)?;
+        say(
+            &mut out,
+            &mut closed,
+            &screen(&v, &args.out.join(&v.scenario)),
+        )?;
         passed &= v.failures.is_empty();
     }
     Ok(verdict(passed))
+}
+
+/// Writes `text` to standard output unless its reader has closed it
+/// (`closed` then says so, and the run goes on: its reports are files and
+/// its verdict the exit code).
+fn say(out: &mut impl Write, closed: &mut bool, text: &str) -> Result<(), Failure> {
+    if *closed {
+        return Ok(());
+    }
+    match writeln!(out, "{text}").map_err(Failure::stdout) {
+        Err(Failure::ClosedOutput) => {
+            *closed = true;
+            Ok(())
+        }
+        other => other,
+    }
 }
 
 /// Exit code 0 when every expectation held, 1 when one did not.

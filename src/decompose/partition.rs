@@ -16,6 +16,7 @@ use crate::decompose::polytope::{
 };
 use crate::free_space::BoxIndex;
 use crate::geometry::{cross, distance, dot, normalized, sub, Aabb};
+use crate::tally::Tally;
 use crate::union_find::DisjointSets;
 
 /// Whether a point is inside the solid; shared by the partition's threads.
@@ -58,8 +59,14 @@ pub struct Merged {
 /// covering the box but for slivers whose faces do not close up and that
 /// `solid` finds on both sides (`classify`): within rounding of the
 /// surface, neither free nor solid. Points within `eps` of a plane count as
-/// on it.
-pub fn autopartition(facets: Vec<Vec<P3>>, solid: &Solid, bounds: &Aabb<3>, eps: f64) -> Partition {
+/// on it. Each leaf found (and each sliver left out) adds one to `tally`.
+pub fn autopartition(
+    facets: Vec<Vec<P3>>,
+    solid: &Solid,
+    bounds: &Aabb<3>,
+    eps: f64,
+    tally: &Tally,
+) -> Partition {
     let (mut planes, plane_of) = polygon_planes(&facets, eps);
     let facet_planes = planes.len();
     let (root, box_planes) = Polytope::cuboid(bounds, facet_planes);
@@ -69,7 +76,7 @@ pub fn autopartition(facets: Vec<Vec<P3>>, solid: &Solid, bounds: &Aabb<3>, eps:
         .zip(plane_of)
         .map(|(points, plane)| Piece { plane, points })
         .collect();
-    let leaves = region(solid, &planes, root, pieces, eps, 0);
+    let leaves = region((solid, tally), &planes, root, pieces, eps, 0);
     Partition {
         planes,
         facet_planes,
@@ -86,7 +93,7 @@ pub fn convex_decomposition(
     bounds: &Aabb<3>,
     eps: f64,
 ) -> (Vec<Polytope>, Vec<Plane>) {
-    let p = autopartition(facets, solid, bounds, eps);
+    let p = autopartition(facets, solid, bounds, eps, &Tally::default());
     let inside: Vec<Polytope> = p.leaves.into_iter().filter(|l| !l.1).map(|l| l.0).collect();
     let merged = merge_leaves(inside, &p.planes, eps);
     (merged.shapes.into_iter().flatten().collect(), p.planes)
@@ -253,7 +260,7 @@ fn is_closed(poly: &Polytope, vertices: usize, eps: f64) -> bool {
 /// thread takes the rest by a stack: the leaves come in the same order
 /// either way.
 fn region(
-    solid: &Solid,
+    (solid, tally): (&Solid, &Tally),
     planes: &[Plane],
     poly: Polytope,
     pieces: Vec<Piece>,
@@ -265,7 +272,10 @@ fn region(
         let mut stack = vec![(poly, pieces)];
         while let Some((poly, pieces)) = stack.pop() {
             match split(solid, planes, poly, pieces, eps) {
-                Split::Leaf(leaf) => leaves.extend(leaf),
+                Split::Leaf(leaf) => {
+                    tally.add(1);
+                    leaves.extend(leaf)
+                }
                 Split::One(only) => stack.push(only),
                 Split::Two { front, back } => {
                     stack.push(front);
@@ -276,12 +286,15 @@ fn region(
         return leaves;
     }
     match split(solid, planes, poly, pieces, eps) {
-        Split::Leaf(leaf) => leaf.into_iter().collect(),
-        Split::One((poly, pieces)) => region(solid, planes, poly, pieces, eps, depth + 1),
+        Split::Leaf(leaf) => {
+            tally.add(1);
+            leaf.into_iter().collect()
+        }
+        Split::One((poly, pieces)) => region((solid, tally), planes, poly, pieces, eps, depth + 1),
         Split::Two { front, back } => {
             let (mut leaves, more) = rayon::join(
-                || region(solid, planes, back.0, back.1, eps, depth + 1),
-                || region(solid, planes, front.0, front.1, eps, depth + 1),
+                || region((solid, tally), planes, back.0, back.1, eps, depth + 1),
+                || region((solid, tally), planes, front.0, front.1, eps, depth + 1),
             );
             leaves.extend(more);
             leaves
@@ -639,7 +652,11 @@ mod tests {
             min: [-1.0; 3],
             max: [8.0; 3],
         };
-        let two = autopartition(facets.clone(), &solid, &bounds, eps);
+        let tally = Tally::default();
+        tally.start(crate::tally::Unit::Leaves, None);
+        let two = autopartition(facets.clone(), &solid, &bounds, eps, &tally);
+        // Boxes leave no slivers: one count a leaf.
+        assert_eq!(tally.read().map(|c| c.done), Some(two.leaves.len()));
         // One thread: the same region from a depth past the limit.
         let (root, _) = Polytope::cuboid(&bounds, two.facet_planes);
         let (_, plane_of) = polygon_planes(&facets, eps);
@@ -649,7 +666,14 @@ mod tests {
             .map(|(points, plane)| Piece { plane, points })
             .collect();
         assert!(pieces.len() >= 10 * PARALLEL_PIECES);
-        let one = region(&solid, &two.planes, root, pieces, eps, PARALLEL_DEPTH);
+        let one = region(
+            (&solid, &Tally::default()),
+            &two.planes,
+            root,
+            pieces,
+            eps,
+            PARALLEL_DEPTH,
+        );
         // Each leaf as numbers: free, then each face's plane, side, number
         // of points and coordinates' bits.
         let bits = |leaves: &[(Polytope, bool)]| -> Vec<Vec<u64>> {

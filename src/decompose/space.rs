@@ -19,6 +19,7 @@ use crate::decompose::polytope::{
 use crate::free_space::{BoxIndex, CellTable, Cells, FreeSpace, Portal, ZOrder};
 use crate::geometry::{cross, distance, dot, normalized, sub, Aabb, Closest, Point};
 use crate::object::space::{GrownPolyhedron, PolyhedralObject};
+use crate::tally::{Tally, Unit};
 use crate::union_find::DisjointSets;
 
 /// Why the space could not be decomposed.
@@ -40,7 +41,9 @@ pub struct SpatialStats {
     pub planes: usize,
     /// Free leaves of the partition, before merging.
     pub leaves: usize,
-    /// Reflex (concave) edges of the object, N.
+    /// Reflex (concave) edges of the obstacle's mesh, N, as
+    /// `reflex_edge_count` counts them: of a union of overlapping parts
+    /// (a simplification's boxes) the curves where parts meet are not.
     pub reflex_edges: usize,
     /// Free-space components (1 + number of sealed cavities).
     pub components: usize,
@@ -91,12 +94,30 @@ impl SpatialFreeSpace {
         bounds: Aabb<3>,
         fits: &dyn Fn(usize, usize) -> bool,
     ) -> Result<Self, SpatialDecomposeError> {
+        Self::within_counted(obstacle, bounds, fits, &Tally::default())
+    }
+
+    /// [`Self::within`], counting the partition's leaves in `tally` as
+    /// they are found.
+    pub fn within_counted(
+        obstacle: &GrownPolyhedron,
+        bounds: Aabb<3>,
+        fits: &dyn Fn(usize, usize) -> bool,
+        tally: &Tally,
+    ) -> Result<Self, SpatialDecomposeError> {
         let ob = obstacle.bounds();
         if !(0..3).all(|i| bounds.min[i] < ob.min[i] && bounds.max[i] > ob.max[i]) {
             return Err(SpatialDecomposeError::BoxTooSmall { bounds });
         }
         let eps = 1e-10 * bounds.longest_side();
-        let partition = autopartition(obstacle.facets(), &|p| obstacle.contains(p), &bounds, eps);
+        tally.start(Unit::Leaves, None);
+        let partition = autopartition(
+            obstacle.facets(),
+            &|p| obstacle.contains(p),
+            &bounds,
+            eps,
+            tally,
+        );
         let planes = partition.planes;
         let (free, solid): (Vec<_>, Vec<_>) = partition.leaves.into_iter().partition(|l| l.1);
         let free: Vec<Polytope> = free.into_iter().map(|l| l.0).collect();

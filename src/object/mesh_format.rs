@@ -34,6 +34,12 @@ pub enum FormatError {
     BadFaceEntry { line: usize, token: String },
     #[error("line {line}: OBJ vertex indices start at 1; 0 is not an index")]
     ZeroIndex { line: usize },
+    #[error("line {line}: vertex index {index} is past the last vertex (the file has {vertices})")]
+    IndexPastEnd {
+        line: usize,
+        index: usize,
+        vertices: usize,
+    },
     #[error(
         "line {line}: relative index {index} points before the first vertex ({defined} vertices defined so far)"
     )]
@@ -177,6 +183,8 @@ const OBJ_FREE_FORM: &[&str] = &[
 /// negative ones must point at a vertex already defined.
 pub fn parse_obj(text: &str) -> Result<RawMesh, FormatError> {
     let mut mesh = RawMesh::default();
+    // Each face's line, for an index past the file's last vertex.
+    let mut face_lines = Vec::new();
     for (line, content) in content_lines(text) {
         let mut tokens = content.split_whitespace();
         let Some(keyword) = tokens.next() else {
@@ -190,6 +198,7 @@ pub fn parse_obj(text: &str) -> Result<RawMesh, FormatError> {
                     .map(|t| obj_index(line, t, defined))
                     .collect::<Result<Vec<usize>, _>>()?;
                 mesh.faces.push(face);
+                face_lines.push(line);
             }
             k if OBJ_IGNORED.contains(&k) => {}
             k if OBJ_FREE_FORM.contains(&k) => {
@@ -204,6 +213,16 @@ pub fn parse_obj(text: &str) -> Result<RawMesh, FormatError> {
                     keyword: k.to_string(),
                 })
             }
+        }
+    }
+    let vertices = mesh.vertices.len();
+    for (face, &line) in mesh.faces.iter().zip(&face_lines) {
+        if let Some(&i) = face.iter().find(|&&i| i >= vertices) {
+            return Err(FormatError::IndexPastEnd {
+                line,
+                index: i + 1,
+                vertices,
+            });
         }
     }
     Ok(mesh)

@@ -26,6 +26,12 @@ pub enum PolygonError {
         vertex: usize,
         point: [f64; 2],
     },
+    #[error("ring {ring} vertex {vertex} {point:?} lies beyond ±1e100, too far out for the geometry's products")]
+    OutOfRange {
+        ring: usize,
+        vertex: usize,
+        point: [f64; 2],
+    },
     #[error("ring {ring} has {distinct} distinct vertices; a ring needs at least 3")]
     TooFewVertices { ring: usize, distinct: usize },
     #[error("ring {ring} has zero area: all its vertices are collinear")]
@@ -73,6 +79,10 @@ pub struct PolygonalObject {
     rings: Vec<Vec<Point<2>>>,
 }
 
+/// The largest coordinate accepted: its square, and the products of the
+/// orientation tests, stay far inside the range of `f64`.
+pub const MAX_COORDINATE: f64 = 1e100;
+
 /// One input ring after cleaning, with each kept vertex's input index.
 struct Cleaned {
     points: Vec<Point<2>>,
@@ -83,6 +93,13 @@ fn clean_ring(ring_index: usize, ring: &[Point<2>]) -> Result<Cleaned, PolygonEr
     for (v, &p) in ring.iter().enumerate() {
         if !crate::geometry::is_finite(p) {
             return Err(PolygonError::NonFinite {
+                ring: ring_index,
+                vertex: v,
+                point: p,
+            });
+        }
+        if p.iter().any(|c| c.abs() > MAX_COORDINATE) {
+            return Err(PolygonError::OutOfRange {
                 ring: ring_index,
                 vertex: v,
                 point: p,

@@ -26,6 +26,7 @@ use rayon::prelude::*;
 
 use super::crossings::Crossings;
 use super::mesh_format::RawMesh;
+use super::plane::MAX_COORDINATE;
 pub use super::repair::Repairs;
 use super::Fit;
 use crate::decompose::partition::convex_decomposition;
@@ -64,6 +65,10 @@ pub enum MeshError {
     NoFaces,
     #[error("vertex {vertex} has a non-finite coordinate {point:?}")]
     NonFinite { vertex: usize, point: [f64; 3] },
+    #[error(
+        "vertex {vertex} {point:?} lies beyond ±1e100, too far out for the geometry's products"
+    )]
+    OutOfRange { vertex: usize, point: [f64; 3] },
     #[error("face {face} refers to vertex {index}, but the mesh has only {vertices} vertices (indices count from 0)")]
     IndexOutOfRange {
         face: usize,
@@ -199,6 +204,10 @@ impl PolyhedralObject {
         }
         if let Some((vertex, &point)) = points.iter().enumerate().find(|(_, p)| !is_finite(**p)) {
             return Err(MeshError::NonFinite { vertex, point });
+        }
+        let far = |p: &[f64; 3]| p.iter().any(|c| c.abs() > MAX_COORDINATE);
+        if let Some((vertex, &point)) = points.iter().enumerate().find(|(_, p)| far(p)) {
+            return Err(MeshError::OutOfRange { vertex, point });
         }
         check_face_indices(faces, points)?;
         check_coincident(points, faces)?;

@@ -10,7 +10,7 @@ use crate::graph::Graph;
 use crate::object::repair::Repairs;
 use crate::object::simplify::{Approximation, Simplification};
 use crate::solve::{Bracket, MemoryEstimate, PlanarSolution, Solution, SpatialSolution, Timings};
-use crate::stretch::{StretchAnswer, StretchPath, StretchingSet};
+use crate::stretch::{StretchAnswer, StretchPath, StretchPathError, StretchingSet};
 
 /// A distance as JSON: a number, or `"inf"`.
 pub fn distance(d: f64) -> Value {
@@ -443,7 +443,7 @@ fn spatial_frame(s: &SpatialSolution, listing: &Listing, size: f64) -> Value {
             "object_vertices": s.object.vertices().len(),
             "object_triangles": s.object.triangles().len(),
             "facet_planes": stats.planes,
-            "reflex_edges": stats.reflex_edges,
+            "reflex_edges": s.object.reflex_edge_count(),
             "partition_leaves": stats.leaves,
             "components": stats.components,
             "repairs": repairs(s.object.repairs()),
@@ -553,16 +553,32 @@ pub fn fixed_path<const D: usize>(p: &FixedPath<D>) -> Value {
 }
 
 /// A placement caged at its fixed separation (a squeezing or a stretching
-/// cage): no escape path, and which cage it is.
+/// cage): no escape path, which cage it is, and the placement's critical
+/// distances as a query gives them.
 pub fn fixed_caged(squeeze: &Answer, stretch: &StretchAnswer) -> Value {
     json!({
         "fixed_caged": true,
         "squeeze_caged": squeeze.caged,
         "stretch_caged": stretch.caged,
         "separation": squeeze.separation,
-        "critical_distance": distance(squeeze.node_critical_distance),
-        "stretch_critical_distance": stretch_distance(stretch.node_critical_distance),
+        "critical_distance": distance(squeeze.critical_distance),
+        "stretch_critical_distance": stretch_distance(stretch.critical_distance),
         "escape_path": null,
+    })
+}
+
+/// A placement with no stretching escape, its `fingers` shut in bounded
+/// free regions ([`StretchPathError::ShutIn`]): σ* of −∞, `waypoints` null,
+/// the fingers shut in and the reason in words.
+pub fn stretch_shut_in(fingers: &[Finger]) -> Value {
+    let reason = StretchPathError::ShutIn {
+        fingers: fingers.to_vec(),
+    };
+    json!({
+        "stretch_critical_distance": stretch_distance(f64::NEG_INFINITY),
+        "waypoints": Value::Null,
+        "shut_in": fingers.iter().map(|f| f.to_string()).collect::<Vec<_>>(),
+        "reason": reason.to_string(),
     })
 }
 

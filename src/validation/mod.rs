@@ -73,7 +73,7 @@ impl Settings {
 pub enum Progress {
     /// Solving the object for the simulated radius.
     Solving,
-    /// A stage of that solve starting or finishing.
+    /// A stage of that solve starting, running or finishing.
     Solve(crate::solve::Progress),
     /// The plan is made: this many trials will run.
     Planned { trials: usize },

@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use cagecheck::object::Object;
 use cagecheck::scenario::Scenario;
 use cagecheck::solve::{Pass, Stage};
+use cagecheck::tally::Count;
 
 /// Why a command stopped.
 #[derive(Debug)]
@@ -140,4 +141,31 @@ pub fn stage_started(pass: Pass, stage: Stage, work: Option<usize>) -> String {
         _ => String::new(),
     };
     format!("{}{}{work}", pass_prefix(pass), stage.name())
+}
+
+/// A running stage's count, in words: its pass, its name, the count (of how
+/// many, when known) and its rate (`stretching: 1.20M of 3.31M faces (36%),
+/// 902.1k faces/s`).
+pub fn stage_running(pass: Pass, stage: Stage, c: Count) -> String {
+    let unit = c.unit.name();
+    let of = match c.of {
+        Some(of) if of > 0 => format!(
+            " of {} {unit} ({:.0}%)",
+            count(of as f64),
+            (100.0 * c.done as f64 / of as f64).floor()
+        ),
+        _ => format!(" {unit}"),
+    };
+    let secs = c.elapsed.as_secs_f64();
+    let rate = if secs > 0.0 {
+        format!(", {} {unit}/s", count(c.done as f64 / secs))
+    } else {
+        String::new()
+    };
+    format!(
+        "{}{}: {}{of}{rate}",
+        pass_prefix(pass),
+        stage.name(),
+        count(c.done as f64)
+    )
 }
