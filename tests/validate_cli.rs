@@ -268,6 +268,47 @@ fn runs_are_deterministic_and_shards_merge_to_the_whole() {
     ] {
         assert_eq!(m[key], a[key], "{key}");
     }
+    // A partial run cannot pass for the whole: a shard given twice, a shard
+    // missing, or a whole run among shards is refused, naming the report.
+    for (reports, says) in [
+        (
+            ["s1", "s2", "s1"],
+            "s1/beam/report.json: shard 1/3 again (report #1 is also that shard)",
+        ),
+        (["s1", "s3", "s3"], "s3/beam/report.json: shard 3/3 again"),
+        (
+            ["s2", "s1", "a"],
+            "a/beam/report.json: a whole run, not a shard",
+        ),
+    ] {
+        let mut args = vec!["merge".to_string()];
+        args.extend(reports.iter().map(|s| format!("{s}/beam/report.json")));
+        args.extend(["--out".into(), "bad/report.json".into()]);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = validate(&args, &cwd);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{reports:?}: {err}");
+        assert!(err.contains(says), "{reports:?}: {err}");
+    }
+    let o = validate(
+        &["merge", "s2/beam/report.json", "--out", "bad/report.json"],
+        &cwd,
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("missing shards (of 3): 1, 3"), "{err}");
+    // A hand-edited shard count is named, not allocated.
+    let mut huge = report(&dir.path("s1"), "beam");
+    huge["shard"]["count"] = Value::from(1_000_000_000_000u64);
+    dir.write("huge.json", &huge.to_string());
+    let o = validate(&["merge", "huge.json", "--out", "bad/report.json"], &cwd);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("(of 1000000000000): 2, 3, 4,") && err.contains("(999999999999 in all)"),
+        "{err}"
+    );
+    assert!(!dir.path("bad").exists(), "nothing written on a refusal");
 }
 
 #[test]

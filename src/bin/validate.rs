@@ -71,7 +71,7 @@ struct RecordTo {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Pool shard reports of one scenario into one report.
+    /// Pool the shard reports of one run (each shard K/N once) into one report.
     Merge {
         reports: Vec<PathBuf>,
         #[arg(long, value_name = "FILE")]
@@ -467,7 +467,10 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
-        let merged = merge(parts).map_err(|e| Failure::input(e.to_string()))?;
+        let merged = merge(parts).map_err(|e| match e.index().and_then(|i| reports.get(i)) {
+            Some(p) => Failure::input(format!("merge: {}: {e}", p.display())),
+            None => Failure::input(format!("merge: {e}")),
+        })?;
         let dir = file.parent().map(Path::to_path_buf).unwrap_or_default();
         let json = serde_json::to_string_pretty(&merged)
             .map_err(|e| Failure::output(format!("cannot encode the report: {e}")))?;

@@ -531,37 +531,130 @@ pub fn record_traces<const D: usize, O: Sync, F: FreeSpace<D>, E: Engine<D>>(
         .collect()
 }
 
-/// Why shard reports cannot be merged.
+/// Why shard reports cannot be merged. `index` is the offending report's
+/// place in the list given to [`merge`], from 0.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum MergeError {
     #[error("no reports to merge")]
     Empty,
-    #[error("report {index} is of scenario {found:?}, not {expected:?}")]
+    #[error("of scenario {found:?}, not {expected:?} as the first report")]
     Scenario {
         index: usize,
         expected: String,
         found: String,
     },
-    #[error("report {index} was run with different physics or trial options")]
+    #[error("run with other physics or trial options than the first report")]
     Options { index: usize },
+    #[error("a whole run, not a shard (`validate --shard K/N`)")]
+    NotShard { index: usize },
+    #[error("shard {}/{}, not a share of N = {count} as the first report", shard.index, shard.count)]
+    ShardCount {
+        index: usize,
+        shard: Shard,
+        count: usize,
+    },
+    #[error("shard {}/{} again (report #{} is also that shard)", shard.index, shard.count, first + 1)]
+    Repeated {
+        index: usize,
+        shard: Shard,
+        first: usize,
+    },
+    /// `missing` lists the first 20 shards missing, of `absent` in all.
+    #[error("missing shards (of {count}): {}", list(missing, *absent))]
+    Missing {
+        missing: Vec<usize>,
+        absent: usize,
+        count: usize,
+    },
 }
 
-/// Merges shard reports of one scenario: records are pooled (each trial
-/// once) and the summary recomputed.
+impl MergeError {
+    /// The report the error is about, if it is about one.
+    pub fn index(&self) -> Option<usize> {
+        match *self {
+            MergeError::Scenario { index, .. }
+            | MergeError::Options { index }
+            | MergeError::NotShard { index }
+            | MergeError::ShardCount { index, .. }
+            | MergeError::Repeated { index, .. } => Some(index),
+            MergeError::Empty | MergeError::Missing { .. } => None,
+        }
+    }
+}
+
+/// Shard numbers as text: "2, 3", or "2, 3, … (40 in all)".
+fn list(missing: &[usize], absent: usize) -> String {
+    let mut text = missing
+        .iter()
+        .map(|k| k.to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
+    if absent > missing.len() {
+        text += &format!(", … ({absent} in all)");
+    }
+    text
+}
+
+/// Merges the shard reports of one run: every shard `K/N` of one `N`
+/// exactly once, of one scenario, physics and trial options; else a
+/// [`MergeError`] naming the report (a shard missing or given twice would
+/// make a partial run look whole). Records are pooled (each trial once) and
+/// the summary and failures recomputed.
 pub fn merge(parts: Vec<Validation>) -> Result<Validation, MergeError> {
-    let mut it = parts.into_iter();
-    let mut out = it.next().ok_or(MergeError::Empty)?;
-    for (k, p) in it.enumerate() {
-        if p.scenario != out.scenario {
+    let first = parts.first().ok_or(MergeError::Empty)?;
+    let count = match first.shard {
+        Some(s) if s.index >= 1 && s.index <= s.count => s.count,
+        _ => return Err(MergeError::NotShard { index: 0 }),
+    };
+    // Shard number → the report holding it.
+    let mut seen = std::collections::BTreeMap::new();
+    for (index, p) in parts.iter().enumerate() {
+        if p.scenario != first.scenario {
             return Err(MergeError::Scenario {
-                index: k + 1,
-                expected: out.scenario.clone(),
-                found: p.scenario,
+                index,
+                expected: first.scenario.clone(),
+                found: p.scenario.clone(),
             });
         }
-        if p.physics != out.physics || p.options != out.options {
-            return Err(MergeError::Options { index: k + 1 });
+        if p.physics != first.physics || p.options != first.options {
+            return Err(MergeError::Options { index });
         }
+        let shard = match p.shard {
+            Some(s) if s.index >= 1 && s.index <= s.count => s,
+            _ => return Err(MergeError::NotShard { index }),
+        };
+        if shard.count != count {
+            return Err(MergeError::ShardCount {
+                index,
+                shard,
+                count,
+            });
+        }
+        if let Some(&first) = seen.get(&shard.index) {
+            return Err(MergeError::Repeated {
+                index,
+                shard,
+                first,
+            });
+        }
+        seen.insert(shard.index, index);
+    }
+    if seen.len() < count {
+        let missing = (1..=count)
+            .filter(|k| !seen.contains_key(k))
+            .take(20)
+            .collect();
+        return Err(MergeError::Missing {
+            missing,
+            absent: count - seen.len(),
+            count,
+        });
+    }
+    let mut it = parts.into_iter();
+    let Some(mut out) = it.next() else {
+        return Err(MergeError::Empty);
+    };
+    for p in it {
         out.records.extend(p.records);
         out.replays.extend(p.replays);
         out.timings.trials_s += p.timings.trials_s;
