@@ -118,6 +118,17 @@ fn non_finite_coordinates() {
         &polygon("[[0, 0], [1e308, 0], [1e308, 1e308], [0, 1e308]]"),
         &["[object].polygon", "ring 0 vertex 1", "beyond ±1e100"],
     );
+    // Within ±1e100, but outside the range the triangulation takes.
+    assert_scenario_rejected(
+        "large",
+        &polygon("[[0, 0], [1e90, 0], [1e90, 1e90], [0, 1e90]]"),
+        &["beyond ±3.2138760885179806e60", "triangulation's range"],
+    );
+    assert_scenario_rejected(
+        "tiny",
+        &polygon("[[0, 0], [1e-60, 0], [1e-60, 1e-60], [0, 1e-60]]"),
+        &["below 1.793662034335766e-43", "triangulation's range"],
+    );
 }
 
 #[test]

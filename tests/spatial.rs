@@ -71,6 +71,55 @@ fn cup_closed_form() {
     }
 }
 
+/// The cup's closed form holds at every accepted size, from just above
+/// the least (`SIZE_RANGE`) to just below the greatest, and sizes outside
+/// are refused rather than answered: below about 1e-7 across the answer
+/// would gain false shallow sets.
+#[test]
+fn the_cup_scales_across_the_accepted_sizes() {
+    use cagecheck::object::space::{MeshError, SIZE_RANGE};
+    let (l, c, b, h) = (2.0, 1.0, 0.5, 3.0);
+    let unit = cup(l, c, b, h);
+    let size = 2.0 * l;
+    let expected = ((l - c).powi(2) + b * b).sqrt();
+    let scaled = |k: f64| map_mesh(&unit, |p| p.map(|x| x * k));
+    for k in [
+        1.01 * SIZE_RANGE.0 / size,
+        1e-3,
+        1e3,
+        1e12,
+        0.99 * SIZE_RANGE.1 / size,
+    ] {
+        let s = solve3(&scaled(k));
+        let sets = s.map.cage_sets();
+        assert_eq!(sets.len(), 1, "scale {k:e}: {:?}", critical_distances(&s));
+        assert!(
+            close(sets[0].critical_distance / k, expected),
+            "scale {k:e}: {} vs {}",
+            sets[0].critical_distance / k,
+            expected
+        );
+        assert!(close(sets[0].tightest.separation() / k, b), "scale {k:e}");
+        assert!(s.stretch.stretching_sets().is_empty(), "scale {k:e}");
+    }
+    for k in [
+        0.99 * SIZE_RANGE.0 / size,
+        1e-12,
+        1.01 * SIZE_RANGE.1 / size,
+    ] {
+        let m = scaled(k);
+        for got in [
+            PolyhedralObject::new(&m).map(|_| ()),
+            PolyhedralObject::repaired(&m).map(|_| ()),
+        ] {
+            assert!(
+                matches!(got, Err(MeshError::Size { size }) if (size / (k * 4.0) - 1.0).abs() < 1e-12),
+                "scale {k:e}: {got:?}"
+            );
+        }
+    }
+}
+
 #[test]
 fn convex_solids_cage_nothing_and_cavities_shut_in() {
     let cube = grid_solid(&[0.0, 1.0], &[0.0, 1.0], &[0.0, 1.0], |_, _, _| true);

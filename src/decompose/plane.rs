@@ -23,7 +23,7 @@ use crate::object::plane::PolygonalObject;
 pub enum DecomposeError {
     #[error("the box {bounds:?} does not strictly contain the object")]
     BoxTooSmall { bounds: Aabb<2> },
-    #[error("coordinates out of the triangulation's range: {0}")]
+    #[error("{0}: out of the triangulation's range (give the polygon in another unit)")]
     Range(String),
 }
 
@@ -161,7 +161,19 @@ fn triangulate(object: &PolygonalObject, bounds: &Aabb<2>) -> Result<Cdt, Decomp
         Point2::new(lo[0], hi[1]),
     ]);
     edges.extend((0..4).map(|i| [base + i, base + (i + 1) % 4]));
-    Cdt::bulk_load_cdt(vertices, edges).map_err(|e| DecomposeError::Range(format!("{e:?}")))
+    Cdt::bulk_load_cdt(vertices, edges).map_err(|e| {
+        DecomposeError::Range(match e {
+            spade::InsertionError::TooSmall => format!(
+                "a coordinate of the object or its box is nonzero but below {:e} in magnitude",
+                spade::MIN_ALLOWED_VALUE
+            ),
+            spade::InsertionError::TooLarge => format!(
+                "a coordinate of the object or its box lies beyond ±{:e}",
+                spade::MAX_ALLOWED_VALUE
+            ),
+            spade::InsertionError::NAN => "a coordinate is not a number".to_string(),
+        })
+    })
 }
 
 /// The object's interior as convex polygons (counter-clockwise): its

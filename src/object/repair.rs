@@ -194,7 +194,9 @@ fn repairable(e: &MeshError) -> bool {
         MeshError::NoVertices
             | MeshError::NoFaces
             | MeshError::NonFinite { .. }
+            | MeshError::OutOfRange { .. }
             | MeshError::IndexOutOfRange { .. }
+            | MeshError::Size { .. }
             | MeshError::BadRadius(_)
     )
 }

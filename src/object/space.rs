@@ -52,6 +52,14 @@ pub const FLAT_ANGLE_TOLERANCE: f64 = 1e-9;
 /// bounding-box side (falling back to any valid ear when none does).
 const EAR_CLEARANCE: f64 = 1e-9;
 
+/// The sizes of object (the longest side of its bounding box) the 3-D
+/// solver takes. Its tolerances are fractions of the size, but below about
+/// 1e-7 across rounding of about 1e-16 in absolute terms outgrows the tie
+/// tolerance (1e-9 of the size) and shallow false sets appear, and above
+/// about 1e70 the decomposition breaks down; the range keeps a factor of
+/// 100 and 1e30 from those limits.
+pub const SIZE_RANGE: (f64, f64) = (1e-5, 1e40);
+
 /// How many boundary edges [`MeshError::NotClosed`] lists.
 pub const LISTED_BOUNDARY_EDGES: usize = 10;
 
@@ -69,6 +77,11 @@ pub enum MeshError {
         "vertex {vertex} {point:?} lies beyond ±1e100, too far out for the geometry's products"
     )]
     OutOfRange { vertex: usize, point: [f64; 3] },
+    #[error(
+        "the object is {size:e} across (the longest side of its bounding box), outside the {:e} to {:e} the 3-D solver is checked over: give the mesh in another unit",
+        SIZE_RANGE.0, SIZE_RANGE.1
+    )]
+    Size { size: f64 },
     #[error("face {face} refers to vertex {index}, but the mesh has only {vertices} vertices (indices count from 0)")]
     IndexOutOfRange {
         face: usize,
@@ -210,6 +223,11 @@ impl PolyhedralObject {
             return Err(MeshError::OutOfRange { vertex, point });
         }
         check_face_indices(faces, points)?;
+        let size = Aabb::of_points(faces.iter().flatten().map(|&v| points[v]))
+            .map_or(0.0, |b| b.longest_side());
+        if !(SIZE_RANGE.0..=SIZE_RANGE.1).contains(&size) {
+            return Err(MeshError::Size { size });
+        }
         check_coincident(points, faces)?;
 
         let mut triangles: Vec<[usize; 3]> = Vec::with_capacity(faces.len());
