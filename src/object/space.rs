@@ -54,10 +54,11 @@ const EAR_CLEARANCE: f64 = 1e-9;
 
 /// The sizes of object (the longest side of its bounding box) the 3-D
 /// solver takes. Its tolerances are fractions of the size, but below about
-/// 1e-7 across rounding of about 1e-16 in absolute terms outgrows the tie
-/// tolerance (1e-9 of the size) and shallow false sets appear, and above
-/// about 1e70 the decomposition breaks down; the range keeps a factor of
-/// 100 and 1e30 from those limits.
+/// 1e-7 across a mesh whose coordinates carry rounding (one scaled by
+/// other than a power of two, say) comes out with cells about 1e-16 off in
+/// absolute terms, beyond the tie tolerance (1e-9 of the size), and false
+/// shallow sets appear; above about 1e70 the decomposition breaks down.
+/// The range keeps a factor of 100 and 1e30 from those limits.
 pub const SIZE_RANGE: (f64, f64) = (1e-5, 1e40);
 
 /// How many boundary edges [`MeshError::NotClosed`] lists.
