@@ -72,9 +72,11 @@ fn cup_closed_form() {
 }
 
 /// The cup's closed form holds at every accepted size, from just above
-/// the least (`SIZE_RANGE`) to just below the greatest, and sizes outside
-/// are refused rather than answered: below about 1e-7 across the answer
-/// would gain false shallow sets.
+/// the least (`SIZE_RANGE`) to just below the greatest, with coordinates
+/// rounded by the scaling (a power of ten, not of two), and sizes outside
+/// are refused rather than answered. At 1e-8 the splitting planes' sections
+/// once carried an absolute term, which rounded their points to about 1e-16
+/// whatever the object's size, and the cup gained false shallow sets.
 #[test]
 fn the_cup_scales_across_the_accepted_sizes() {
     use cagecheck::object::space::{MeshError, SIZE_RANGE};
@@ -85,6 +87,9 @@ fn the_cup_scales_across_the_accepted_sizes() {
     let scaled = |k: f64| map_mesh(&unit, |p| p.map(|x| x * k));
     for k in [
         1.01 * SIZE_RANGE.0 / size,
+        1e-20,
+        1.3e-8,
+        1e-8,
         1e-3,
         1e3,
         1e12,
@@ -104,7 +109,7 @@ fn the_cup_scales_across_the_accepted_sizes() {
     }
     for k in [
         0.99 * SIZE_RANGE.0 / size,
-        1e-12,
+        1e-40,
         1.01 * SIZE_RANGE.1 / size,
     ] {
         let m = scaled(k);

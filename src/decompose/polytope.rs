@@ -322,7 +322,13 @@ impl Polytope {
             [c[0] / l, c[1] / l, c[2] / l]
         };
         let v = cross(n, u);
-        let r = 4.0 * b.longest_side() + 1.0;
+        // A square past the polytope's box on every side, sized to the
+        // polytope alone: an absolute term would round the section's
+        // points at its own scale, not the polytope's.
+        let r = match b.longest_side() {
+            s if s > 0.0 => 4.0 * s,
+            _ => 1.0,
+        };
         let mut section: Vec<P3> = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
             .iter()
             .map(|&(x, y)| std::array::from_fn(|i| on[i] + r * (x * u[i] + y * v[i])))
