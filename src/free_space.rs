@@ -22,7 +22,7 @@ use rayon::prelude::*;
 use rstar::primitives::{GeomWithData, Rectangle};
 use rstar::{RTree, RTreeObject, SelectionFunction, AABB};
 
-use crate::geometry::{Aabb, Closest, Point};
+use crate::geometry::{dot, Aabb, Closest, Point};
 
 /// The cells holding a point, ascending ([`FreeSpace::cells_at`]): one in
 /// the interior of a cell, a few on a boundary.
@@ -180,6 +180,18 @@ pub trait FreeSpace<const D: usize>: Sync {
     /// of the ring is an edge of the portal, and its convex hull is the
     /// portal.
     fn portal_vertices(&self, portal: usize) -> &[Point<D>];
+
+    /// Where a finger moving from `p`, a point of `cell`, straight along
+    /// `d` first reaches the box wall, when the whole move runs through the
+    /// cells (no gap between them longer than the tolerance): the moving
+    /// finger stays in the free space and ends on the wall. `None` shows
+    /// nothing; the default never shows it. The stretching search uses it
+    /// to tell a node whose every local maximum leaves at its separation,
+    /// moving one finger straight away from the other.
+    fn ray_to_box(&self, cell: usize, p: Point<D>, d: Point<D>) -> Option<Point<D>> {
+        let _ = (cell, p, d);
+        None
+    }
 
     /// The pairs `(i, j)`, `i < j`, of escapable cells at most the tolerance
     /// apart: their nodes hold placements with both fingers at one point
@@ -423,6 +435,121 @@ impl<const D: usize> CellTable<D> {
     /// A cell's box grown by the tolerance, the box point location tests.
     pub fn grown_bounds(&self, cell: usize) -> Aabb<D> {
         self.cell_bounds[cell].expanded(self.tolerance)
+    }
+}
+
+/// A straight move of one finger walked through the cells to the box wall,
+/// for [`FreeSpace::ray_to_box`]: outside the obstacle's box every point of
+/// the box is free; inside it the move goes from cell to neighbour across
+/// portals.
+pub struct RayWalk<'a, const D: usize> {
+    /// The box the cells fill.
+    pub bounds: Aabb<D>,
+    /// A box holding the obstacle.
+    pub obstacle: Aabb<D>,
+    /// The longest gap between the spans of two cells taken as none.
+    pub gap: f64,
+    /// The cells sharing a portal with each cell, each with the id of the
+    /// side of the first cell the portal lies on (`u32::MAX` for none).
+    pub neighbours: &'a [Vec<(u32, u32)>],
+}
+
+impl<const D: usize> RayWalk<'_, D> {
+    /// Where the move from `p`, a point of `cell`, along `d` reaches the
+    /// box wall, when every point of it in the obstacle's box lies in a
+    /// chain of cells joined by portals, each span starting within `gap`
+    /// of where the one before ended. `span(c, u, to)` is the part of the
+    /// move p + t·u (u the unit vector along `d`), t from 0 to `to`, in
+    /// cell c, cut by [`Span::cut`] (the side it ends on `u32::MAX` at
+    /// `to`), or `None` when the move misses c. Each step tries the neighbours across
+    /// the side the last span ended on, then all, and goes on in the one
+    /// whose span reaches farthest (after a side no portal lies on, none);
+    /// each reaches farther than the last, so no cell is entered twice. A
+    /// move blocked by the obstacle, or passing between cells that only
+    /// touch, gives `None`.
+    pub fn walk(
+        &self,
+        cell: usize,
+        p: Point<D>,
+        d: Point<D>,
+        span: impl Fn(usize, Point<D>, f64) -> Option<Span>,
+    ) -> Option<Point<D>> {
+        let length = dot(d, d).sqrt();
+        if !(length > 0.0 && length.is_finite()) {
+            return None;
+        }
+        let u = d.map(|c| c / length);
+        let (_, end) = self.bounds.clip_line(p, u, 0.0, f64::INFINITY)?;
+        let wall = std::array::from_fn(|k| p[k] + end * u[k]);
+        let Some((_, to)) = self.obstacle.clip_line(p, u, 0.0, end) else {
+            return Some(wall);
+        };
+        let gap = self.gap;
+        let (mut reach, mut exit) = match span(cell, u, to) {
+            Some(s) if s.lo <= gap => (s.hi, s.exit),
+            _ => (0.0, u32::MAX),
+        };
+        let step = |at: usize, reach: f64, across: Option<u32>| {
+            self.neighbours[at]
+                .iter()
+                .filter(|&&(side, _)| across.is_none_or(|k| k == side))
+                .filter_map(|&(_, c)| span(c as usize, u, to).map(|s| (c as usize, s)))
+                .filter(|(_, s)| s.lo <= reach + gap && s.hi > reach)
+                .max_by(|x, y| x.1.hi.total_cmp(&y.1.hi))
+        };
+        let mut at = cell;
+        while reach < to - gap {
+            let across = (exit != u32::MAX).then_some(exit);
+            // A side no portal lies on is the obstacle's (or the box's,
+            // past `to`): the others are tried only where one does, for a
+            // move leaving through an edge or a corner.
+            let portal = |side| self.neighbours[at].iter().any(|&(s, _)| s == side);
+            let next = step(at, reach, across).or_else(|| {
+                across
+                    .is_some_and(portal)
+                    .then(|| step(at, reach, None))
+                    .flatten()
+            });
+            let (c, s) = next?;
+            (at, reach, exit) = (c, s.hi, s.exit);
+        }
+        Some(wall)
+    }
+}
+
+/// The part t ∈ [lo, hi] of a move p + t·u inside a convex cell, and the
+/// id of the side it leaves by (`u32::MAX` for none).
+#[derive(Clone, Copy, Debug)]
+pub struct Span {
+    pub lo: f64,
+    pub hi: f64,
+    pub exit: u32,
+}
+
+impl Span {
+    /// The whole move up to `to`.
+    pub fn new(to: f64) -> Self {
+        Span {
+            lo: 0.0,
+            hi: to,
+            exit: u32::MAX,
+        }
+    }
+
+    /// Cuts the span to the half-space s + t·ds ≤ 0 of side `side`: false
+    /// when nothing is left.
+    pub fn cut(&mut self, s: f64, ds: f64, side: u32) -> bool {
+        if ds > 0.0 {
+            let t = -s / ds;
+            if t < self.hi {
+                (self.hi, self.exit) = (t, side);
+            }
+        } else if ds < 0.0 {
+            self.lo = self.lo.max(-s / ds);
+        } else if s > 0.0 {
+            return false;
+        }
+        self.lo <= self.hi
     }
 }
 

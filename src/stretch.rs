@@ -28,6 +28,16 @@
 //! Frozen sets are the groups; a group holding a placement wider than its
 //! σ* is a *stretching set*. Sets never reaching a target (a finger shut
 //! in a bounded component) have σ* = −∞.
+//!
+//! Most nodes *leave at their peaks*: at every local maximum of the
+//! skeleton one finger can move straight away from the other to the box
+//! wall through the free space ([`FreeSpace::ray_to_box`]), so every
+//! refined node of the node freezes at its own peak, which no edge into it
+//! exceeds. Such a node is not refined: it is one refined node with one
+//! target edge at its widest separation, and a portal face between two of
+//! them is not swept (its edges could only join frozen sets). A query in
+//! it refines its skeleton then, for the σ* of the refined node holding
+//! the placement: its peak.
 
 use std::collections::VecDeque;
 
@@ -132,6 +142,8 @@ pub struct StretchStats {
     pub refined_nodes: usize,
     /// Nodes split into more than one refined node.
     pub split_nodes: usize,
+    /// Nodes that leave at their peaks, neither refined nor swept.
+    pub leaving_nodes: usize,
     /// Edges of the sweep: between refined nodes (saddles and portal
     /// faces) and to the targets.
     pub edges: usize,
@@ -155,6 +167,15 @@ pub struct StretchMap<const D: usize> {
     /// The stretching set of every refined node, or `NONE`.
     set: Vec<u32>,
     sets: Vec<StretchingSet<D>>,
+    /// One bit per node, set for the nodes that *leave at their peaks*:
+    /// every local maximum of the skeleton leaves at its separation by one
+    /// finger's straight move away from the other ([`leaving`]). Such a
+    /// node is one refined node frozen at its widest separation; the σ* a
+    /// query reports for it is that of the refined node holding the
+    /// placement, its peak, worked out when asked.
+    leaves: Vec<u64>,
+    /// The factor [`Self::scale_critical_distances`] applied.
+    factor: f64,
     stats: StretchStats,
 }
 
@@ -482,15 +503,15 @@ impl<'a, const D: usize> Skeleton<'a, D> {
     /// [`Self::refine`] with buffers from `scratch` (its `f` moves into the
     /// answer: hand it back to reuse it).
     fn refine_with(&self, scratch: &mut Scratch) -> Local {
+        scratch.find_maxima(self);
+        self.refine_found(scratch)
+    }
+
+    /// [`Self::refine_with`] where `scratch` already holds the separations,
+    /// the local maxima and the ascent steps.
+    fn refine_found(&self, scratch: &mut Scratch) -> Local {
         let n = self.len();
-        let mut f = std::mem::take(&mut scratch.f);
-        self.separations_into(&mut f);
-        self.local_maxima(
-            &f,
-            &mut scratch.has_up,
-            &mut scratch.maxima,
-            &mut scratch.climbs,
-        );
+        let f = std::mem::take(&mut scratch.f);
         let maxima = &scratch.maxima;
         if maxima.len() <= 1 {
             let top = maxima.first().copied().unwrap_or(0);
@@ -661,6 +682,48 @@ fn node_vertex<const D: usize, F: FreeSpace<D>>(
     }
 }
 
+/// How the skeleton vertex `v` of node (lo, hi) leaves at its separation,
+/// if [`FreeSpace::ray_to_box`] shows it: the finger (0 at the lower cell's
+/// vertex, 1 at the other's) that moves straight to the box wall through
+/// the free space, and where it reaches the wall. A finger at p moving
+/// along w with w·(p − q) ≥ 0 (q the other) never narrows the grasp, the
+/// separation being convex along the move with a non-negative initial
+/// slope; and both fingers are in the unbounded component, so the end is a
+/// target no narrower than the start. Tried in turn: each finger straight
+/// away from the other, then each along the axis most nearly orthogonal to
+/// p − q, signed to make w·(p − q) ≥ 0 (out of a flat object's plane).
+fn leaving<const D: usize, F: FreeSpace<D>>(
+    space: &F,
+    s: &Skeleton<'_, D>,
+    [lo, hi]: [usize; 2],
+    v: usize,
+) -> Option<(usize, Point<D>)> {
+    // Both cells escapable: a finger in a bounded component may touch the
+    // outside at a point (a cavity pinched to the outside at a vertex),
+    // where the decomposition's components, joined by portals only, part.
+    if !(space.is_escapable(lo) && space.is_escapable(hi)) {
+        return None;
+    }
+    let (p, q) = s.split(v);
+    let (a, b) = (s.va[p], s.vb[q]);
+    let d = sub(a, b);
+    let flat = (0..D)
+        .min_by(|&i, &j| d[i].abs().total_cmp(&d[j].abs()))
+        .unwrap_or(0);
+    let w: Point<D> = std::array::from_fn(|i| match (i == flat, d[i] < 0.0) {
+        (false, _) => 0.0,
+        (true, false) => 1.0,
+        (true, true) => -1.0,
+    });
+    let by = |k: usize, from: Point<D>, along: Point<D>, cell: usize| {
+        space.ray_to_box(cell, from, along).map(|end| (k, end))
+    };
+    by(0, a, d, lo)
+        .or_else(|| by(1, b, d.map(|c| -c), hi))
+        .or_else(|| by(0, a, w, lo))
+        .or_else(|| by(1, b, w.map(|c| -c), hi))
+}
+
 /// The greatest distance between a point of `a` and one of `b` (−∞ when
 /// either is empty).
 fn widest<const D: usize>(a: &[Point<D>], b: &[Point<D>]) -> f64 {
@@ -714,6 +777,20 @@ struct Scratch {
     local: Vec<u32>,
 }
 
+impl Scratch {
+    /// The separations of `s` into `f`, its local maxima into `maxima` and
+    /// its ascent steps into `climbs` ([`Skeleton::local_maxima`]).
+    fn find_maxima<const D: usize>(&mut self, s: &Skeleton<'_, D>) {
+        s.separations_into(&mut self.f);
+        s.local_maxima(
+            &self.f,
+            &mut self.has_up,
+            &mut self.maxima,
+            &mut self.climbs,
+        );
+    }
+}
+
 /// The local maxima of the face skeleton of portal × cell, as (portal
 /// vertex, cell vertex) pairs; `ring` is [`portal_ring`] of the portal.
 fn face_maxima<'s, const D: usize, F: FreeSpace<D>>(
@@ -736,13 +813,7 @@ fn face_maxima<'s, const D: usize, F: FreeSpace<D>>(
             scratch.maxima.push(v);
         }
         None => {
-            s.separations_into(&mut scratch.f);
-            s.local_maxima(
-                &scratch.f,
-                &mut scratch.has_up,
-                &mut scratch.maxima,
-                &mut scratch.climbs,
-            );
+            scratch.find_maxima(&s);
         }
     }
     let kb = s.vb.len();
@@ -795,6 +866,9 @@ struct NodeFacts {
     /// Local refined index and target value.
     targets: Vec<(u32, f64)>,
     split: Option<SplitFacts>,
+    /// The node leaves at its peak (its one target is its widest
+    /// separation).
+    leaves: bool,
 }
 
 /// The local refined index of every skeleton vertex of a split node: a
@@ -899,7 +973,21 @@ impl<const D: usize> StretchMap<D> {
                     if s.len() == 0 {
                         return None;
                     }
-                    let mut local = match s.lone_peak(&balls[lo], &balls[hi], &mut scratch.has_up) {
+                    let node = node_index(lo, hi) as u32;
+                    let may_leave = space.is_escapable(lo) && space.is_escapable(hi);
+                    let leaves_at = |peak: f64| NodeFacts {
+                        node,
+                        targets: vec![(0, peak)],
+                        split: None,
+                        leaves: true,
+                    };
+                    let lone = s.lone_peak(&balls[lo], &balls[hi], &mut scratch.has_up);
+                    if let Some(top) = lone {
+                        if may_leave && leaving(space, &s, [lo, hi], top).is_some() {
+                            return Some(leaves_at(s.separation(top)));
+                        }
+                    }
+                    let mut local = match lone {
                         Some(top) => {
                             // The separations only where targets may need them.
                             let mut f = std::mem::take(&mut scratch.f);
@@ -914,7 +1002,20 @@ impl<const D: usize> StretchMap<D> {
                                 saddles: Vec::new(),
                             }
                         }
-                        None => s.refine_with(&mut scratch),
+                        None => {
+                            scratch.find_maxima(&s);
+                            let f = &scratch.f;
+                            if may_leave
+                                && scratch
+                                    .maxima
+                                    .iter()
+                                    .all(|&v| leaving(space, &s, [lo, hi], v).is_some())
+                            {
+                                let peak = scratch.maxima.iter().map(|&v| f[v]).fold(0.0, f64::max);
+                                return Some(leaves_at(peak));
+                            }
+                            s.refine_found(&mut scratch)
+                        }
                     };
                     let t = targets(space, [lo, hi], walled, &s, &local);
                     if local.births.len() == 1 {
@@ -932,10 +1033,11 @@ impl<const D: usize> StretchMap<D> {
                             peaks,
                         }
                     });
-                    (!t.is_empty() || split.is_some()).then(|| NodeFacts {
-                        node: node_index(lo, hi) as u32,
+                    (!t.is_empty() || split.is_some()).then_some(NodeFacts {
+                        node,
                         targets: t,
                         split,
+                        leaves: false,
                     })
                 })
             })
@@ -974,6 +1076,10 @@ impl<const D: usize> StretchMap<D> {
             word.1 = before;
             before += word.0.count_ones();
         }
+        let mut leaves = vec![0u64; n_nodes.div_ceil(64)];
+        for nf in facts.iter().filter(|nf| nf.leaves) {
+            leaves[nf.node as usize / 64] |= 1 << (nf.node % 64);
+        }
         let mut map = StretchMap {
             split,
             split_bits,
@@ -982,6 +1088,8 @@ impl<const D: usize> StretchMap<D> {
             sigma: Vec::new(),
             set: Vec::new(),
             sets: Vec::new(),
+            leaves,
+            factor: 1.0,
             stats: StretchStats::default(),
         };
         // Edges: saddles, targets, portal faces.
@@ -1021,6 +1129,11 @@ impl<const D: usize> StretchMap<D> {
             for (j, (p, (ring, ball))) in faces {
                 let [i, k] = portals[p].cells;
                 let (n1, n2) = (node_index(i, j), node_index(k, j));
+                if map.leaves_at_peak(n1) && map.leaves_at_peak(n2) {
+                    // Both nodes freeze at their peaks, which no edge of
+                    // the face is wider than: its edges join frozen sets.
+                    continue;
+                }
                 let (s1, s2) = (map.split_of(n1), map.split_of(n2));
                 if s1.is_none() && s2.is_none() {
                     // Every edge of the face joins the two nodes' only
@@ -1063,6 +1176,7 @@ impl<const D: usize> StretchMap<D> {
         map.stats = StretchStats {
             refined_nodes: total,
             split_nodes: map.split.len(),
+            leaving_nodes: map.leaves.iter().map(|w| w.count_ones() as usize).sum(),
             edges: edges.len(),
         };
         tally.start(Unit::Edges, Some(edges.len()));
@@ -1079,6 +1193,11 @@ impl<const D: usize> StretchMap<D> {
             return node as u32;
         }
         self.split_of(node).expect("a split node").refined(l)
+    }
+
+    /// Whether `node` leaves at its peak (see [`StretchMap::leaves`]).
+    fn leaves_at_peak(&self, node: usize) -> bool {
+        self.leaves[node / 64] >> (node % 64) & 1 == 1
     }
 
     fn split_of(&self, node: usize) -> Option<&Split> {
@@ -1135,6 +1254,29 @@ impl<const D: usize> StretchMap<D> {
         split.refined(self.local_of(split, v))
     }
 
+    /// σ* of the refined node holding placement (a in `ca`, b in `cb`),
+    /// `r` as [`Self::refined_at`] gives it: the sweep's, or for a node
+    /// that leaves at its peak the peak of the refined node the ascent
+    /// reaches (a descending union–find over the node's skeleton).
+    fn sigma_at<F: FreeSpace<D>>(
+        &self,
+        space: &F,
+        ca: usize,
+        a: Point<D>,
+        cb: usize,
+        b: Point<D>,
+        r: u32,
+    ) -> f64 {
+        if !self.leaves_at_peak(node_index(ca, cb)) {
+            return self.sigma[r as usize];
+        }
+        let s = Skeleton::of_node(space, ca.min(cb), ca.max(cb));
+        let local = s.refine();
+        let (p, q) = ascend(space, ca, a, cb, b);
+        let v = node_vertex(space, ca, p, cb, q);
+        self.factor * local.f[local.births[local.of(v) as usize] as usize]
+    }
+
     /// The node of a refined id and its local index.
     fn node_of_refined(&self, r: u32, nodes: usize) -> (usize, u32) {
         if (r as usize) < nodes {
@@ -1168,7 +1310,7 @@ impl<const D: usize> StretchMap<D> {
                         for (l, &(f, v)) in this.peaks[from..to].iter().enumerate() {
                             out.push((sp.refined(l as u32), f, v, node as u32));
                         }
-                    } else {
+                    } else if !this.leaves_at_peak(node) {
                         // The widest vertex, the first of equals.
                         let s = Skeleton::of_node(space, lo, hi);
                         let top = match s.lone_peak(&balls[lo], &balls[hi], &mut beaten) {
@@ -1263,6 +1405,7 @@ impl<const D: usize> StretchMap<D> {
     /// `factor`: a deliberately wrong answer, with which a validation must
     /// find violations (`tests/wrong_answers.rs`).
     pub fn scale_critical_distances(&mut self, factor: f64) {
+        self.factor *= factor;
         for s in &mut self.sigma {
             *s *= factor;
         }
@@ -1323,7 +1466,7 @@ impl<const D: usize> StretchMap<D> {
                     .flat_map(|&ca| b.iter().map(move |&cb| (ca, cb)))
                     .map(|(ca, cb)| {
                         let r = self.refined_at(space, ca, x.a, cb, x.b);
-                        (self.sigma[r as usize], ([ca, cb], r))
+                        (self.sigma_at(space, ca, x.a, cb, x.b, r), ([ca, cb], r))
                     })
                     .reduce(|best, c| if c.0 > best.0 { c } else { best })
                     .expect("both fingers in cells");
@@ -1564,6 +1707,15 @@ struct Walk<'a, const D: usize, F: FreeSpace<D>> {
     portals_of: Vec<Vec<usize>>,
 }
 
+/// Where a stretching escape path ends in the last node of its search.
+#[derive(Clone, Copy)]
+enum Goal {
+    /// A skeleton vertex with a finger on the box wall.
+    Vertex(usize),
+    /// A local maximum, then one finger straight to the box wall.
+    Leave,
+}
+
 /// A refined node on the search: its node and local index.
 type Refined = (usize, u32);
 
@@ -1680,19 +1832,25 @@ impl<const D: usize, F: FreeSpace<D>> Walk<'_, D, F> {
         m * (m + 1) / 2
     }
 
-    /// A target vertex of refined node `r` at the level, if any.
-    fn target_in(&self, r: Refined) -> Option<usize> {
+    /// A target vertex of refined node `r` at the level, if any, or
+    /// [`Goal::Leave`] for a node that leaves at its peak.
+    fn target_in(&self, r: Refined) -> Option<Goal> {
         let (node, l) = r;
+        if self.map.leaves_at_peak(node) {
+            return Some(Goal::Leave);
+        }
         let (lo, hi) = node_cells(node);
         let s = Skeleton::of_node(self.space, lo, hi);
         let local = s.refine();
-        (0..s.len()).find(|&v| {
-            let (p, q) = s.split(v);
-            local.of(v) == l
-                && local.f[v] >= self.level
-                && ((self.space.is_escapable(hi) && self.space.on_box_wall(s.va[p]))
-                    || (self.space.is_escapable(lo) && self.space.on_box_wall(s.vb[q])))
-        })
+        (0..s.len())
+            .find(|&v| {
+                let (p, q) = s.split(v);
+                local.of(v) == l
+                    && local.f[v] >= self.level
+                    && ((self.space.is_escapable(hi) && self.space.on_box_wall(s.va[p]))
+                        || (self.space.is_escapable(lo) && self.space.on_box_wall(s.vb[q])))
+            })
+            .map(Goal::Vertex)
     }
 
     /// Breadth-first search over refined nodes at the level from the
@@ -1746,7 +1904,7 @@ impl<const D: usize, F: FreeSpace<D>> Walk<'_, D, F> {
             // on the other side.
             let (pm, qf) = ascend(self.space, moving, a, fixed, b);
             let here = node_vertex(self.space, moving, pm, fixed, qf);
-            let first = self.skeleton_walk(here);
+            let (first, _) = self.skeleton_walk(Some(here));
             let km = if moving <= fixed { first } else { 1 - first };
             let kf = 1 - km;
             self.move_to(kf, b);
@@ -1756,22 +1914,41 @@ impl<const D: usize, F: FreeSpace<D>> Walk<'_, D, F> {
             self.move_to(km, self.space.cell_vertices(to)[pt]);
             self.move_to(kf, self.space.cell_vertices(fixed)[qt]);
         }
-        self.skeleton_walk(t);
+        match t {
+            Goal::Vertex(t) => {
+                self.skeleton_walk(Some(t));
+            }
+            Goal::Leave => self.leave(),
+        }
+    }
+
+    /// From the current vertex of a node that leaves at its peak: up the
+    /// skeleton to a local maximum, then one finger straight away from the
+    /// other to the box wall.
+    fn leave(&mut self) {
+        let (first, v) = self.skeleton_walk(None);
+        let [ca, cb] = self.state.cells;
+        let (lo, hi) = (ca.min(cb), ca.max(cb));
+        let s = Skeleton::of_node(self.space, lo, hi);
+        let (k, end) = leaving(self.space, &s, [lo, hi], v)
+            .expect("every local maximum of a node that leaves at its peak leaves");
+        self.move_to(if k == 0 { first } else { 1 - first }, end);
     }
 
     /// Walks the current node's skeleton at the level from the current
-    /// vertex to vertex `goal` (in node orientation), by breadth-first
-    /// search; swap edges of a diagonal node relabel the fingers. Returns
-    /// the finger (0 or 1) at the lower cell's vertex of `goal`.
-    fn skeleton_walk(&mut self, goal: usize) -> usize {
+    /// vertex to vertex `goal` (in node orientation), or with `None` to the
+    /// nearest local maximum, by breadth-first search; swap edges of a
+    /// diagonal node relabel the fingers. Returns the finger (0 or 1) at
+    /// the lower cell's vertex of the vertex reached, and that vertex.
+    fn skeleton_walk(&mut self, goal: Option<usize>) -> (usize, usize) {
         let [ca, cb] = self.state.cells;
         let (lo, hi) = (ca.min(cb), ca.max(cb));
         let s = Skeleton::of_node(self.space, lo, hi);
         let (_, start) = self.vertex_of(&self.state);
         // Finger in the node's lower cell: 0 when ca is lower (or equal).
         let mut first = if ca <= cb { 0 } else { 1 };
-        if start == goal {
-            return first;
+        if goal == Some(start) {
+            return (first, start);
         }
         let n = s.len();
         let mut adjacent: Vec<Vec<u32>> = vec![Vec::new(); n];
@@ -1794,11 +1971,14 @@ impl<const D: usize, F: FreeSpace<D>> Walk<'_, D, F> {
                 adjacent[v as usize].push(u);
             }
         }
+        let is_goal = |v: usize| goal.map_or_else(|| maxima.contains(&v), |g| g == v);
         let mut prev = vec![NONE; n];
         prev[start] = start as u32;
         let mut queue = VecDeque::from([start]);
+        let mut reached = None;
         while let Some(u) = queue.pop_front() {
-            if u == goal {
+            if is_goal(u) {
+                reached = Some(u);
                 break;
             }
             for &v in &adjacent[u] {
@@ -1808,10 +1988,8 @@ impl<const D: usize, F: FreeSpace<D>> Walk<'_, D, F> {
                 }
             }
         }
-        assert!(
-            prev[goal] != NONE,
-            "vertices of one refined node are joined on the skeleton at its level"
-        );
+        let goal =
+            reached.expect("vertices of one refined node are joined on the skeleton at its level");
         let mut route = vec![goal];
         while *route.last().expect("nonempty") != start {
             let u = *route.last().expect("nonempty");
@@ -1828,7 +2006,7 @@ impl<const D: usize, F: FreeSpace<D>> Walk<'_, D, F> {
                 self.move_to(1 - first, s.vb[q1]);
             }
         }
-        first
+        (first, goal)
     }
 }
 

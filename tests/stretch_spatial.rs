@@ -5,13 +5,15 @@
 mod common;
 
 use cagecheck::cage::Placement;
-use cagecheck::free_space::FreeSpace;
-use cagecheck::object::mesh_format::RawMesh;
-use cagecheck::object::space::PolyhedralObject;
+use cagecheck::decompose::space::SpatialFreeSpace;
+use cagecheck::free_space::{CellTable, Cells, FreeSpace};
+use cagecheck::geometry::Closest;
+use cagecheck::object::mesh_format::{parse_obj, RawMesh};
+use cagecheck::object::space::{GrownPolyhedron, PolyhedralObject};
 use cagecheck::solve::{solve_spatial, SolverOptions, SpatialSolution};
-use cagecheck::stretch::StretchAnswer;
+use cagecheck::stretch::{StretchAnswer, StretchMap};
 use common::solid::*;
-use common::{pair_widest, solve3};
+use common::{assert_same_stretch, pair_widest, solve3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -349,4 +351,162 @@ fn lidded_box_never_below_voxel_oracle() {
         }
     }
     assert!(caged_in_oracle > 0, "the grid reaches into the cavity");
+}
+
+/// The spatial free space with every method but `ray_to_box` forwarded: a
+/// stretching search over it is shown no node that leaves at its peak, so
+/// it refines every node and sweeps every portal face.
+struct NoRays<'a>(&'a SpatialFreeSpace);
+
+impl FreeSpace<3> for NoRays<'_> {
+    type Obstacle = GrownPolyhedron;
+    fn cell_table(&self) -> &CellTable<3> {
+        self.0.cell_table()
+    }
+    fn portal_to_cell(&self, portal: usize, cell: usize) -> Closest<3> {
+        self.0.portal_to_cell(portal, cell)
+    }
+    fn cell_to_cell(&self, a: usize, b: usize) -> Closest<3> {
+        self.0.cell_to_cell(a, b)
+    }
+    fn wall_to_wall(&self, a: usize, b: usize) -> f64 {
+        self.0.wall_to_wall(a, b)
+    }
+    fn outside_by(&self, cell: usize, p: [f64; 3]) -> f64 {
+        self.0.outside_by(cell, p)
+    }
+    fn cell_vertices(&self, cell: usize) -> &[[f64; 3]] {
+        self.0.cell_vertices(cell)
+    }
+    fn cell_edges(&self, cell: usize) -> &[[u32; 2]] {
+        self.0.cell_edges(cell)
+    }
+    fn portal_vertices(&self, portal: usize) -> &[[f64; 3]] {
+        self.0.portal_vertices(portal)
+    }
+    fn locate(&self, p: [f64; 3]) -> Option<usize> {
+        self.0.locate(p)
+    }
+    fn cells_at(&self, p: [f64; 3]) -> Cells {
+        self.0.cells_at(p)
+    }
+}
+
+/// Nodes that leave at their peaks (every local maximum of the skeleton
+/// leaves by one finger's straight move away from the other) are neither
+/// refined nor swept. Against the search shown none: on the lidded box (a
+/// stretching cage), the cup for point and round fingers and the sandwiched
+/// I-beam, the same stretching sets (σ*, widest grasp, nodes) and, at
+/// random placements, the same σ*, cage and set, and the σ* of the refined
+/// node to within the tie tolerance. On the torus of tests/data, whose 29 sets are shallow
+/// rounding artefacts, the sets kept are sets of the full search, and a set
+/// dropped has a widest grasp that escapes without narrowing: a straight
+/// move out that meets no triangle. Escape paths never narrow below σ*(x)
+/// and end with a finger on the box wall.
+#[test]
+fn nodes_leaving_at_their_peaks_change_no_answer() {
+    let torus = {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/data/meshes/torus_textured.obj"
+        );
+        parse_obj(&std::fs::read_to_string(path).expect("the torus is in tests/data"))
+            .expect("an OBJ file")
+    };
+    let meshes = [
+        ("lidded box", lidded_box(1.0, 1.2, 0.3, 0.25), 0.0, true),
+        ("cup", cup(1.0, 0.7, 0.3, 1.5), 0.0, true),
+        ("cup, round fingers", cup(1.0, 0.7, 0.3, 1.5), 0.05, true),
+        (
+            "sandwiched I-beam",
+            sandwiched_i_beam(2.0, 0.4, 0.3, 2.0, 2.0, 0.3),
+            0.0,
+            true,
+        ),
+        ("torus", torus, 0.0, false),
+    ];
+    for (name, mesh, radius, same) in meshes {
+        let (object, _) = PolyhedralObject::new(&mesh).expect("valid");
+        let s = solve_spatial(&object, radius, &SolverOptions::default()).expect("solvable");
+        let space = s.map.space();
+        let plain = NoRays(space);
+        let all = StretchMap::new(&plain);
+        let fast = &s.stretch;
+        assert!(
+            fast.stats().refined_nodes < all.stats().refined_nodes,
+            "{name}"
+        );
+        let tris = triangles(&fan(mesh.clone()));
+        let b = space.bounds();
+        // A path never narrower than `level`, one finger at a time, ending
+        // on the box wall; a last move onto the wall meets no triangle.
+        let check_path = |x: &Placement<3>, level: f64, at: &str| {
+            let path = fast.escape_path(space, x).expect("an escape");
+            assert_eq!(path.waypoints[0], *x, "{at}");
+            assert!(path.min_separation >= level - 1e-9, "{at}");
+            for w in path.waypoints.windows(2) {
+                assert!(w[0].a == w[1].a || w[0].b == w[1].b, "{at}");
+            }
+            let end = path.waypoints.last().expect("nonempty");
+            assert!(
+                space.on_box_wall(end.a) || space.on_box_wall(end.b),
+                "{at}: {end:?}"
+            );
+            if radius == 0.0 && path.waypoints.len() >= 2 {
+                let w = &path.waypoints[path.waypoints.len() - 2..];
+                let (from, to) = if w[0].a == w[1].a {
+                    (w[0].b, w[1].b)
+                } else {
+                    (w[0].a, w[1].a)
+                };
+                let start: [f64; 3] = std::array::from_fn(|k| from[k] + 1e-6 * (to[k] - from[k]));
+                let out = space.on_box_wall(to) && !space.on_box_wall(from);
+                assert!(!out || !segment_crosses(&tris, start, to), "{at}: {w:?}");
+            }
+        };
+        let sets = |m: &StretchMap<3>| -> Vec<_> {
+            m.stretching_sets()
+                .iter()
+                .map(|t| (t.critical_distance.to_bits(), t.widest, t.nodes.clone()))
+                .collect()
+        };
+        let (kept, full) = (sets(fast), sets(&all));
+        if same {
+            assert_eq!(kept, full, "{name}");
+        } else {
+            assert!(kept.iter().all(|k| full.contains(k)), "{name}");
+            assert!(
+                kept.len() < full.len(),
+                "{name}: the shortcut drops artefacts"
+            );
+            for dropped in full.iter().filter(|f| !kept.contains(f)) {
+                let x = dropped.1;
+                let at = format!("{name}: dropped set at {x:?}");
+                let got = fast.query(space, &x).expect("a free placement");
+                assert!(!got.caged, "{at}");
+                check_path(&x, x.separation(), &at);
+            }
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(26);
+        let mut checked = 0;
+        while checked < 400 {
+            let x = Placement {
+                a: random_in(&mut rng, b.min, b.max),
+                b: random_in(&mut rng, b.min, b.max),
+            };
+            let (Ok(got), Ok(want)) = (fast.query(space, &x), all.query(&plain, &x)) else {
+                continue;
+            };
+            checked += 1;
+            let at = format!("{name} at {x:?}");
+            if same || !want.caged {
+                assert_same_stretch(&got, &want, space.tolerance(), &at);
+            } else {
+                assert!(got.critical_distance >= want.critical_distance, "{at}");
+            }
+            if got.critical_distance > f64::NEG_INFINITY {
+                check_path(&x, got.critical_distance, &at);
+            }
+        }
+    }
 }

@@ -415,10 +415,11 @@ fn stretch_summary<const D: usize, O, F: FreeSpace<D>>(
         None => String::new(),
     };
     let mut out = format!(
-        "stretching sets: {} ({:.2} ms, {} refined nodes{hidden})\n",
+        "stretching sets: {} ({:.2} ms, {} refined nodes, {} leaving at their peaks{hidden})\n",
         sets.len(),
         s.timings.stretch.as_secs_f64() * 1e3,
-        s.stretch.stats().refined_nodes
+        s.stretch.stats().refined_nodes,
+        s.stretch.stats().leaving_nodes
     );
     for set in shown {
         let w = &set.widest;

@@ -16,7 +16,7 @@ use crate::decompose::polytope::{
     area, clip_polygon, closest_features, features_within, planar_hull, polygon_normal, Face,
     Features, Plane, Polytope, P3,
 };
-use crate::free_space::{BoxIndex, CellTable, Cells, FreeSpace, Portal, ZOrder};
+use crate::free_space::{BoxIndex, CellTable, Cells, FreeSpace, Portal, RayWalk, Span, ZOrder};
 use crate::geometry::{cross, distance, dot, normalized, sub, Aabb, Closest, Point};
 use crate::object::space::{GrownPolyhedron, PolyhedralObject};
 use crate::tally::{Tally, Unit};
@@ -67,6 +67,13 @@ pub struct SpatialFreeSpace {
     portal_features: Vec<Features>,
     /// The edges of each cell as index pairs into its feature vertices.
     cell_edges: Vec<Vec<[u32; 2]>>,
+    /// The cells sharing a portal with each cell, each with the plane the
+    /// portal lies on (`u32::MAX` for a portal bridging a rounding gap).
+    neighbours: Vec<Vec<(u32, u32)>>,
+    /// The outward plane (normal, offset) of each face of each cell: the
+    /// plane table's, negated for faces on its back (the same bits as
+    /// negating its signed distances).
+    face_planes: Vec<Vec<(P3, f64, u32)>>,
     table: CellTable<3>,
     stats: SpatialStats,
 }
@@ -161,6 +168,35 @@ impl SpatialFreeSpace {
             .iter()
             .map(|p| Features::of_polygon(p, polygon_normal(p)))
             .collect();
+        let face_planes = cells
+            .iter()
+            .map(|c| {
+                c.faces
+                    .iter()
+                    .map(|f| {
+                        let Plane { normal, offset } = planes[f.plane];
+                        let k = f.plane as u32;
+                        if f.outward {
+                            (normal, offset, k)
+                        } else {
+                            (normal.map(|x| -x), -offset, k)
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut neighbours = vec![Vec::new(); cells.len()];
+        for (p, polygon) in portals.iter().zip(&portal_polygons) {
+            let [a, b] = p.cells;
+            let plane = cells[a]
+                .faces
+                .iter()
+                .map(|f| f.plane)
+                .find(|&k| polygon.iter().all(|&x| planes[k].signed(x).abs() <= eps))
+                .map_or(u32::MAX, |k| k as u32);
+            neighbours[a].push((plane, b as u32));
+            neighbours[b].push((plane, a as u32));
+        }
         let table = CellTable::new(
             cells.iter().map(Polytope::bounds).collect(),
             portals,
@@ -184,6 +220,8 @@ impl SpatialFreeSpace {
             portal_polygons,
             portal_features,
             cell_edges,
+            neighbours,
+            face_planes,
             table,
             stats,
         })
@@ -752,6 +790,26 @@ impl FreeSpace<3> for SpatialFreeSpace {
 
     fn portal_vertices(&self, portal: usize) -> &[Point<3>] {
         &self.portal_polygons[portal]
+    }
+
+    /// Walked through the cells by [`RayWalk`], each span clipped by
+    /// a cell's face planes and ending on the plane it leaves by; the
+    /// neighbours across that plane are tried first. Cells sharing a face
+    /// share its plane, so their spans meet at one parameter, bit for bit.
+    fn ray_to_box(&self, cell: usize, p: Point<3>, d: Point<3>) -> Option<Point<3>> {
+        let to_wall = RayWalk {
+            bounds: FreeSpace::<3>::bounds(self),
+            obstacle: self.obstacle.bounds(),
+            gap: self.table.tolerance(),
+            neighbours: &self.neighbours,
+        };
+        to_wall.walk(cell, p, d, |c, u, to| {
+            let mut span = Span::new(to);
+            self.face_planes[c]
+                .iter()
+                .all(|&(n, offset, plane)| span.cut(dot(n, p) - offset, dot(n, u), plane))
+                .then_some(span)
+        })
     }
 
     /// As the trait's, but a point of the box outside the obstacle that no

@@ -175,6 +175,7 @@ fn stretching<const D: usize, O, F: FreeSpace<D>>(
     let stats = s.stretch.stats();
     json!({
         "refined_nodes": stats.refined_nodes,
+        "leaving_nodes": stats.leaving_nodes,
         "stretch_edges": stats.edges,
         "stretching_sets": listing
             .all(s.stretch.stretching_sets())

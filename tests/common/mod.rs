@@ -13,6 +13,28 @@ pub mod cage_cli;
 pub mod plain;
 pub mod solid;
 
+/// Asserts that two stretching answers agree: σ*, cage and set exactly,
+/// the σ* of the refined node within `tolerance`.
+#[track_caller]
+pub fn assert_same_stretch(
+    got: &cagecheck::stretch::StretchAnswer,
+    want: &cagecheck::stretch::StretchAnswer,
+    tolerance: f64,
+    at: &str,
+) {
+    assert_eq!(got.critical_distance, want.critical_distance, "{at}");
+    assert_eq!(
+        (got.caged, got.stretching_set),
+        (want.caged, want.stretching_set),
+        "{at}"
+    );
+    let (g, w) = (got.node_critical_distance, want.node_critical_distance);
+    assert!(
+        g == w || (g - w).abs() <= tolerance,
+        "{at}: {got:?} {want:?}"
+    );
+}
+
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::path::PathBuf;
