@@ -495,6 +495,38 @@ impl<'a, const D: usize> Skeleton<'a, D> {
         }
     }
 
+    /// The peak separation of the refined node holding vertex `v`, as
+    /// [`Self::refine`] finds it, without sorting: the greatest separation
+    /// over the vertices joined to `v` by skeleton edges and ascent steps
+    /// no narrower than `v` (the set the descending union–find holds `v`
+    /// in when it reaches `v`).
+    fn piece_peak(&self, v: usize) -> f64 {
+        let mut scratch = Scratch::default();
+        scratch.find_maxima(self);
+        let Scratch {
+            f, climbs, sets, ..
+        } = &mut scratch;
+        let level = f[v];
+        sets.reset(self.len());
+        self.for_each_edge(|u, w, up0, _, least| {
+            // The weights `refine_found` gives.
+            let weight = if up0 { f[u] } else { least.value() };
+            if weight >= level {
+                sets.union(u, w);
+            }
+        });
+        for &(u, t) in climbs.iter() {
+            if f[u as usize] >= level {
+                sets.union(u as usize, t as usize);
+            }
+        }
+        let root = sets.find(v);
+        (0..self.len())
+            .filter(|&u| f[u] >= level && sets.find(u) == root)
+            .map(|u| f[u])
+            .fold(level, f64::max)
+    }
+
     /// The refined nodes of the skeleton by a descending union–find.
     fn refine(&self) -> Local {
         self.refine_with(&mut Scratch::default())
@@ -1257,7 +1289,7 @@ impl<const D: usize> StretchMap<D> {
     /// σ* of the refined node holding placement (a in `ca`, b in `cb`),
     /// `r` as [`Self::refined_at`] gives it: the sweep's, or for a node
     /// that leaves at its peak the peak of the refined node the ascent
-    /// reaches (a descending union–find over the node's skeleton).
+    /// reaches ([`Skeleton::piece_peak`]).
     fn sigma_at<F: FreeSpace<D>>(
         &self,
         space: &F,
@@ -1271,10 +1303,8 @@ impl<const D: usize> StretchMap<D> {
             return self.sigma[r as usize];
         }
         let s = Skeleton::of_node(space, ca.min(cb), ca.max(cb));
-        let local = s.refine();
         let (p, q) = ascend(space, ca, a, cb, b);
-        let v = node_vertex(space, ca, p, cb, q);
-        self.factor * local.f[local.births[local.of(v) as usize] as usize]
+        self.factor * s.piece_peak(node_vertex(space, ca, p, cb, q))
     }
 
     /// The node of a refined id and its local index.

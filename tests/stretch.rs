@@ -433,9 +433,12 @@ fn stretching_escape_paths_are_valid() {
     }
 }
 
-/// The two facing U's of scenarios/two-components.toml: one stretching set.
-fn two_us() -> Rings {
-    vec![
+/// The JSON text written straight from the solution is the value's text,
+/// stretching sets included (here the two facing U's of
+/// scenarios/two-components.toml, which have one).
+#[test]
+fn json_text_matches_value_with_stretching_sets() {
+    let rings: Rings = vec![
         vec![
             [-1.0, 0.0],
             [1.0, 0.0],
@@ -456,14 +459,8 @@ fn two_us() -> Rings {
             [1.2, 1.7],
             [1.2, 3.2],
         ],
-    ]
-}
-
-/// The JSON text written straight from the solution is the value's text,
-/// stretching sets included (here [`two_us`], which have one).
-#[test]
-fn json_text_matches_value_with_stretching_sets() {
-    let s = solve(&two_us(), 0.0);
+    ];
+    let s = solve(&rings, 0.0);
     assert_eq!(s.stretch.stretching_sets().len(), 1);
     let value = cagecheck::report::json::planar_solution(&s);
     assert_eq!(value["stretching_sets"].as_array().map(Vec::len), Some(1));
@@ -525,86 +522,4 @@ fn the_searches_count_their_work_to_the_end() {
             s.stretch.stretching_sets().len()
         );
     }
-}
-
-/// Nodes that leave at their peaks (every local maximum of the skeleton
-/// leaves by one finger's straight move away from the other) are neither
-/// refined nor swept, and change no answer: against the same free space
-/// with only the required methods (`Plain`, which shows no node leaving),
-/// the same stretching sets (σ*, widest grasp, nodes) and, at random
-/// placements, the same σ*, cage and set, the σ* of the refined node within
-/// the tie tolerance, and escape paths that stay clear, never narrow below
-/// σ*(x) and end on the box wall. On the C, the comb, the two facing U's
-/// (a stretching set), a square ring (a finger in its hole) and random
-/// stars.
-#[test]
-fn nodes_leaving_at_their_peaks_change_no_answer() {
-    let shapes = [
-        ("C", c_shape(0.2, 0.9)),
-        ("comb", comb(3, 0.6, 0.9, 1.6, 0.5)),
-        ("two U's", two_us()),
-        ("square ring", square_ring(3.0, 1.0)),
-        ("star 40", random_star(40, 0.5, 3)),
-        ("star 200", random_star(200, 0.5, 4)),
-    ];
-    let mut refined = [0, 0];
-    for (name, rings) in shapes {
-        let s = solve(&rings, 0.0);
-        let space = s.map.space();
-        let plain = common::plain::Plain(space);
-        let all = cagecheck::stretch::StretchMap::new(&plain);
-        let fast = &s.stretch;
-        refined[0] += fast.stats().refined_nodes;
-        refined[1] += all.stats().refined_nodes;
-        let sets = |m: &cagecheck::stretch::StretchMap<2>| -> Vec<_> {
-            m.stretching_sets()
-                .iter()
-                .map(|t| (t.critical_distance.to_bits(), t.widest, t.nodes.clone()))
-                .collect()
-        };
-        assert_eq!(sets(fast), sets(&all), "{name}");
-        let b = space.bounds();
-        let mut rng = ChaCha8Rng::seed_from_u64(27);
-        let mut checked = 0;
-        while checked < 400 {
-            let x = Placement {
-                a: random_in(&mut rng, b.min, b.max),
-                b: random_in(&mut rng, b.min, b.max),
-            };
-            if inside(&rings, x.a) || inside(&rings, x.b) {
-                continue;
-            }
-            checked += 1;
-            let got = fast.query(space, &x).expect("a free placement");
-            let want = all.query(&plain, &x).expect("a free placement");
-            let at = format!("{name} at {x:?}");
-            assert_same_stretch(&got, &want, space.tolerance(), &at);
-            if got.critical_distance == f64::NEG_INFINITY {
-                continue;
-            }
-            let path = fast.escape_path(space, &x).expect("an escape");
-            assert_eq!(path.waypoints[0], x, "{at}");
-            for w in path.waypoints.windows(2) {
-                let (p, q) = (&w[0], &w[1]);
-                let least = if p.a == q.a {
-                    assert!(move_clear(&rings, p.b, q.b), "{at}: {p:?} → {q:?}");
-                    point_segment(p.a, p.b, q.b)
-                } else {
-                    assert_eq!(p.b, q.b, "{at}: one finger at a time");
-                    assert!(move_clear(&rings, p.a, q.a), "{at}: {p:?} → {q:?}");
-                    point_segment(p.b, p.a, q.a)
-                };
-                assert!(
-                    least >= got.critical_distance - 1e-9,
-                    "{at}: narrows to {least}"
-                );
-            }
-            let end = path.waypoints.last().expect("nonempty");
-            assert!(
-                space.on_box_wall(end.a) || space.on_box_wall(end.b),
-                "{at}: {end:?}"
-            );
-        }
-    }
-    assert!(refined[0] < refined[1], "{refined:?}");
 }

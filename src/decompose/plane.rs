@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use spade::handles::{FixedFaceHandle, InnerTag};
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
-use crate::free_space::{CellTable, Cells, FreeSpace, Portal, RayWalk, Span, ZOrder};
+use crate::free_space::{CellTable, Cells, FreeSpace, Portal, ZOrder};
 use crate::geometry::{
     convex_convex, convex_hull, distance, dot, orient, segment_segment_distance, sub, Aabb,
     Closest, ConvexSet, Point,
@@ -48,11 +48,6 @@ pub struct PlanarFreeSpace {
     wall_bounds: Vec<Option<Aabb<2>>>,
     /// The cells laid out for the edge weights.
     convex: ConvexSet,
-    /// The cells sharing a portal with each cell (for [`RayWalk`], no
-    /// side ids).
-    neighbours: Vec<Vec<(u32, u32)>>,
-    /// The object's box.
-    obstacle_bounds: Aabb<2>,
     table: CellTable<2>,
     grid: CellGrid,
     stats: PlanarStats,
@@ -89,12 +84,6 @@ impl PlanarFreeSpace {
         let walls = order.apply(merged.walls);
         let on_box = order.apply(merged.on_box);
         let (portals, segments) = kept_diagonals(&cdt, &removed, &cell_of);
-        let mut neighbours = vec![Vec::new(); cells.len()];
-        for p in &portals {
-            let [a, b] = p.cells;
-            neighbours[a].push((u32::MAX, b as u32));
-            neighbours[b].push((u32::MAX, a as u32));
-        }
         let cell_bounds = cells
             .iter()
             .map(|c| Aabb::of_points(c.iter().copied()).expect("cell has vertices"))
@@ -130,8 +119,6 @@ impl PlanarFreeSpace {
             cell_edges,
             wall_bounds,
             convex,
-            neighbours,
-            obstacle_bounds: ob,
             table,
             grid,
             stats,
@@ -385,31 +372,6 @@ impl FreeSpace<2> for PlanarFreeSpace {
 
     fn cell_table(&self) -> &CellTable<2> {
         &self.table
-    }
-
-    /// Walked through the cells by [`RayWalk`], each span clipped by the
-    /// half-planes of a cell's sides (cells meeting along a portal clip it
-    /// at its endpoints' line from either side, to rounding, far within
-    /// the tolerance).
-    fn ray_to_box(&self, cell: usize, p: Point<2>, d: Point<2>) -> Option<Point<2>> {
-        let to_wall = RayWalk {
-            bounds: FreeSpace::<2>::bounds(self),
-            obstacle: self.obstacle_bounds,
-            gap: self.table.tolerance(),
-            neighbours: &self.neighbours,
-        };
-        let cross2 = |a: Point<2>, b: Point<2>| a[0] * b[1] - a[1] * b[0];
-        to_wall.walk(cell, p, d, |c, u, to| {
-            let ring = &self.cells[c];
-            let mut span = Span::new(to);
-            // Outside is right of a side (the ring is counter-clockwise).
-            (0..ring.len())
-                .all(|k| {
-                    let (v0, e) = (ring[k], sub(ring[(k + 1) % ring.len()], ring[k]));
-                    span.cut(-cross2(e, sub(p, v0)), -cross2(e, u), u32::MAX)
-                })
-                .then_some(span)
-        })
     }
 
     fn portal_to_cell(&self, portal: usize, cell: usize) -> Closest<2> {
