@@ -186,8 +186,8 @@ pub trait FreeSpace<const D: usize>: Sync {
     /// cells (no gap between them longer than the tolerance): the moving
     /// finger stays in the free space and ends on the wall. `None` shows
     /// nothing; the default never shows it. The stretching search uses it
-    /// to tell a node whose every local maximum leaves at its separation,
-    /// moving one finger straight away from the other.
+    /// to tell a node whose every local maximum leaves at its separation by
+    /// one finger's straight move that does not narrow the grasp.
     fn ray_to_box(&self, cell: usize, p: Point<D>, d: Point<D>) -> Option<Point<D>> {
         let _ = (cell, p, d);
         None

@@ -30,8 +30,8 @@
 //! in a bounded component) have σ* = −∞.
 //!
 //! Most nodes *leave at their peaks*: at every local maximum of the
-//! skeleton one finger can move straight away from the other to the box
-//! wall through the free space ([`FreeSpace::ray_to_box`]), so every
+//! skeleton one finger can move straight to the box wall through the free
+//! space without narrowing the grasp ([`FreeSpace::ray_to_box`]), so every
 //! refined node of the node freezes at its own peak, which no edge into it
 //! exceeds. Such a node is not refined: it is one refined node with one
 //! target edge at its widest separation, and a portal face between two of
@@ -1953,8 +1953,8 @@ impl<const D: usize, F: FreeSpace<D>> Walk<'_, D, F> {
     }
 
     /// From the current vertex of a node that leaves at its peak: up the
-    /// skeleton to a local maximum, then one finger straight away from the
-    /// other to the box wall.
+    /// skeleton to a local maximum, then one finger straight to the box
+    /// wall as [`leaving`] finds.
     fn leave(&mut self) {
         let (first, v) = self.skeleton_walk(None);
         let [ca, cb] = self.state.cells;
