@@ -1006,7 +1006,6 @@ impl<const D: usize> StretchMap<D> {
                         return None;
                     }
                     let node = node_index(lo, hi) as u32;
-                    let may_leave = space.is_escapable(lo) && space.is_escapable(hi);
                     let leaves_at = |peak: f64| NodeFacts {
                         node,
                         targets: vec![(0, peak)],
@@ -1015,7 +1014,7 @@ impl<const D: usize> StretchMap<D> {
                     };
                     let lone = s.lone_peak(&balls[lo], &balls[hi], &mut scratch.has_up);
                     if let Some(top) = lone {
-                        if may_leave && leaving(space, &s, [lo, hi], top).is_some() {
+                        if leaving(space, &s, [lo, hi], top).is_some() {
                             return Some(leaves_at(s.separation(top)));
                         }
                     }
@@ -1037,11 +1036,10 @@ impl<const D: usize> StretchMap<D> {
                         None => {
                             scratch.find_maxima(&s);
                             let f = &scratch.f;
-                            if may_leave
-                                && scratch
-                                    .maxima
-                                    .iter()
-                                    .all(|&v| leaving(space, &s, [lo, hi], v).is_some())
+                            if scratch
+                                .maxima
+                                .iter()
+                                .all(|&v| leaving(space, &s, [lo, hi], v).is_some())
                             {
                                 let peak = scratch.maxima.iter().map(|&v| f[v]).fold(0.0, f64::max);
                                 return Some(leaves_at(peak));
