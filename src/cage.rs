@@ -140,6 +140,30 @@ pub enum PlacementError {
     InsideObject { finger: Finger, point: Vec<f64> },
     #[error("finger {finger} has a non-finite coordinate {point:?}")]
     NonFinite { finger: Finger, point: Vec<f64> },
+    #[error(
+        "finger {finger} at {point:?} lies beyond ±1e100, too far out for the geometry's products"
+    )]
+    TooFar { finger: Finger, point: Vec<f64> },
+}
+
+impl PlacementError {
+    /// Refuses a finger with a coordinate that is not finite or lies
+    /// beyond ±[`crate::geometry::MAX_COORDINATE`].
+    pub(crate) fn check<const D: usize>(finger: Finger, p: Point<D>) -> Result<(), Self> {
+        if !crate::geometry::is_finite(p) {
+            Err(PlacementError::NonFinite {
+                finger,
+                point: p.to_vec(),
+            })
+        } else if p.iter().any(|c| c.abs() > crate::geometry::MAX_COORDINATE) {
+            Err(PlacementError::TooFar {
+                finger,
+                point: p.to_vec(),
+            })
+        } else {
+            Ok(())
+        }
+    }
 }
 
 /// The answer to a placement query.
@@ -387,12 +411,7 @@ impl<const D: usize, F: FreeSpace<D>> CageMap<D, F> {
         let mut pts = [x.a, x.b];
         for (k, finger) in [Finger::A, Finger::B].into_iter().enumerate() {
             let p = pts[k];
-            if !crate::geometry::is_finite(p) {
-                return Err(PlacementError::NonFinite {
-                    finger,
-                    point: p.to_vec(),
-                });
-            }
+            PlacementError::check(finger, p)?;
             pts[k] = self.space.bounds().clamp(p);
             cells[k] = self.space.cells_at(pts[k]);
             if cells[k].is_empty() {

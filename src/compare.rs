@@ -13,6 +13,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::sim::plan::seed_text;
 use crate::sim::{Mode, Outcome, TrialResult};
 
 /// The band a prediction is judged with.
@@ -99,36 +100,6 @@ pub struct TrialRecord {
     pub class: Class,
     #[serde(flatten)]
     pub result: TrialResult,
-}
-
-/// A `u64` seed as a decimal JSON string (read from a string or a number).
-pub mod seed_text {
-    use serde::{de, Deserializer, Serializer};
-
-    pub fn serialize<S: Serializer>(seed: &u64, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_str(seed)
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
-        struct Seed;
-        impl de::Visitor<'_> for Seed {
-            type Value = u64;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("a seed: an unsigned integer or its decimal string")
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<u64, E> {
-                Ok(v)
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<u64, E> {
-                u64::try_from(v).map_err(|_| E::custom(format!("negative seed {v}")))
-            }
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<u64, E> {
-                v.parse()
-                    .map_err(|_| E::custom(format!("`{v}` is not a seed (an unsigned integer)")))
-            }
-        }
-        d.deserialize_any(Seed)
-    }
 }
 
 /// The escape path of a clearly free placement, replayed.

@@ -24,7 +24,7 @@ use rstar::RTree;
 
 use crate::cage::{CageMap, Finger, Placement, PlacementError};
 use crate::free_space::FreeSpace;
-use crate::geometry::{add_scaled, distance, dot, is_finite, normalized, sub, Point};
+use crate::geometry::{add_scaled, distance, dot, normalized, sub, Point};
 use crate::stretch::StretchMap;
 
 /// How hard the planner looks.
@@ -421,13 +421,7 @@ pub fn escape_path<const D: usize, F: FreeSpace<D>>(
     options: &FixedPathOptions,
 ) -> Result<FixedPath<D>, FixedPathError> {
     for (finger, p) in [(Finger::A, x.a), (Finger::B, x.b)] {
-        if !is_finite(p) {
-            return Err(PlacementError::NonFinite {
-                finger,
-                point: p.to_vec(),
-            }
-            .into());
-        }
+        PlacementError::check(finger, p)?;
     }
     let separation = x.separation();
     let u = normalized(sub(x.b, x.a)).ok_or(FixedPathError::Coincident)?;

@@ -77,6 +77,11 @@ pub fn lerp<const D: usize>(a: Point<D>, b: Point<D>, t: f64) -> Point<D> {
     }
 }
 
+/// The largest coordinate accepted, of an object or of a placement: its
+/// square, and the products of the orientation tests, stay far inside the
+/// range of `f64`.
+pub const MAX_COORDINATE: f64 = 1e100;
+
 /// True when every coordinate is finite.
 pub fn is_finite<const D: usize>(p: Point<D>) -> bool {
     p.iter().all(|c| c.is_finite())

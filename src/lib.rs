@@ -29,14 +29,17 @@
 //! are generic over [`free_space::FreeSpace`], which only geometry implements.
 //!
 //! With the `harness` feature (on by default) the answer is held against
-//! physics: `sim` runs the object perturbed between two round fingers in
-//! rapier (2-D or 3-D), `compare` classifies each trial against its
+//! physics: [`sim`] runs the object perturbed between two round fingers in
+//! rapier (2-D or 3-D), [`compare`] classifies each trial against its
 //! prediction, `validation` runs a whole scenario and writes it up, and
 //! `record` makes recordings for the rerun viewer and Foxglove. Without it
-//! the crate is the solver alone, with no physics or recording dependency.
-//! The library does no I/O.
+//! the crate is the solver alone, with no physics or recording dependency:
+//! the trial plan, the trial loop over [`sim::Engine`] and [`compare`] stay
+//! (plain code, so a scenario's validation tables are checked in either
+//! build), the engines go. The library does no I/O.
 
 pub mod cage;
+pub mod compare;
 pub mod critical;
 pub mod decompose;
 pub mod fixed;
@@ -44,18 +47,16 @@ pub mod free_space;
 pub mod geometry;
 pub mod graph;
 pub mod object;
+pub mod polytope;
 pub mod report;
 pub mod scenario;
+pub mod sim;
 pub mod solve;
 pub mod stretch;
 pub mod tally;
 pub mod union_find;
 
 #[cfg(feature = "harness")]
-pub mod compare;
-#[cfg(feature = "harness")]
 pub mod record;
-#[cfg(feature = "harness")]
-pub mod sim;
 #[cfg(feature = "harness")]
 pub mod validation;

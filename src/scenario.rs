@@ -61,17 +61,14 @@ pub enum ScenarioError {
     },
     #[error("[fingers].radius = {0}: the radius must be finite and at least 0")]
     Radius(f64),
-    #[cfg(feature = "harness")]
     #[error("[physics].{key} = {value}: {why}")]
     Physics {
         key: &'static str,
         value: f64,
         why: &'static str,
     },
-    #[cfg(feature = "harness")]
     #[error(transparent)]
     Trials(#[from] crate::sim::plan::PlanError),
-    #[cfg(feature = "harness")]
     #[error("[expect].max_invalid_share = {0}: must lie in [0, 1]")]
     InvalidShare(f64),
     #[error("[solver].{0}")]
@@ -91,25 +88,12 @@ pub struct Scenario {
     pub fingers: Fingers,
     #[serde(default)]
     pub solver: SolverOptions,
-    #[cfg(feature = "harness")]
     #[serde(default)]
     pub physics: crate::sim::PhysicsParams,
-    #[cfg(feature = "harness")]
     #[serde(default)]
     pub trials: crate::sim::plan::TrialOptions,
-    #[cfg(feature = "harness")]
     #[serde(default)]
     pub expect: crate::compare::Expectations,
-    // Without the harness the validation tables are accepted and not read.
-    #[cfg(not(feature = "harness"))]
-    #[serde(default, rename = "physics")]
-    _physics: Option<toml::Table>,
-    #[cfg(not(feature = "harness"))]
-    #[serde(default, rename = "trials")]
-    _trials: Option<toml::Table>,
-    #[cfg(not(feature = "harness"))]
-    #[serde(default, rename = "expect")]
-    _expect: Option<toml::Table>,
 }
 
 /// The `[object]` table as written.
@@ -209,15 +193,12 @@ impl Scenario {
             return Err(ScenarioError::Radius(s.fingers.radius));
         }
         s.solver.check()?;
-        #[cfg(feature = "harness")]
-        {
-            s.physics
-                .check()
-                .map_err(|(key, value, why)| ScenarioError::Physics { key, value, why })?;
-            s.trials.check()?;
-            if !(0.0..=1.0).contains(&s.expect.max_invalid_share) {
-                return Err(ScenarioError::InvalidShare(s.expect.max_invalid_share));
-            }
+        s.physics
+            .check()
+            .map_err(|(key, value, why)| ScenarioError::Physics { key, value, why })?;
+        s.trials.check()?;
+        if !(0.0..=1.0).contains(&s.expect.max_invalid_share) {
+            return Err(ScenarioError::InvalidShare(s.expect.max_invalid_share));
         }
         s.object_keys()?;
         Ok(s)

@@ -352,7 +352,8 @@ pub enum Progress {
     },
     /// The work a stage has done so far, heard about four times a second
     /// while the decomposition (3-D partition leaves), the edge weights or
-    /// the stretching search (nodes, then portal faces) runs, after a first
+    /// the stretching search (nodes, then portal faces, then its sweep's
+    /// edges) runs, after a first
     /// quarter second; never after the stage's `Finished`.
     Running {
         pass: Pass,

@@ -45,7 +45,7 @@ use rayon::prelude::*;
 
 use crate::cage::{shut_in, Finger, Placement, PlacementError};
 use crate::free_space::{Cells, FreeSpace};
-use crate::geometry::{closest_on_segment, distance, dot, farthest, is_finite, sub, Aabb, Point};
+use crate::geometry::{closest_on_segment, distance, dot, farthest, sub, Aabb, Point};
 use crate::graph::{node_cells, node_index};
 use crate::tally::{Tally, Unit};
 use crate::union_find::DisjointSets;
@@ -1460,12 +1460,7 @@ impl<const D: usize> StretchMap<D> {
     ) -> Result<[Option<Cells>; 2], PlacementError> {
         let mut cells = [None, None];
         for (k, (finger, p)) in [(Finger::A, x.a), (Finger::B, x.b)].into_iter().enumerate() {
-            if !is_finite(p) {
-                return Err(PlacementError::NonFinite {
-                    finger,
-                    point: p.to_vec(),
-                });
-            }
+            PlacementError::check(finger, p)?;
             if space.bounds().contains(p) {
                 let at = space.cells_at(p);
                 if at.is_empty() {

@@ -2,7 +2,8 @@
 //!
 //! The stage's worker threads bump a [`Tally`]; another thread reads it
 //! ([`Tally::read`]) without stopping them. A stage may count in phases
-//! (the stretching search counts its nodes, then its portal faces): each
+//! (the stretching search counts its nodes, its portal faces, then its
+//! sweep's edges): each
 //! [`Tally::start`] begins a phase from zero, and a reading always pairs a
 //! count with the phase it belongs to.
 

@@ -1,5 +1,6 @@
 //! Disjoint sets (union–find) over `0..n`, shared by the decomposition, the
-//! mesh checks and the graph search.
+//! mesh checks and repairs, and the stretching search (the squeezing sweep
+//! keeps its own in the node entries).
 //!
 //! Joining keeps the smaller root, so the representative of a set is its
 //! least member and every result is independent of the order of unions

@@ -356,6 +356,25 @@ fn unknown_keys() {
             "margin",
             5,
         ),
+        // The validation tables are checked by `cage` too, in either build.
+        (
+            "trials",
+            format!("[object]\npolygon = {ring}\n[trials]\nper_placment = 2\n"),
+            "per_placment",
+            4,
+        ),
+        (
+            "physics",
+            format!("[object]\npolygon = {ring}\n\n[physics]\ntimestep = 0.01\nstep = 1\n"),
+            "step",
+            6,
+        ),
+        (
+            "expect",
+            format!("[object]\npolygon = {ring}\n[expect]\nmax_invalid = 0.1\n"),
+            "max_invalid",
+            4,
+        ),
     ];
     for (tag, text, key, line) in cases {
         let err = assert_scenario_rejected(
@@ -460,6 +479,19 @@ fn box_margin_not_positive() {
 }
 
 #[test]
+fn a_mesh_given_as_the_scenario_is_named() {
+    let mesh = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/meshes/torus_textured.obj");
+    let out = run(&["solve".as_ref(), mesh.as_os_str()]);
+    assert_rejected(
+        &out,
+        &[
+            "torus_textured.obj: a mesh, not a scenario",
+            "mesh = \"torus_textured.obj\"",
+        ],
+    );
+}
+
+#[test]
 fn missing_scenario_file() {
     let dir = TempDir::new("missing");
     let file = dir.path("does-not-exist.toml");
@@ -557,6 +589,13 @@ fn query_malformed_lines() {
             3,
             "`inf` is not a finite number",
         ),
+        // Finite, but its square and the separation would overflow.
+        (
+            "huge.txt",
+            "-1 0 1 0\n1.7e308 0 -1.7e308 0\n",
+            2,
+            "`1.7e308` lies beyond ±1e100",
+        ),
     ];
     for (name, text, line, why) in cases {
         let file = dir.write(name, text);
@@ -643,6 +682,7 @@ fn path_malformed_point() {
         ("-1,0", "1;0,0", "--b", "`1;0` is not a number"),
         ("NaN,0", "1,0", "--a", "`NaN` is not a finite number"),
         ("-1,0", "1,-inf", "--b", "`-inf` is not a finite number"),
+        ("-1,0", "1e300,0", "--b", "`1e300` lies beyond ±1e100"),
     ] {
         let out = path(&scenario, a, b, &[]);
         assert_rejected(&out, &[&format!("{flag} "), why]);

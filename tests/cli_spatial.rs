@@ -1256,21 +1256,31 @@ fn shipped_thick_plates_and_inline_tetrahedron() {
     assert!(critical_distances(&v).is_empty(), "{v}");
 }
 
-/// Far-apart fingers with large but finite coordinates: the separation is
-/// 2e200, finite, so the answer must be a number, free. Currently the
-/// separation overflows (`geometry::distance` squares the differences) and
-/// is written as JSON `null`, with `"critical_distance": "inf"`.
+/// Far-apart fingers at the largest coordinates accepted (±1e100, as for
+/// objects): the separation, 2e100, is a number and the placement free,
+/// never JSON `null` or `"inf"`. Beyond them a placement is refused, naming
+/// the line or the flag.
 #[test]
 fn query_huge_finite_coordinates() {
     let dir = TempDir::new("sp-huge");
     let s = sandwich_scenario(&dir);
-    let a = &query(&s, "-1e200 0 0 1e200 0 0\n")[0];
+    let a = &query(&s, "-1e100 0 0 1e100 0 0\n")[0];
     assert_eq!(a["caged"], Value::Bool(false), "{a}");
     assert!(a["separation"].is_number(), "{a}");
     assert!(a["critical_distance"].is_number(), "{a}");
-    assert!((num(&a["separation"]) / 2e200 - 1.0).abs() < 1e-12, "{a}");
-    let p = path_json(&s, "-1e200,0,0", "1e200,0,0");
+    assert!((num(&a["separation"]) / 2e100 - 1.0).abs() < 1e-12, "{a}");
+    let p = path_json(&s, "-1e100,0,0", "1e100,0,0");
     assert!(p["max_separation"].is_number(), "{p}");
+    let file = dir.write("far.txt", "-1e200 0 0 1e200 0 0\n");
+    let out = run(&[
+        "query".as_ref(),
+        s.as_os_str(),
+        "--placements".as_ref(),
+        file.as_os_str(),
+    ]);
+    assert_rejected(&out, &["far.txt:1:", "`-1e200` lies beyond ±1e100"]);
+    let out = path(&s, "-1e200,0,0", "1e200,0,0", &[]);
+    assert_rejected(&out, &["--a ", "`-1e200` lies beyond ±1e100"]);
 }
 
 // ---------------------------------------------------------------------------

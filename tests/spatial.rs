@@ -5,9 +5,9 @@
 mod common;
 
 use cagecheck::cage::Placement;
-use cagecheck::decompose::polytope::{closest_features, Features};
 use cagecheck::free_space::FreeSpace;
 use cagecheck::object::space::PolyhedralObject;
+use cagecheck::polytope::{closest_features, Features};
 use common::solid::*;
 use common::*;
 

@@ -41,6 +41,16 @@ fn report(dir: &Path, name: &str) -> Value {
     serde_json::from_str(&text).expect("report.json parses")
 }
 
+/// A report's links to its recordings.
+fn recordings(v: &Value) -> Vec<&str> {
+    v["recordings"]
+        .as_array()
+        .expect("recordings listed")
+        .iter()
+        .map(|x| x.as_str().expect("a path"))
+        .collect()
+}
+
 /// Renders an SVG with resvg; the counts of its pixels near each of `colours`
 /// (RGB), and the image size.
 fn render(svg: &str, colours: &[[u8; 3]]) -> (Vec<usize>, (u32, u32)) {
@@ -395,6 +405,8 @@ fn bad_input_exits_2_naming_the_problem() {
             format!("{BEAM}\n[solver]\nmemory_limit_gb = 0.001\n"),
             "memory_limit_gb = 0.001",
         ),
+        // Trials that would never end: 2.4e11 timesteps each.
+        (BEAM.replace("duration = 1.0", "duration = 1e9"), "duration"),
     ];
     for (i, (text, needle)) in cases.iter().enumerate() {
         let name = format!("bad{i}.toml");
@@ -413,6 +425,30 @@ fn bad_input_exits_2_naming_the_problem() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--shard"));
     let out = validate(&["missing.toml"], &cwd);
     assert_eq!(out.status.code(), Some(2));
+    // A folder with no scenario in it is named.
+    std::fs::create_dir_all(dir.path("empty")).unwrap();
+    let out = validate(&["empty"], &cwd);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("empty: no scenario files"));
+    // A viewer address that is not one is refused before any trial runs.
+    let out = validate(
+        &[
+            "beam.toml",
+            "--out",
+            "c",
+            "--record",
+            "--connect",
+            "not-a-url",
+        ],
+        &cwd,
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--connect") && err.contains("not-a-url"),
+        "{err}"
+    );
+    assert!(!dir.path("c").exists(), "nothing ran");
     dir.write("junk.json", "{\"not\": \"a report\"}");
     let out = validate(&["merge", "junk.json", "--out", "m.json"], &cwd);
     assert_eq!(out.status.code(), Some(2));
@@ -445,12 +481,7 @@ fn record_writes_rrd_and_mcap_beside_the_report() {
         std::fs::metadata(&rrd).unwrap().len() > 0 && std::fs::metadata(&mcap).unwrap().len() > 0
     );
     let v = report(&dir.path("out"), "beam");
-    let files: Vec<&str> = v["recordings"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_str().unwrap())
-        .collect();
+    let files = recordings(&v);
     // Links are relative to the report's folder and lead to the files.
     assert_eq!(
         files,
@@ -532,4 +563,100 @@ fn a_simplified_answer_is_named_in_the_report() {
     let (counts, (w, h)) = render(&placements, &[[0xd6, 0x27, 0x28], [0x2c, 0xa0, 0x2c]]);
     assert!(w >= 600 && h >= 300, "{w}×{h}");
     assert!(counts.iter().all(|&n| n > 20), "outcome dots: {counts:?}");
+}
+
+/// Where no viewer takes a streamed recording, the run warns and writes the
+/// .rrd after all, and the report links it: nothing is lost.
+#[test]
+fn a_stream_no_viewer_takes_is_written_to_a_file() {
+    let dir = TempDir::new("validate-connect");
+    dir.write("beam.toml", BEAM);
+    let cwd = dir.path("");
+    // A port nothing listens on: bound, then let go.
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .expect("a free port")
+        .port();
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let o = validate(
+        &["beam.toml", "--out", "out", "--record", "--connect", &url],
+        &cwd,
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("warning") && err.contains("seed-1.rrd"),
+        "{err}"
+    );
+    let v = report(&dir.path("out"), "beam");
+    let files = recordings(&v);
+    assert!(
+        files.contains(&"../../recordings/beam/seed-1.rrd"),
+        "{files:?}"
+    );
+    for f in &files {
+        assert!(dir.path("out/beam").join(f).is_file(), "{f}");
+    }
+}
+
+/// A merged report links every shard's recordings, from its own folder,
+/// and a shard's report says it is one.
+#[test]
+fn merged_shards_link_every_shards_recordings() {
+    let dir = TempDir::new("validate-merge-recordings");
+    dir.write("beam.toml", BEAM);
+    let cwd = dir.path("");
+    for k in ["1/2", "2/2"] {
+        let n = &k[..1];
+        let o = validate(
+            &[
+                "beam.toml",
+                "--shard",
+                k,
+                "--record",
+                "--out",
+                &format!("s{n}"),
+                "--recordings",
+                &format!("rec{n}"),
+            ],
+            &cwd,
+        );
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(o.status.code(), Some(0), "{out}");
+        assert!(out.contains(&format!("(shard {k})")), "{out}");
+    }
+    let md = std::fs::read_to_string(dir.path("s1/beam/report.md")).unwrap();
+    assert!(md.contains("Shard 1/2 of the run"), "{md}");
+    let o = validate(
+        &[
+            "merge",
+            "s1/beam/report.json",
+            "s2/beam/report.json",
+            "--out",
+            "all/beam/report.json",
+        ],
+        &cwd,
+    );
+    assert_eq!(o.status.code(), Some(0));
+    let m = report(&dir.path("all"), "beam");
+    let files = recordings(&m);
+    for shard in [
+        "rec1/beam/seed-1-shard-1-of-2",
+        "rec2/beam/seed-1-shard-2-of-2",
+    ] {
+        for ext in ["rrd", "mcap", "svg"] {
+            let link = format!("../../{shard}.{ext}");
+            assert!(files.contains(&link.as_str()), "{link} in {files:?}");
+        }
+    }
+    for f in &files {
+        assert!(dir.path("all/beam").join(f).is_file(), "{f}");
+    }
+    let md = std::fs::read_to_string(dir.path("all/beam/report.md")).unwrap();
+    assert!(md.contains("The scenario **passes**"), "{md}");
+    assert!(
+        md.contains("(../../rec2/beam/seed-1-shard-2-of-2.mcap)"),
+        "{md}"
+    );
+    assert!(dir.path("all/beam/escape-rate.svg").is_file());
 }

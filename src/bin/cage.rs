@@ -13,6 +13,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use cagecheck::cage::{CageOrder, PathError, Placement};
 use cagecheck::fixed::{self, FixedPathError, FixedPathOptions};
 use cagecheck::free_space::FreeSpace;
+use cagecheck::geometry::MAX_COORDINATE;
 use cagecheck::object::Object;
 use cagecheck::report::{json, obj, svg, Listing};
 use cagecheck::solve::{
@@ -437,7 +438,7 @@ fn stretch_summary<const D: usize, O, F: FreeSpace<D>>(
     out
 }
 
-/// Parses `count` finite numbers separated by commas and/or white space.
+/// Parses `count` numbers within ±[`MAX_COORDINATE`] separated by commas and/or white space.
 fn numbers(text: &str, count: usize) -> Result<Vec<f64>, String> {
     let parts: Vec<&str> = text
         .split(|c: char| c == ',' || c.is_whitespace())
@@ -449,7 +450,10 @@ fn numbers(text: &str, count: usize) -> Result<Vec<f64>, String> {
     parts
         .iter()
         .map(|p| match p.parse::<f64>() {
-            Ok(x) if x.is_finite() => Ok(x),
+            Ok(x) if x.abs() <= MAX_COORDINATE => Ok(x),
+            Ok(x) if x.is_finite() => Err(format!(
+                "`{p}` lies beyond ±1e100, too far out for the geometry's products"
+            )),
             Ok(_) => Err(format!("`{p}` is not a finite number")),
             Err(_) => Err(format!("`{p}` is not a number")),
         })

@@ -8,6 +8,7 @@
 
 mod cli;
 
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -57,7 +58,8 @@ struct Args {
     #[arg(long, value_name = "DIR", default_value = "recordings")]
     recordings: PathBuf,
     /// Stream the rerun recording to a running viewer (at URL, or the
-    /// default local one) instead of writing the .rrd file.
+    /// default local one) instead of writing the .rrd file; where no viewer
+    /// takes it within 20 s, the .rrd is written after all.
     #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = "")]
     connect: Option<String>,
 }
@@ -88,6 +90,12 @@ fn scenario_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, Failure> {
                 .filter_map(|e| e.ok().map(|e| e.path()))
                 .filter(|f| f.extension().is_some_and(|x| x == "toml"))
                 .collect();
+            if found.is_empty() {
+                return Err(Failure::input(format!(
+                    "{}: no scenario files (*.toml) in this folder",
+                    p.display()
+                )));
+            }
             found.sort();
             out.extend(found);
         } else {
@@ -147,8 +155,22 @@ fn run_scenario(
             None => format!("seed-{}", settings.trials.seed),
         };
         let base = rec.dir.join(&name).join(tag);
+        let entries = provenance_entries(path, &name, settings.trials.seed, v.finger_radius);
+        // Streamed first: where no viewer takes it, the .rrd is written
+        // instead, so the recording is never lost.
+        let streamed = match rec.connect.as_deref() {
+            Some(url) => stream(&name, url, scene, traces, &entries)
+                .map_err(|e| {
+                    eprintln!(
+                        "warning: {name}: --connect: {e}; writing {} instead",
+                        base.with_extension("rrd").display()
+                    )
+                })
+                .is_ok(),
+            None => false,
+        };
         let mut files = Vec::new();
-        if rec.connect.is_none() {
+        if !streamed {
             files.push(base.with_extension("rrd"));
         }
         files.push(base.with_extension("mcap"));
@@ -165,20 +187,7 @@ fn run_scenario(
         let scenario_text = std::fs::read(path)
             .map_err(|e| Failure::input(format!("{}: cannot read: {e}", path.display())))?;
         let provenance = record::mcap::Provenance {
-            entries: [
-                ("scenario", path.display().to_string()),
-                ("scenario_name", name.clone()),
-                ("crate", format!("cagecheck {}", env!("CARGO_PKG_VERSION"))),
-                (
-                    "command_line",
-                    std::env::args().collect::<Vec<_>>().join(" "),
-                ),
-                ("seed", settings.trials.seed.to_string()),
-                ("finger_radius", v.finger_radius.to_string()),
-            ]
-            .into_iter()
-            .map(|(k, v)| (k.to_string(), v))
-            .collect(),
+            entries,
             attachments: vec![
                 (
                     path.file_name()
@@ -189,14 +198,7 @@ fn run_scenario(
                 ("report.json".into(), "application/json".into(), report),
             ],
         };
-        write_recordings(
-            &name,
-            &base,
-            scene,
-            traces,
-            rec.connect.as_deref(),
-            &provenance,
-        )?;
+        write_recordings(&name, &base, scene, traces, !streamed, &provenance)?;
     }
     write_report(&v, &out_dir.join(&name), Some(&views(&object)))?;
     Ok(v)
@@ -206,7 +208,21 @@ fn run_scenario(
 /// current directory), with `/` separators: links in a report that still
 /// work when the folders are moved together.
 fn relative(file: &Path, from: &Path) -> String {
-    let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    // Absolute, with `.` and `..` folded away (as a link reads them).
+    let abs = |p: &Path| {
+        let p = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+        let mut out = PathBuf::new();
+        for c in p.components() {
+            match c {
+                std::path::Component::ParentDir => {
+                    out.pop();
+                }
+                std::path::Component::CurDir => {}
+                c => out.push(c),
+            }
+        }
+        out
+    };
     let (file, from) = (abs(file), abs(from));
     let (f, d): (Vec<_>, Vec<_>) = (file.components().collect(), from.components().collect());
     let common = f.iter().zip(&d).take_while(|(a, b)| a == b).count();
@@ -281,38 +297,99 @@ impl Progress {
     }
 }
 
-/// Writes (or streams) the recordings of one run: `base`.rrd (unless
-/// streamed), `base`.mcap with its provenance, and a frame strip `base`.svg.
+/// What a recording says of where it came from.
+fn provenance_entries(path: &Path, name: &str, seed: u64, radius: f64) -> BTreeMap<String, String> {
+    [
+        ("scenario", path.display().to_string()),
+        ("scenario_name", name.to_string()),
+        ("crate", format!("cagecheck {}", env!("CARGO_PKG_VERSION"))),
+        (
+            "command_line",
+            std::env::args().collect::<Vec<_>>().join(" "),
+        ),
+        ("seed", seed.to_string()),
+        ("finger_radius", radius.to_string()),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect()
+}
+
+/// How long a viewer has to take a streamed recording.
+const STREAM_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(20);
+
+/// The default local viewer's address when `url` is empty.
+fn viewer_url(url: &str) -> String {
+    if url.is_empty() {
+        format!(
+            "rerun+http://127.0.0.1:{}/proxy",
+            rerun::DEFAULT_SERVER_PORT
+        )
+    } else {
+        url.to_string()
+    }
+}
+
+/// Checks a `--connect` address before any trial runs.
+fn check_viewer_url(url: &str) -> Result<(), Failure> {
+    use rerun::external::re_uri::RedapUri;
+    let url = viewer_url(url);
+    match url.parse::<RedapUri>() {
+        Ok(RedapUri::Proxy(_)) => Ok(()),
+        Ok(_) => Err(Failure::input(format!(
+            "--connect: `{url}` is not a viewer's address (rerun+http://HOST:PORT/proxy)"
+        ))),
+        Err(e) => Err(Failure::input(format!(
+            "--connect: `{url}` is not a viewer's address (rerun+http://HOST:PORT/proxy): {e}"
+        ))),
+    }
+}
+
+/// Streams one run's recording to the viewer at `url`, waiting at most
+/// [`STREAM_TIMEOUT`] for it to take everything.
+fn stream(
+    name: &str,
+    url: &str,
+    scene: &Scene,
+    traces: &[TrialTrace],
+    entries: &BTreeMap<String, String>,
+) -> Result<(), String> {
+    let url = viewer_url(url);
+    let stream = rerun::RecordingStreamBuilder::new("cagecheck")
+        .recording_name(name)
+        .connect_grpc_opts(url.clone())
+        .map_err(|e| e.to_string())?;
+    let sent = record::rerun::send_provenance(&stream, entries)
+        .and_then(|()| record::rerun::log(&stream, scene, traces))
+        .map_err(|e| e.to_string())
+        .and_then(|()| {
+            stream
+                .flush_with_timeout(STREAM_TIMEOUT)
+                .map_err(|e| format!("no viewer took the recording at {url} ({e})"))
+        });
+    if sent.is_err() {
+        // Dropping a stream whose viewer never answered waits for it
+        // without end; the process lets it go instead.
+        std::mem::forget(stream);
+    }
+    sent
+}
+
+/// Writes the recordings of one run: `base`.rrd (when `rrd`), `base`.mcap
+/// with its provenance, and a frame strip `base`.svg.
 fn write_recordings(
     name: &str,
     base: &Path,
     scene: &Scene,
     traces: &[TrialTrace],
-    connect: Option<&str>,
+    rrd: bool,
     provenance: &record::mcap::Provenance,
 ) -> Result<(), Failure> {
     let failed = |e: record::RecordError| Failure::output(format!("recording {name}: {e}"));
-    match connect {
-        Some(url) => {
-            let builder = rerun::RecordingStreamBuilder::new("cagecheck").recording_name(name);
-            let stream = if url.is_empty() {
-                builder.connect_grpc()
-            } else {
-                builder.connect_grpc_opts(url.to_string())
-            }
-            .map_err(|e| Failure::output(format!("--connect: {e}")))?;
-            record::rerun::send_provenance(&stream, &provenance.entries).map_err(failed)?;
-            record::rerun::log(&stream, scene, traces).map_err(failed)?;
-            stream
-                .flush_blocking()
-                .map_err(|e| Failure::output(format!("--connect: {e}")))?;
-        }
-        None => {
-            let rrd = record::rerun::rrd_with(name, scene, traces, &provenance.entries)
-                .map_err(failed)?;
-            let file = base.with_extension("rrd");
-            write_atomic(&file, &rrd)?;
-        }
+    if rrd {
+        let bytes =
+            record::rerun::rrd_with(name, scene, traces, &provenance.entries).map_err(failed)?;
+        write_atomic(&base.with_extension("rrd"), &bytes)?;
     }
     if let Some(t) = traces
         .iter()
@@ -330,6 +407,16 @@ fn write_report(v: &Validation, dir: &Path, views: Option<&[View]>) -> Result<()
     let json = serde_json::to_string_pretty(v)
         .map_err(|e| Failure::output(format!("cannot encode the report: {e}")))?;
     write_atomic(&dir.join("report.json"), json.as_bytes())?;
+    write_plots_and_markdown(v, dir, views)
+}
+
+/// Writes the escape-rate plot, the placements plot (given the object's
+/// views) and `report.md`, which links them and the recordings.
+fn write_plots_and_markdown(
+    v: &Validation,
+    dir: &Path,
+    views: Option<&[View]>,
+) -> Result<(), Failure> {
     let mut links = vec![("escape rate against d/δ*", "escape-rate.svg".to_string())];
     for r in &v.recordings {
         let what = if r.ends_with(".svg") {
@@ -352,8 +439,10 @@ fn write_report(v: &Validation, dir: &Path, views: Option<&[View]>) -> Result<()
 fn screen(v: &Validation, dir: &Path) -> String {
     let s = &v.summary;
     let mut out = format!(
-        "{}: {}\n  {} trials: {} violations, {}+{} confirmed, {} unconfirmed, {:.1}% invalid, {:.0} trials/s",
+        "{}{}: {}\n  {} trials: {} violations, {}+{} confirmed, {} unconfirmed, {:.1}% invalid, {:.0} trials/s",
         v.scenario,
+        v.shard
+            .map_or(String::new(), |sh| format!(" (shard {}/{})", sh.index, sh.count)),
         if v.failures.is_empty() { "ok" } else { "FAILED" },
         s.trials,
         s.violations.len(),
@@ -462,11 +551,18 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
             .map(|p| {
                 let text = std::fs::read_to_string(p)
                     .map_err(|e| Failure::input(format!("{}: cannot read: {e}", p.display())))?;
-                serde_json::from_str::<Validation>(&text).map_err(|e| {
+                let mut v = serde_json::from_str::<Validation>(&text).map_err(|e| {
                     Failure::input(format!("{}: not a validation report: {e}", p.display()))
-                })
+                })?;
+                // Each shard's links, from the merged report's folder.
+                let from = p.parent().map(Path::to_path_buf).unwrap_or_default();
+                let to = file.parent().map(Path::to_path_buf).unwrap_or_default();
+                for r in &mut v.recordings {
+                    *r = relative(&from.join(&*r), &to);
+                }
+                Ok(v)
             })
-            .collect::<Result<Vec<_>, _>>()?;
+            .collect::<Result<Vec<_>, Failure>>()?;
         let merged = merge(parts).map_err(|e| match e.index().and_then(|i| reports.get(i)) {
             Some(p) => Failure::input(format!("merge: {}: {e}", p.display())),
             None => Failure::input(format!("merge: {e}")),
@@ -475,7 +571,7 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
         let json = serde_json::to_string_pretty(&merged)
             .map_err(|e| Failure::output(format!("cannot encode the report: {e}")))?;
         write_atomic(&file, json.as_bytes())?;
-        write_atomic(&dir.join("report.md"), markdown(&merged, &[]).as_bytes())?;
+        write_plots_and_markdown(&merged, &dir, None)?;
         say(&mut out, &mut false, &screen(&merged, &dir))?;
         return Ok(verdict(merged.failures.is_empty()));
     }
@@ -486,6 +582,9 @@ fn run(args: Args) -> Result<ExitCode, Failure> {
         .transpose()
         .map_err(|e| Failure::input(format!("--shard: {e}")))?;
     let files = scenario_files(&args.scenarios)?;
+    if let Some(url) = &args.connect {
+        check_viewer_url(url)?;
+    }
     let rec = RecordTo {
         selection: args.record.as_deref().map(|w| match w {
             "all" => Selection::All,

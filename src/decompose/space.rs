@@ -1,24 +1,25 @@
 //! The spatial free space: the free leaves of an autopartition of the box
 //! by the grown object's facet planes, merged greedily into convex cells
-//! ([`crate::decompose::partition`]).
+//! ([`crate::polytope::partition`]).
 //!
 //! Cells are the merged shapes, numbered in Z order; portals between cells
-//! are the hulls of the leaf portals between them; walls are the cells'
-//! faces not covered by portals. Merging cuts m, and with it the m² nodes of
+//! are the hulls of the leaf portals between them, and the parts of faces
+//! that meet another cell across a gap the partition's rounding left
+//! (`bridge_gaps`); walls are the cells' faces not covered by portals. Merging cuts m, and with it the m² nodes of
 //! the graph.
 
 use std::collections::BTreeMap;
 
-use crate::decompose::partition::{
-    autopartition, covered_by, intersect_coplanar, merge_leaves, LeafPortal,
-};
-use crate::decompose::polytope::{
-    area, clip_polygon, closest_features, features_within, planar_hull, polygon_normal, Face,
-    Features, Plane, Polytope, P3,
-};
 use crate::free_space::{BoxIndex, CellTable, Cells, FreeSpace, Portal, RayWalk, Span, ZOrder};
 use crate::geometry::{cross, distance, dot, normalized, sub, Aabb, Closest, Point};
 use crate::object::space::{GrownPolyhedron, PolyhedralObject};
+use crate::polytope::partition::{
+    autopartition, covered_by, intersect_coplanar, merge_leaves, LeafPortal,
+};
+use crate::polytope::{
+    area, clip_polygon, closest_features, features_within, planar_hull, polygon_normal, Face,
+    Features, Plane, Polytope, P3,
+};
 use crate::tally::{Tally, Unit};
 use crate::union_find::DisjointSets;
 

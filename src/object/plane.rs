@@ -12,7 +12,9 @@ use i_overlay::core::overlay_rule::OverlayRule;
 use i_overlay::float::overlay::FloatOverlay;
 
 use super::Fit;
-use crate::geometry::{convex_hull, inside_ring, orient, segments_meet, signed_area2, Aabb, Point};
+use crate::geometry::{
+    convex_hull, inside_ring, orient, segments_meet, signed_area2, Aabb, Point, MAX_COORDINATE,
+};
 
 /// What is wrong with a polygonal object. Ring and vertex indices count from
 /// 0 in the order given in the input.
@@ -78,10 +80,6 @@ pub struct PolygonalObject {
     /// counter-clockwise, hole-bounding rings clockwise.
     rings: Vec<Vec<Point<2>>>,
 }
-
-/// The largest coordinate accepted: its square, and the products of the
-/// orientation tests, stay far inside the range of `f64`.
-pub const MAX_COORDINATE: f64 = 1e100;
 
 /// One input ring after cleaning, with each kept vertex's input index.
 struct Cleaned {

@@ -27,7 +27,7 @@
 //! spanning it.
 //!
 //! The partition of space by the planes of the triangles and caps
-//! ([`crate::decompose::partition`]) then has a constant winding number on
+//! ([`crate::polytope::partition`]) then has a constant winding number on
 //! each leaf, so classifying a leaf at one interior point is exact; the
 //! solid leaves are the object's convex pieces, for round fingers and the
 //! physics colliders.

@@ -26,16 +26,16 @@ use rayon::prelude::*;
 
 use super::crossings::Crossings;
 use super::mesh_format::RawMesh;
-use super::plane::MAX_COORDINATE;
 pub use super::repair::Repairs;
 use super::Fit;
-use crate::decompose::partition::convex_decomposition;
-use crate::decompose::polytope::{area, planar_hull, Face, Plane, Polytope, P3};
+use crate::geometry::MAX_COORDINATE;
 use crate::geometry::{
     closest_on_segment, collinear, cross, distance, dot, drop_axis, is_finite, normalized, orient,
     orient3d, projection_axis, segment_meets_triangle, segments_meet, sub, triangles_meet, Aabb,
     Point,
 };
+use crate::polytope::partition::convex_decomposition;
+use crate::polytope::{area, planar_hull, Face, Plane, Polytope, P3};
 use crate::union_find::DisjointSets;
 
 /// A polygon face (more than 3 vertices) is non-planar when a vertex lies

@@ -17,9 +17,12 @@
 //! [`plane`] and [`space`] implement them with rapier2d and rapier3d.
 
 pub mod plan;
+#[cfg(feature = "harness")]
 pub mod plane;
+#[cfg(feature = "harness")]
 mod rapier;
 mod search;
+#[cfg(feature = "harness")]
 pub mod space;
 
 use rand::{Rng, SeedableRng};
@@ -116,6 +119,9 @@ pub struct PhysicsParams {
     pub finger_radius: Option<f64>,
 }
 
+/// The most timesteps one trial may take.
+const MAX_STEPS: f64 = 1e6;
+
 impl Default for PhysicsParams {
     fn default() -> Self {
         PhysicsParams {
@@ -170,6 +176,13 @@ impl PhysicsParams {
         }
         if self.timestep > self.duration {
             return Err(("timestep", self.timestep, "must not exceed the duration"));
+        }
+        if self.duration / self.timestep > MAX_STEPS {
+            return Err((
+                "duration",
+                self.duration,
+                "must be at most 1,000,000 timesteps long",
+            ));
         }
         if self.solver_iterations == 0 || self.solver_iterations > 100 {
             return Err((

@@ -1,10 +1,12 @@
 //! The trial plan: which placements, modes and seeds a validation runs.
 //!
 //! Placements come from the scenario's `[trials]`: an explicit list,
-//! uniform samples over the free space, and a sweep per cage set from its
+//! uniform samples over the free space, a sweep per cage set from its
 //! tightest separation up to `sweep_max` × its critical distance, moving
-//! the fingers apart along the tightest grasp's line. Every placement runs
-//! `per_placement` trials in each mode; each trial's seed is derived from
+//! the fingers apart along the tightest grasp's line, and a sweep per
+//! stretching set from its widest grasp inwards to 0.7 σ*. Every placement
+//! runs `per_placement` trials in each mode (a stretching sweep's in the
+//! fixed mode only); each trial's seed is derived from
 //! the scenario seed and the trial's index, so a plan (and a shard of it) is
 //! the same on every machine.
 
@@ -37,8 +39,8 @@ pub struct TrialOptions {
     /// Finger modes to run.
     pub modes: Vec<Mode>,
     /// Seed of the whole plan (a decimal string in JSON reports; see
-    /// [`crate::compare::seed_text`]).
-    #[serde(with = "crate::compare::seed_text")]
+    /// [`seed_text`]).
+    #[serde(with = "seed_text")]
     pub seed: u64,
     /// Trials per placement and mode.
     pub per_placement: usize,
@@ -350,5 +352,35 @@ impl Shard {
     /// True when trial `i` belongs to this shard.
     pub fn holds(&self, i: usize) -> bool {
         i % self.count == self.index - 1
+    }
+}
+
+/// A `u64` seed as a decimal JSON string (read from a string or a number).
+pub mod seed_text {
+    use serde::{de, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(seed: &u64, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(seed)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+        struct Seed;
+        impl de::Visitor<'_> for Seed {
+            type Value = u64;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a seed: an unsigned integer or its decimal string")
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<u64, E> {
+                Ok(v)
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<u64, E> {
+                u64::try_from(v).map_err(|_| E::custom(format!("negative seed {v}")))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<u64, E> {
+                v.parse()
+                    .map_err(|_| E::custom(format!("`{v}` is not a seed (an unsigned integer)")))
+            }
+        }
+        d.deserialize_any(Seed)
     }
 }

@@ -3,7 +3,8 @@
 //! `rapier_engine!` expands inside [`super::plane`] (rapier2d) and
 //! [`super::space`] (rapier3d). Each module supplies the few functions that
 //! differ by dimension: `vector`, `array`, `angular`,
-//! `angular_velocity`, `down` and `piece_shape`.
+//! `angular_velocity`, `angular_to_world`, `down`, `pose_parts` and
+//! `piece_shape`.
 
 macro_rules! rapier_engine {
     ($rapier:ident, $dim:literal) => {

@@ -598,8 +598,9 @@ fn list(missing: &[usize], absent: usize) -> String {
 /// Merges the shard reports of one run: every shard `K/N` of one `N`
 /// exactly once, of one scenario, physics and trial options; else a
 /// [`MergeError`] naming the report (a shard missing or given twice would
-/// make a partial run look whole). Records are pooled (each trial once) and
-/// the summary and failures recomputed.
+/// make a partial run look whole). Records are pooled (each trial once), so
+/// are the recordings' links (as given: the caller makes them relative to
+/// the merged report), and the summary and failures recomputed.
 pub fn merge(parts: Vec<Validation>) -> Result<Validation, MergeError> {
     let first = parts.first().ok_or(MergeError::Empty)?;
     let count = match first.shard {
@@ -655,6 +656,11 @@ pub fn merge(parts: Vec<Validation>) -> Result<Validation, MergeError> {
         return Err(MergeError::Empty);
     };
     for p in it {
+        for r in p.recordings {
+            if !out.recordings.contains(&r) {
+                out.recordings.push(r);
+            }
+        }
         out.records.extend(p.records);
         out.replays.extend(p.replays);
         out.timings.trials_s += p.timings.trials_s;

@@ -26,7 +26,19 @@ pub fn markdown(v: &Validation, links: &[(&str, &str)]) -> String {
     } else {
         format!("**fails** its `[expect]`: {}", v.failures.join("; "))
     };
-    let _ = writeln!(out, "The scenario {verdict}.\n");
+    match v.shard {
+        Some(sh) => {
+            let _ = writeln!(
+                out,
+                "Shard {}/{} of the run {verdict} on its own trials; the run's verdict is \
+                 that of the shards' merged report (`validate merge`).\n",
+                sh.index, sh.count
+            );
+        }
+        None => {
+            let _ = writeln!(out, "The scenario {verdict}.\n");
+        }
+    }
     let points = if v.scenario_finger_radius == Some(0.0) {
         " (the scenario's fingers are points, which cannot be simulated: every δ* here is \
          for this radius; `cage solve` gives the point-finger answer)"

@@ -70,6 +70,19 @@ pub fn exit(result: Result<ExitCode, Failure>) -> ExitCode {
 
 /// Reads and checks a scenario file.
 pub fn load_scenario(path: &Path) -> Result<Scenario, Failure> {
+    let mesh = path.extension().and_then(|x| x.to_str()).is_some_and(|x| {
+        ["obj", "off", "stl"]
+            .iter()
+            .any(|m| x.eq_ignore_ascii_case(m))
+    });
+    if mesh {
+        let name = path.file_name().unwrap_or_default().to_string_lossy();
+        return Err(Failure::input(format!(
+            "{}: a mesh, not a scenario; name it in a scenario file (TOML) beside it: \
+             [object] mesh = \"{name}\"",
+            path.display()
+        )));
+    }
     let text = std::fs::read_to_string(path)
         .map_err(|e| Failure::input(format!("{}: cannot read: {e}", path.display())))?;
     Scenario::parse(&text).map_err(|e| Failure::input(format!("{}: {e}", path.display())))
@@ -96,7 +109,13 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
     let fail =
         |e: std::io::Error| Failure::output(format!("{}: cannot write: {e}", path.display()));
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(fail)?;
+        std::fs::create_dir_all(dir).map_err(|e| {
+            Failure::output(format!(
+                "{}: cannot write: cannot make the folder {}: {e}",
+                path.display(),
+                dir.display()
+            ))
+        })?;
     }
     let mut tmp: PathBuf = path.to_path_buf();
     let name = path

@@ -11,11 +11,11 @@
 
 use rayon::prelude::*;
 
-use crate::decompose::polytope::{
-    area, clip_polygon, mean, planar_hull, polygon_normal, Face, Plane, Polytope, P3,
-};
 use crate::free_space::BoxIndex;
 use crate::geometry::{cross, distance, dot, normalized, sub, Aabb};
+use crate::polytope::{
+    area, clip_polygon, mean, planar_hull, polygon_normal, Face, Plane, Polytope, P3,
+};
 use crate::tally::Tally;
 use crate::union_find::DisjointSets;
 

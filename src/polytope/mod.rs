@@ -1,15 +1,22 @@
-//! Convex polytopes in 3-D for the spatial decomposition: clipping by
-//! planes, and closest pairs between convex polygons and polytopes.
+//! Convex polytopes in 3-D, for the polyhedral object and its free space:
+//! clipping by planes, and closest pairs between convex polygons and
+//! polytopes (bounded by a slab across a GJK direction, `gjk`).
+//! [`partition`] splits a box by a solid's facet planes into convex leaves:
+//! the free ones become the cells of [`crate::decompose::space`], the solid
+//! ones the object's convex pieces ([`crate::object::space`]).
 //!
 //! Every face lies on a plane from a shared table (`plane` indexes it), with
 //! the face's outward normal either along the plane's normal (`outward =
 //! true`) or against it. Points closer than `eps` to a plane count as on it.
 
-use super::gjk::nearest_in_hulls;
 use crate::geometry::{
     add_scaled, closest_on_segment, cross, distance, dot, lerp, normalized, sub, Aabb, Closest,
     Point,
 };
+use gjk::nearest_in_hulls;
+
+mod gjk;
+pub mod partition;
 
 pub type P3 = Point<3>;
 

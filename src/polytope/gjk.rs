@@ -2,13 +2,13 @@
 //! Gilbert–Johnson–Keerthi iteration over their Minkowski difference:
 //! each step moves a simplex of at most four difference points towards the
 //! origin, to the support point along the current nearest point.
-//! [`crate::decompose::polytope::closest_features`] takes its pair where
+//! [`crate::polytope::closest_features`] takes its pair where
 //! the support planes across it certify it, else only its direction, whose
 //! slab bounds the feature pairs it need not try.
 
 use crate::geometry::{cross, dot, farthest, sub, Closest};
 
-use super::polytope::P3;
+use super::P3;
 
 /// Iterations at most; each one moves the simplex to a support point.
 const ITERATIONS: usize = 64;
