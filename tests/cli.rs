@@ -16,6 +16,7 @@ use serde_json::Value;
 
 mod common;
 use common::cage_cli::*;
+use common::render::render;
 use common::TempDir;
 
 const HOLE: &str =
@@ -161,6 +162,80 @@ fn svg_file() {
     assert!(std::fs::read_to_string(&file)
         .expect("SVG written")
         .starts_with("<svg"));
+}
+
+/// The I-beam's polygon scaled by `k`, as a scenario.
+fn scaled_i_beam(k: f64) -> String {
+    let ring = [
+        [-2.0, -1.5],
+        [2.0, -1.5],
+        [2.0, -1.0],
+        [0.5, -1.0],
+        [0.5, 1.0],
+        [2.0, 1.0],
+        [2.0, 1.5],
+        [-2.0, 1.5],
+        [-2.0, 1.0],
+        [-0.5, 1.0],
+        [-0.5, -1.0],
+        [-2.0, -1.0],
+    ];
+    let pts: Vec<String> = ring
+        .iter()
+        .map(|p| format!("[{:e}, {:e}]", p[0] * k, p[1] * k))
+        .collect();
+    format!("[object]\npolygon = [{}]\n", pts.join(", "))
+}
+
+/// The summary and the picture of a micrometre-sized I-beam read as the
+/// metre-sized one's: the same figures to six significant digits (δ* =
+/// √6.5 · 1e-6 printed as 0.000002549510, not 0.000003) and the same
+/// picture, pixel for pixel within a few.
+#[test]
+fn figures_and_pictures_scale_with_the_object() {
+    let dir = TempDir::new("svg-scale");
+    let mut pictures = Vec::new();
+    for (k, name) in [(1.0, "unit"), (1e-6, "micro")] {
+        let scenario = dir.write(&format!("{name}.toml"), &scaled_i_beam(k));
+        let file = dir.path(&format!("{name}.svg"));
+        let text = run_ok(&[
+            "solve".as_ref(),
+            scenario.as_os_str(),
+            "--svg".as_ref(),
+            file.as_os_str(),
+        ]);
+        let line = text
+            .lines()
+            .find(|l| l.contains("#0 "))
+            .unwrap_or_else(|| panic!("a cage set line:\n{text}"));
+        let field = |key: &str| -> f64 {
+            let rest =
+                &line[line.find(key).unwrap_or_else(|| panic!("{key} in {line}")) + key.len()..];
+            rest.split_whitespace().next().unwrap().parse().unwrap()
+        };
+        let (d, sep) = (field("critical distance "), field("separation "));
+        assert!(
+            (d / (six() * k) - 1.0).abs() < 1e-6,
+            "δ* {d} at scale {k}: {line}"
+        );
+        assert!(
+            (sep / k - 1.0).abs() < 1e-6,
+            "separation {sep} at scale {k}: {line}"
+        );
+        pictures.push(std::fs::read_to_string(&file).expect("SVG written"));
+    }
+    // The object's fill, the cells' outlines and the cage set's grasp.
+    let colours = [[0x55, 0x55, 0x55], [0xbb, 0xbb, 0xbb], [0xd6, 0x27, 0x28]];
+    let (unit, size) = render(&pictures[0], &colours);
+    let (micro, micro_size) = render(&pictures[1], &colours);
+    assert_eq!(size, micro_size);
+    for (c, (a, b)) in colours.iter().zip(unit.iter().zip(&micro)) {
+        assert!(*a > 100, "colour {c:?} drawn: {unit:?}");
+        assert!(
+            a.abs_diff(*b) <= a / 50,
+            "colour {c:?}: {unit:?} against {micro:?}"
+        );
+    }
 }
 
 /// Two U's far apart as one object (the two of tests/depth.rs): A (outer

@@ -15,7 +15,7 @@ use cagecheck::fixed::{self, FixedPathError, FixedPathOptions};
 use cagecheck::free_space::FreeSpace;
 use cagecheck::geometry::MAX_COORDINATE;
 use cagecheck::object::Object;
-use cagecheck::report::{json, obj, svg, Listing};
+use cagecheck::report::{decimals, json, obj, svg, Listing};
 use cagecheck::solve::{
     solve_planar_with_progress, solve_spatial_with_progress, PlanarSolution, Progress, Solution,
     SpatialSolution,
@@ -296,17 +296,46 @@ fn solve(
     solved.map_err(bad)
 }
 
-fn fmt_distance(d: f64) -> String {
-    if d.is_finite() {
-        format!("{d:.6}")
-    } else {
-        "inf".into()
-    }
-}
+/// Lengths as printed, with [`decimals`] for the problem's size.
+#[derive(Clone, Copy)]
+struct Figures(usize);
 
-fn fmt_point<const D: usize>(p: [f64; D]) -> String {
-    let parts: Vec<String> = p.iter().map(|c| format!("{c:.6}")).collect();
-    format!("({})", parts.join(", "))
+impl Figures {
+    fn for_size(size: f64) -> Self {
+        Figures(decimals(size))
+    }
+
+    /// For a solution's box.
+    fn of<const D: usize, O, F: FreeSpace<D>>(s: &Solution<D, O, F>) -> Self {
+        Self::for_size(s.map.space().bounds().longest_side())
+    }
+
+    fn length(self, d: f64) -> String {
+        format!("{d:.0$}", self.0)
+    }
+
+    /// A length, or `inf`.
+    fn distance(self, d: f64) -> String {
+        if d.is_finite() {
+            self.length(d)
+        } else {
+            "inf".into()
+        }
+    }
+
+    /// σ* as printed: a number, or `-inf` for a finger shut in.
+    fn stretch(self, sigma: f64) -> String {
+        if sigma.is_finite() {
+            self.length(sigma)
+        } else {
+            "-inf".into()
+        }
+    }
+
+    fn point<const D: usize>(self, p: [f64; D]) -> String {
+        let parts: Vec<String> = p.iter().map(|&c| self.length(c)).collect();
+        format!("({})", parts.join(", "))
+    }
 }
 
 /// The human summary: sizes, the cage sets the listing shows (in its
@@ -320,13 +349,14 @@ fn summary<const D: usize, O, F: FreeSpace<D>>(
     size: f64,
 ) -> String {
     let graph = s.map.graph();
+    let fig = Figures::for_size(size);
     let sets = s.map.cage_sets();
     let shown = listing.shown(sets, size);
     let hidden = match listing.min_depth {
         Some(f) => format!(
-            " ({} shallower than {f} × size = {:.6} hidden)",
+            " ({} shallower than {f} × size = {} hidden)",
             sets.len() - shown.len(),
-            listing.threshold(size)
+            fig.length(listing.threshold(size))
         ),
         None => String::new(),
     };
@@ -346,18 +376,18 @@ fn summary<const D: usize, O, F: FreeSpace<D>>(
             let b = b[set.id];
             format!(
                 "  bracket [{}, {}]",
-                fmt_distance(b.lower),
-                b.upper.map_or("?".into(), fmt_distance)
+                fig.distance(b.lower),
+                b.upper.map_or("?".into(), |u| fig.distance(u))
             )
         });
         out += &format!(
-            "  #{:<3} critical distance {}{bracket}  depth {}  tightest a={} b={} separation {:.6}  {} nodes\n",
+            "  #{:<3} critical distance {}{bracket}  depth {}  tightest a={} b={} separation {}  {} nodes\n",
             set.id,
-            fmt_distance(set.critical_distance),
-            fmt_distance(set.depth()),
-            fmt_point(t.a),
-            fmt_point(t.b),
-            t.separation(),
+            fig.distance(set.critical_distance),
+            fig.distance(set.depth()),
+            fig.point(t.a),
+            fig.point(t.b),
+            fig.length(t.separation()),
             set.nodes.len()
         );
     }
@@ -409,6 +439,7 @@ fn stretch_summary<const D: usize, O, F: FreeSpace<D>>(
     listing: &Listing,
     size: f64,
 ) -> String {
+    let fig = Figures::for_size(size);
     let sets = s.stretch.stretching_sets();
     let shown = listing.shown(sets, size);
     let hidden = match listing.min_depth {
@@ -424,14 +455,14 @@ fn stretch_summary<const D: usize, O, F: FreeSpace<D>>(
     );
     for set in shown {
         let w = &set.widest;
-        let sigma = fmt_stretch(set.critical_distance);
+        let sigma = fig.stretch(set.critical_distance);
         out += &format!(
-            "  s{:<3} stretching critical distance {sigma}  depth {}  widest a={} b={} separation {:.6}  {} nodes\n",
+            "  s{:<3} stretching critical distance {sigma}  depth {}  widest a={} b={} separation {}  {} nodes\n",
             set.id,
-            fmt_distance(set.depth()),
-            fmt_point(w.a),
-            fmt_point(w.b),
-            w.separation(),
+            fig.distance(set.depth()),
+            fig.point(w.a),
+            fig.point(w.b),
+            fig.length(w.separation()),
             set.nodes.len()
         );
     }
@@ -546,15 +577,17 @@ fn path<const D: usize, O, F: FreeSpace<D>>(
             return Err(Failure::input(format!("placement a=({a}) b=({b}): {e}")));
         }
     };
+    let fig = Figures::of(s);
     let header = format!(
-        "escape path: {} waypoints, largest separation {:.6}",
+        "escape path: {} waypoints, largest separation {}",
         p.waypoints.len(),
-        p.max_separation
+        fig.length(p.max_separation)
     );
     print_path(
         as_json.then(|| json::escape_path(&p)),
         &header,
         &p.waypoints,
+        fig,
         out,
     )
 }
@@ -564,26 +597,31 @@ fn print_path<const D: usize>(
     as_json: Option<serde_json::Value>,
     header: &str,
     w: &[Placement<D>],
+    fig: Figures,
     out: &mut impl Write,
 ) -> Result<(), Failure> {
     match as_json {
         Some(v) => writeln!(out, "{v}").map_err(Failure::stdout),
         None => {
             writeln!(out, "{header}").map_err(Failure::stdout)?;
-            waypoints(w, out)
+            waypoints(w, fig, out)
         }
     }
 }
 
 /// Prints an escape path's waypoints, one per line.
-fn waypoints<const D: usize>(w: &[Placement<D>], out: &mut impl Write) -> Result<(), Failure> {
+fn waypoints<const D: usize>(
+    w: &[Placement<D>],
+    fig: Figures,
+    out: &mut impl Write,
+) -> Result<(), Failure> {
     for (k, w) in w.iter().enumerate() {
         writeln!(
             out,
-            "  {k:>3}  a={}  b={}  separation {:.6}",
-            fmt_point(w.a),
-            fmt_point(w.b),
-            w.separation()
+            "  {k:>3}  a={}  b={}  separation {}",
+            fig.point(w.a),
+            fig.point(w.b),
+            fig.length(w.separation())
         )
         .map_err(Failure::stdout)?;
     }
@@ -616,15 +654,17 @@ fn stretch_path<const D: usize, O, F: FreeSpace<D>>(
         }
         Err(e) => return Err(Failure::input(format!("placement a=({a}) b=({b}): {e}"))),
     };
+    let fig = Figures::of(s);
     let header = format!(
-        "stretching escape path: {} waypoints, least separation {:.6}",
+        "stretching escape path: {} waypoints, least separation {}",
         p.waypoints.len(),
-        p.min_separation
+        fig.length(p.min_separation)
     );
     print_path(
         as_json.then(|| json::stretch_path(&p)),
         &header,
         &p.waypoints,
+        fig,
         out,
     )
 }
@@ -642,6 +682,7 @@ fn fixed_path<const D: usize, O, F: FreeSpace<D>>(
 ) -> Result<(), Failure> {
     let x = placement::<D>(a, b)?;
     let bad = |e: &dyn std::fmt::Display| Failure::input(format!("placement a=({a}) b=({b}): {e}"));
+    let fig = Figures::of(s);
     let squeeze = s.map.query(&x).map_err(|e| bad(&e))?;
     let stretch = s.stretch.query(s.map.space(), &x).map_err(|e| bad(&e))?;
     if squeeze.caged || stretch.caged {
@@ -649,14 +690,15 @@ fn fixed_path<const D: usize, O, F: FreeSpace<D>>(
             json::fixed_caged(&squeeze, &stretch).to_string()
         } else if squeeze.caged {
             format!(
-                "no fixed-separation escape: a squeezing cage (separation {:.6} < δ* {:.6}), so caged at the fixed separation",
-                squeeze.separation, squeeze.node_critical_distance
+                "no fixed-separation escape: a squeezing cage (separation {} < δ* {}), so caged at the fixed separation",
+                fig.length(squeeze.separation),
+                fig.distance(squeeze.node_critical_distance)
             )
         } else {
             format!(
-                "no fixed-separation escape: a stretching cage (separation {:.6} > σ* {}), so caged at the fixed separation",
-                stretch.separation,
-                fmt_stretch(stretch.node_critical_distance)
+                "no fixed-separation escape: a stretching cage (separation {} > σ* {}), so caged at the fixed separation",
+                fig.length(stretch.separation),
+                fig.stretch(stretch.node_critical_distance)
             )
         };
         writeln!(out, "{text}").map_err(Failure::stdout)?;
@@ -676,26 +718,18 @@ fn fixed_path<const D: usize, O, F: FreeSpace<D>>(
         Err(e) => return Err(bad(&e)),
     };
     let header = format!(
-        "fixed-separation escape path: {} waypoints, separation {:.6} ({} samples)",
+        "fixed-separation escape path: {} waypoints, separation {} ({} samples)",
         p.waypoints.len(),
-        p.separation,
+        fig.length(p.separation),
         p.samples
     );
     print_path(
         as_json.then(|| json::fixed_path(&p)),
         &header,
         &p.waypoints,
+        fig,
         out,
     )
-}
-
-/// σ* as printed: a number, or `-inf` for a finger shut in.
-fn fmt_stretch(sigma: f64) -> String {
-    if sigma.is_finite() {
-        format!("{sigma:.6}")
-    } else {
-        "-inf".into()
-    }
 }
 
 fn main() -> ExitCode {

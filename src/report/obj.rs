@@ -38,9 +38,10 @@ pub fn spatial(s: &SpatialSolution, listing: &Listing) -> String {
             next += face.points.len();
         }
     }
+    let prec = super::decimals(s.object.bounds().longest_side());
     let label = |d: f64| {
         if d.is_finite() {
-            format!("{d:.6}")
+            format!("{d:.prec$}")
         } else {
             "inf".into()
         }

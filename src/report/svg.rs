@@ -5,7 +5,7 @@
 
 use std::fmt::Write;
 
-use super::Listing;
+use super::{decimals, Listing};
 use crate::free_space::FreeSpace;
 use crate::geometry::Point;
 use crate::solve::PlanarSolution;
@@ -19,22 +19,23 @@ pub const PALETTE: [&str; 8] = [
 /// listing's order).
 const MAX_SETS: usize = 60;
 
-/// A distance for a label: 4 decimals, or `inf`.
-fn label(d: f64) -> String {
+/// A distance for a label: two decimals fewer than the coordinates, or
+/// `inf`.
+fn label(d: f64, prec: usize) -> String {
     if d.is_finite() {
-        format!("{d:.4}")
+        format!("{d:.0$}", prec - 2)
     } else {
         "inf".into()
     }
 }
 
-fn path_of(rings: &[Vec<Point<2>>]) -> String {
+fn path_of(rings: &[Vec<Point<2>>], prec: usize) -> String {
     let mut d = String::new();
     for ring in rings {
         for (i, p) in ring.iter().enumerate() {
             let _ = write!(
                 d,
-                "{}{:.6},{:.6} ",
+                "{}{:.prec$},{:.prec$} ",
                 if i == 0 { "M" } else { "L" },
                 p[0],
                 -p[1]
@@ -51,11 +52,12 @@ pub fn planar(s: &PlanarSolution, listing: &Listing) -> String {
     let space = s.map.space();
     let b = space.bounds();
     let size = b.longest_side();
+    let prec = decimals(size);
     let stroke = size / 800.0;
     let mut out = String::new();
     let _ = writeln!(
         out,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="{:.6} {:.6} {:.6} {:.6}" width="900" height="{:.0}">"#,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="{:.prec$} {:.prec$} {:.prec$} {:.prec$}" width="900" height="{:.0}">"#,
         b.min[0],
         -b.max[1],
         b.max[0] - b.min[0],
@@ -64,7 +66,7 @@ pub fn planar(s: &PlanarSolution, listing: &Listing) -> String {
     );
     let _ = writeln!(
         out,
-        r##"<rect x="{:.6}" y="{:.6}" width="{:.6}" height="{:.6}" fill="#fafafa" stroke="#888" stroke-width="{stroke:.6}"/>"##,
+        r##"<rect x="{:.prec$}" y="{:.prec$}" width="{:.prec$}" height="{:.prec$}" fill="#fafafa" stroke="#888" stroke-width="{stroke:.prec$}"/>"##,
         b.min[0],
         -b.max[1],
         b.max[0] - b.min[0],
@@ -72,27 +74,27 @@ pub fn planar(s: &PlanarSolution, listing: &Listing) -> String {
     );
     let _ = writeln!(
         out,
-        r##"<g fill="none" stroke="#bbb" stroke-width="{:.6}">"##,
+        r##"<g fill="none" stroke="#bbb" stroke-width="{:.prec$}">"##,
         stroke * 0.6
     );
     for cell in space.cells() {
         let _ = writeln!(
             out,
             r#"<path d="{}"/>"#,
-            path_of(std::slice::from_ref(cell))
+            path_of(std::slice::from_ref(cell), prec)
         );
     }
     let _ = writeln!(out, "</g>");
     let _ = writeln!(
         out,
-        r##"<g stroke="#6a9fd4" stroke-width="{:.6}" stroke-dasharray="{:.6}">"##,
+        r##"<g stroke="#6a9fd4" stroke-width="{:.prec$}" stroke-dasharray="{:.prec$}">"##,
         stroke,
         stroke * 4.0
     );
     for [p, q] in space.portal_segments() {
         let _ = writeln!(
             out,
-            r#"<line x1="{:.6}" y1="{:.6}" x2="{:.6}" y2="{:.6}"/>"#,
+            r#"<line x1="{:.prec$}" y1="{:.prec$}" x2="{:.prec$}" y2="{:.prec$}"/>"#,
             p[0], -p[1], q[0], -q[1]
         );
     }
@@ -100,14 +102,14 @@ pub fn planar(s: &PlanarSolution, listing: &Listing) -> String {
     if s.radius > 0.0 {
         let _ = writeln!(
             out,
-            r##"<path d="{}" fill="#ccc" fill-rule="evenodd" stroke="#999" stroke-width="{stroke:.6}"/>"##,
-            path_of(s.grown.rings())
+            r##"<path d="{}" fill="#ccc" fill-rule="evenodd" stroke="#999" stroke-width="{stroke:.prec$}"/>"##,
+            path_of(s.grown.rings(), prec)
         );
     }
     let _ = writeln!(
         out,
-        r##"<path d="{}" fill="#555" fill-rule="evenodd" stroke="#222" stroke-width="{stroke:.6}"/>"##,
-        path_of(s.object.rings())
+        r##"<path d="{}" fill="#555" fill-rule="evenodd" stroke="#222" stroke-width="{stroke:.prec$}"/>"##,
+        path_of(s.object.rings(), prec)
     );
     let dot = (size / 150.0).max(s.radius);
     let font = size / 70.0;
@@ -118,7 +120,7 @@ pub fn planar(s: &PlanarSolution, listing: &Listing) -> String {
         let _ = writeln!(out, r#"<g stroke="{colour}" fill="{colour}">"#);
         let _ = writeln!(
             out,
-            r#"<line x1="{:.6}" y1="{:.6}" x2="{:.6}" y2="{:.6}" stroke-width="{:.6}"/>"#,
+            r#"<line x1="{:.prec$}" y1="{:.prec$}" x2="{:.prec$}" y2="{:.prec$}" stroke-width="{:.prec$}"/>"#,
             a[0],
             -a[1],
             bb[0],
@@ -128,23 +130,23 @@ pub fn planar(s: &PlanarSolution, listing: &Listing) -> String {
         for p in [a, bb] {
             let _ = writeln!(
                 out,
-                r#"<circle cx="{:.6}" cy="{:.6}" r="{:.6}" stroke="none" fill-opacity="0.8"/>"#,
+                r#"<circle cx="{:.prec$}" cy="{:.prec$}" r="{:.prec$}" stroke="none" fill-opacity="0.8"/>"#,
                 p[0], -p[1], dot
             );
         }
 
         let _ = writeln!(
             out,
-            r#"<text x="{:.6}" y="{:.6}" font-size="{font:.6}" stroke="none" font-family="sans-serif">#{} δ*={} depth={}</text>"#,
+            r#"<text x="{:.prec$}" y="{:.prec$}" font-size="{font:.prec$}" stroke="none" font-family="sans-serif">#{} δ*={} depth={}</text>"#,
             (a[0] + bb[0]) / 2.0 + dot * 1.5,
             -(a[1] + bb[1]) / 2.0 - dot * 1.5,
             set.id,
-            label(set.critical_distance),
-            label(set.depth())
+            label(set.critical_distance, prec),
+            label(set.depth(), prec)
         );
         let _ = writeln!(out, "</g>");
     }
-    widest_grasps(&mut out, s, listing, stroke, dot, font);
+    widest_grasps(&mut out, s, listing, [stroke, dot, font], prec);
     let _ = writeln!(out, "</svg>");
     out
 }
@@ -156,9 +158,8 @@ fn widest_grasps(
     out: &mut String,
     s: &PlanarSolution,
     listing: &Listing,
-    stroke: f64,
-    dot: f64,
-    font: f64,
+    [stroke, dot, font]: [f64; 3],
+    prec: usize,
 ) {
     let size = s.object.bounds().longest_side();
     let sets = s.stretch.stretching_sets();
@@ -171,7 +172,7 @@ fn widest_grasps(
         );
         let _ = writeln!(
             out,
-            r#"<line x1="{:.6}" y1="{:.6}" x2="{:.6}" y2="{:.6}" stroke-width="{:.6}" stroke-dasharray="{:.6}"/>"#,
+            r#"<line x1="{:.prec$}" y1="{:.prec$}" x2="{:.prec$}" y2="{:.prec$}" stroke-width="{:.prec$}" stroke-dasharray="{:.prec$}"/>"#,
             a[0],
             -a[1],
             b[0],
@@ -182,7 +183,7 @@ fn widest_grasps(
         for p in [a, b] {
             let _ = writeln!(
                 out,
-                r#"<circle cx="{:.6}" cy="{:.6}" r="{:.6}" stroke-width="{:.6}"/>"#,
+                r#"<circle cx="{:.prec$}" cy="{:.prec$}" r="{:.prec$}" stroke-width="{:.prec$}"/>"#,
                 p[0],
                 -p[1],
                 dot,
@@ -190,17 +191,17 @@ fn widest_grasps(
             );
         }
         let sigma = if set.critical_distance.is_finite() {
-            format!("{:.4}", set.critical_distance)
+            format!("{:.1$}", set.critical_distance, prec - 2)
         } else {
             "-inf".into()
         };
         let _ = writeln!(
             out,
-            r#"<text x="{:.6}" y="{:.6}" font-size="{font:.6}" stroke="none" fill="{colour}" font-family="sans-serif">s{} σ*={sigma} depth={}</text>"#,
+            r#"<text x="{:.prec$}" y="{:.prec$}" font-size="{font:.prec$}" stroke="none" fill="{colour}" font-family="sans-serif">s{} σ*={sigma} depth={}</text>"#,
             (a[0] + b[0]) / 2.0 + dot * 1.5,
             -(a[1] + b[1]) / 2.0 + dot * 3.0,
             set.id,
-            label(set.depth())
+            label(set.depth(), prec)
         );
         let _ = writeln!(out, "</g>");
     }

@@ -11,6 +11,7 @@
 
 pub mod cage_cli;
 pub mod plain;
+pub mod render;
 pub mod solid;
 
 /// Asserts that two stretching answers agree: σ*, cage and set exactly,
