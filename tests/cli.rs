@@ -164,25 +164,11 @@ fn svg_file() {
         .starts_with("<svg"));
 }
 
-/// The I-beam's polygon scaled by `k`, as a scenario.
+/// The I-beam of `scenarios/i-beam.toml` scaled by `k`, as a scenario.
 fn scaled_i_beam(k: f64) -> String {
-    let ring = [
-        [-2.0, -1.5],
-        [2.0, -1.5],
-        [2.0, -1.0],
-        [0.5, -1.0],
-        [0.5, 1.0],
-        [2.0, 1.0],
-        [2.0, 1.5],
-        [-2.0, 1.5],
-        [-2.0, 1.0],
-        [-0.5, 1.0],
-        [-0.5, -1.0],
-        [-2.0, -1.0],
-    ];
-    let pts: Vec<String> = ring
+    let pts: Vec<String> = common::i_beam(4.0 * k, 1.0 * k, 0.5 * k, 3.0 * k)[0]
         .iter()
-        .map(|p| format!("[{:e}, {:e}]", p[0] * k, p[1] * k))
+        .map(|p| format!("[{:e}, {:e}]", p[0], p[1]))
         .collect();
     format!("[object]\npolygon = [{}]\n", pts.join(", "))
 }
