@@ -22,7 +22,7 @@ use cagecheck::sim::plan::{Selection, Shard};
 use cagecheck::sim::{Mode, Outcome};
 use cagecheck::solve::Progress as SolveProgress;
 use cagecheck::validation::report::{
-    escape_rate_svg, markdown, placements_svg, trace_svg, views, View,
+    escape_rate_svg, length, markdown, placements_svg, trace_svg, views, View,
 };
 use cagecheck::validation::{self, merge, Settings, Validation};
 use cli::{load_object, stage_running, stage_started, write_atomic, Failure};
@@ -467,8 +467,7 @@ fn screen(v: &Validation, dir: &Path) -> String {
         out += &format!(
             "\n  set {:<3} δ* {:>8}  escapes from {:>5} δ* (pushes {}, guided {}), holds to {} δ*",
             c.id,
-            c.critical_distance
-                .map_or("∞".into(), |d| format!("{d:.4}")),
+            c.critical_distance.map_or("∞".into(), length),
             r(c.min_escaped_ratio),
             r(pushes),
             r([Mode::Guided, Mode::GuidedFixed]
@@ -485,8 +484,7 @@ fn screen(v: &Validation, dir: &Path) -> String {
         out += &format!(
             "\n  stretch s{:<3} σ* {:>8}  fixed fingers escape up to {} σ*, hold down to {} σ*",
             t.id,
-            t.critical_distance
-                .map_or("-∞".into(), |d| format!("{d:.4}")),
+            t.critical_distance.map_or("-∞".into(), length),
             r(t.max_escaped_ratio),
             r(t.min_held_ratio)
         );
@@ -525,10 +523,11 @@ fn radius_note(v: &Validation) -> String {
     let r = v.finger_radius;
     let note = if v.scenario_finger_radius == Some(0.0) {
         format!(
-            "δ* for round fingers of radius {r:.4} (simulated; for the scenario's point fingers: cage solve)"
+            "δ* for round fingers of radius {} (simulated; for the scenario's point fingers: cage solve)",
+            length(r)
         )
     } else {
-        format!("δ* for round fingers of radius {r:.4}")
+        format!("δ* for round fingers of radius {}", length(r))
     };
     match &v.simplified {
         Some(x) => format!(

@@ -9,8 +9,20 @@ use crate::compare::Class;
 use crate::object::Object;
 use crate::sim::{Mode, Outcome};
 
+/// A length or critical distance as reports print it: four decimals, or
+/// four significant digits below 0.001 (a micrometre-sized object's).
+pub fn length(x: f64) -> String {
+    let a = x.abs();
+    let decimals = if a > 0.0 && a < 1e-3 {
+        (3.0 - a.log10().floor()).min(20.0) as usize
+    } else {
+        4
+    };
+    format!("{x:.decimals$}")
+}
+
 fn opt(v: Option<f64>) -> String {
-    v.map_or("–".into(), |x| format!("{x:.4}"))
+    v.map_or("–".into(), length)
 }
 
 fn ratio(v: Option<f64>) -> String {
@@ -113,8 +125,7 @@ pub fn markdown(v: &Validation, links: &[(&str, &str)]) -> String {
             out,
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             c.id,
-            c.critical_distance
-                .map_or("∞".into(), |d| format!("{d:.4}")),
+            c.critical_distance.map_or("∞".into(), length),
             c.trials,
             opt(c.min_escaped_separation),
             ratio(c.min_escaped_ratio),
@@ -133,8 +144,7 @@ pub fn markdown(v: &Validation, links: &[(&str, &str)]) -> String {
                 out,
                 "| s{} | {} | {} | {} | {} |",
                 t.id,
-                t.critical_distance
-                    .map_or("−∞".into(), |d| format!("{d:.4}")),
+                t.critical_distance.map_or("−∞".into(), length),
                 t.trials,
                 ratio(t.max_escaped_ratio),
                 ratio(t.min_held_ratio)
@@ -146,13 +156,13 @@ pub fn markdown(v: &Validation, links: &[(&str, &str)]) -> String {
         for r in &s.violations {
             let _ = writeln!(
                 out,
-                "| {} | {} | {} | {:?} | {:?} | {:.4} | {} |",
+                "| {} | {} | {} | {:?} | {:?} | {} | {} |",
                 r.trial,
                 r.mode,
                 r.seed,
                 r.a,
                 r.b,
-                r.separation,
+                length(r.separation),
                 opt(r.critical_distance)
             );
         }
@@ -933,8 +943,10 @@ pub fn trace_svg(scene: &crate::record::Scene, t: &crate::record::TrialTrace) ->
         .map_or(String::new(), |d| format!(" = {:.3} δ*", t.separation / d));
     let _ = write!(
         out,
-        r##"<text x="{m}" y="16" fill="#333">trial {}, {} fingers {:.4} apart{ratio}: {outcome} (outline at 8 instants, light to dark)</text>"##,
-        t.trial, t.mode, t.separation
+        r##"<text x="{m}" y="16" fill="#333">trial {}, {} fingers {} apart{ratio}: {outcome} (outline at 8 instants, light to dark)</text>"##,
+        t.trial,
+        t.mode,
+        length(t.separation)
     );
     out.push_str("</svg>\n");
     out
@@ -943,6 +955,17 @@ pub fn trace_svg(scene: &crate::record::Scene, t: &crate::record::TrialTrace) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lengths_keep_four_significant_digits_below_a_thousandth() {
+        assert_eq!(length(0.80341), "0.8034");
+        assert_eq!(length(2.5), "2.5000");
+        assert_eq!(length(0.0), "0.0000");
+        assert_eq!(length(0.0012), "0.0012");
+        assert_eq!(length(2.6363e-6), "0.000002636");
+        assert_eq!(length(4e-8), "0.00000004000");
+        assert_eq!(length(-3.25e-4), "-0.0003250");
+    }
 
     #[test]
     fn wilson_matches_its_closed_form() {
