@@ -197,6 +197,8 @@ impl Scenario {
             .check()
             .map_err(|(key, value, why)| ScenarioError::Physics { key, value, why })?;
         s.trials.check()?;
+        s.trials
+            .check_explicit(if s.is_spatial() { 3 } else { 2 })?;
         if !(0.0..=1.0).contains(&s.expect.max_invalid_share) {
             return Err(ScenarioError::InvalidShare(s.expect.max_invalid_share));
         }

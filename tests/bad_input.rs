@@ -478,6 +478,33 @@ fn box_margin_not_positive() {
     assert_scenario_rejected("tolerance", &text, &["[solver].chord_tolerance", "0.5"]);
 }
 
+/// The validation tables' placements are checked by `cage` too.
+#[test]
+fn trial_placements_are_checked_by_the_solver() {
+    let ring = "[[0, 0], [1, 0], [1, 1]]";
+    for (tag, explicit, needles) in [
+        (
+            "short",
+            "[[1, 2, 3]]",
+            ["[trials].explicit[0]", "expected 4 numbers, found 3"],
+        ),
+        (
+            "far",
+            "[[0, 0, 1, 0], [1e200, 0, 1, 0]]",
+            [
+                "[trials].explicit[1]",
+                "1e200 is not finite or lies beyond ±1e100",
+            ],
+        ),
+    ] {
+        assert_scenario_rejected(
+            &format!("explicit-{tag}"),
+            &format!("[object]\npolygon = {ring}\n[trials]\nexplicit = {explicit}\n"),
+            &needles,
+        );
+    }
+}
+
 #[test]
 fn a_mesh_given_as_the_scenario_is_named() {
     let mesh = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/meshes/torus_textured.obj");

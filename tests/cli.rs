@@ -173,15 +173,15 @@ fn scaled_i_beam(k: f64) -> String {
     format!("[object]\npolygon = [{}]\n", pts.join(", "))
 }
 
-/// The summary and the picture of a micrometre-sized I-beam read as the
-/// metre-sized one's: the same figures to six significant digits (δ* =
+/// The summary and the picture of a micrometre-sized I-beam (and of one
+/// 1e-30 across, the smallest size accepted) read as the metre-sized one's: the same figures to six significant digits (δ* =
 /// √6.5 · 1e-6 printed as 0.000002549510, not 0.000003) and the same
 /// picture, pixel for pixel within a few.
 #[test]
 fn figures_and_pictures_scale_with_the_object() {
     let dir = TempDir::new("svg-scale");
     let mut pictures = Vec::new();
-    for (k, name) in [(1.0, "unit"), (1e-6, "micro")] {
+    for (k, name) in [(1.0, "unit"), (1e-6, "micro"), (1e-30, "tiny")] {
         let scenario = dir.write(&format!("{name}.toml"), &scaled_i_beam(k));
         let file = dir.path(&format!("{name}.svg"));
         let text = run_ok(&[
@@ -213,14 +213,16 @@ fn figures_and_pictures_scale_with_the_object() {
     // The object's fill, the cells' outlines and the cage set's grasp.
     let colours = [[0x55, 0x55, 0x55], [0xbb, 0xbb, 0xbb], [0xd6, 0x27, 0x28]];
     let (unit, size) = render(&pictures[0], &colours);
-    let (micro, micro_size) = render(&pictures[1], &colours);
-    assert_eq!(size, micro_size);
-    for (c, (a, b)) in colours.iter().zip(unit.iter().zip(&micro)) {
-        assert!(*a > 100, "colour {c:?} drawn: {unit:?}");
-        assert!(
-            a.abs_diff(*b) <= a / 50,
-            "colour {c:?}: {unit:?} against {micro:?}"
-        );
+    for picture in &pictures[1..] {
+        let (scaled, scaled_size) = render(picture, &colours);
+        assert_eq!(size, scaled_size);
+        for (c, (a, b)) in colours.iter().zip(unit.iter().zip(&scaled)) {
+            assert!(*a > 100, "colour {c:?} drawn: {unit:?}");
+            assert!(
+                a.abs_diff(*b) <= a / 50,
+                "colour {c:?}: {unit:?} against {scaled:?}"
+            );
+        }
     }
 }
 

@@ -618,3 +618,33 @@ fn merged_shards_link_every_shards_recordings() {
     );
     assert!(dir.path("all/beam/escape-rate.svg").is_file());
 }
+
+/// An output folder that cannot be made stops the run before its trials,
+/// naming the folder: a run never ends without its report.
+#[test]
+fn unwritable_output_folders_stop_the_run_before_its_trials() {
+    let dir = TempDir::new("validate-folders");
+    dir.write("beam.toml", BEAM);
+    dir.write("file", "not a folder");
+    let cwd = dir.path("");
+    for args in [
+        vec!["beam.toml", "--out", "file/out"],
+        vec![
+            "beam.toml",
+            "--out",
+            "out",
+            "--record",
+            "--recordings",
+            "file/rec",
+        ],
+    ] {
+        let o = validate(&args, &cwd);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains("file/") && err.contains("cannot make the folder"),
+            "{err}"
+        );
+        assert!(o.stdout.is_empty(), "no trials ran: {args:?}");
+    }
+}

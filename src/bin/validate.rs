@@ -142,6 +142,17 @@ fn run_scenario(
     }
     let (scenario, object) = loaded?;
     let settings = settings(&scenario, shard, quick, rec);
+    // The output folders are made before the trials run, so that a run
+    // never ends without its report.
+    let mut folders = vec![out_dir.join(&name)];
+    if settings.trials.record != Selection::Off {
+        folders.push(rec.dir.join(&name));
+    }
+    for dir in &folders {
+        std::fs::create_dir_all(dir).map_err(|e| {
+            Failure::output(format!("{}: cannot make the folder: {e}", dir.display()))
+        })?;
+    }
     let run = validation::run(&name, &object, &settings, &|p| bar.show(p))
         .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
     bar.finish();

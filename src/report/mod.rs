@@ -59,11 +59,12 @@ impl Listing {
 
 /// Decimals that write a length of the order of `size` to at least six
 /// significant digits: 6 for a size of 1 or more, one more for every
-/// factor of ten below (at most 20), so a micrometre-sized object's
-/// figures read as a metre-sized one's.
+/// factor of ten below, so a micrometre-sized object's figures read as a
+/// metre-sized one's.
 pub fn decimals(size: f64) -> usize {
     if size.is_finite() && size > 0.0 && size < 1.0 {
-        6 + ((-size.log10()).ceil() as usize).min(14)
+        // At most 6 + 324: f64's least positive value is about 4.9e-324.
+        6 + (-size.log10()).ceil() as usize
     } else {
         6
     }

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cage::{Answer, CageMap, Placement};
 use crate::free_space::FreeSpace;
-use crate::geometry::{distance, Point};
+use crate::geometry::{distance, Point, MAX_COORDINATE};
 use crate::sim::{Mode, TrialSpec};
 
 /// Which trials a run records.
@@ -135,6 +135,28 @@ pub enum PlanError {
 }
 
 impl TrialOptions {
+    /// Checks the explicit placements for an object of `dimension` (2 or
+    /// 3): 2 · `dimension` numbers each, every one finite and within
+    /// ±[`MAX_COORDINATE`]; errors name the placement.
+    pub fn check_explicit(&self, dimension: usize) -> Result<(), PlanError> {
+        for (index, v) in self.explicit.iter().enumerate() {
+            if v.len() != 2 * dimension {
+                return Err(PlanError::ExplicitLength {
+                    index,
+                    expected: 2 * dimension,
+                    found: v.len(),
+                });
+            }
+            if let Some(x) = v.iter().find(|x| !x.is_finite() || x.abs() > MAX_COORDINATE) {
+                return Err(PlanError::ExplicitPlacement {
+                    index,
+                    why: format!("{x:e} is not finite or lies beyond ±1e100"),
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// Checks ranges; errors name the key.
     pub fn check(&self) -> Result<(), PlanError> {
         if self.modes.is_empty() {
@@ -191,14 +213,8 @@ pub fn plan<const D: usize, F: FreeSpace<D>>(
             });
             Ok(())
         };
+    options.check_explicit(D)?;
     for (index, v) in options.explicit.iter().enumerate() {
-        if v.len() != 2 * D {
-            return Err(PlanError::ExplicitLength {
-                index,
-                expected: 2 * D,
-                found: v.len(),
-            });
-        }
         let x = Placement {
             a: std::array::from_fn(|i| v[i]),
             b: std::array::from_fn(|i| v[D + i]),

@@ -14,7 +14,7 @@ use crate::sim::{Mode, Outcome};
 pub fn length(x: f64) -> String {
     let a = x.abs();
     let decimals = if a > 0.0 && a < 1e-3 {
-        (3.0 - a.log10().floor()).min(20.0) as usize
+        (3.0 - a.log10().floor()) as usize
     } else {
         4
     };
