@@ -147,7 +147,10 @@ impl TrialOptions {
                     found: v.len(),
                 });
             }
-            if let Some(x) = v.iter().find(|x| !x.is_finite() || x.abs() > MAX_COORDINATE) {
+            if let Some(x) = v
+                .iter()
+                .find(|x| !x.is_finite() || x.abs() > MAX_COORDINATE)
+            {
                 return Err(PlanError::ExplicitPlacement {
                     index,
                     why: format!("{x:e} is not finite or lies beyond ±1e100"),
