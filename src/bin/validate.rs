@@ -330,14 +330,11 @@ fn provenance_entries(path: &Path, name: &str, seed: u64, radius: f64) -> BTreeM
 const STREAM_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(20);
 
 /// The default local viewer's address when `url` is empty.
-fn viewer_url(url: &str) -> String {
+fn viewer_url(url: &str) -> &str {
     if url.is_empty() {
-        format!(
-            "rerun+http://127.0.0.1:{}/proxy",
-            rerun::DEFAULT_SERVER_PORT
-        )
+        rerun::DEFAULT_CONNECT_URL
     } else {
-        url.to_string()
+        url
     }
 }
 
@@ -345,15 +342,14 @@ fn viewer_url(url: &str) -> String {
 fn check_viewer_url(url: &str) -> Result<(), Failure> {
     use rerun::external::re_uri::RedapUri;
     let url = viewer_url(url);
-    match url.parse::<RedapUri>() {
-        Ok(RedapUri::Proxy(_)) => Ok(()),
-        Ok(_) => Err(Failure::input(format!(
-            "--connect: `{url}` is not a viewer's address (rerun+http://HOST:PORT/proxy)"
-        ))),
-        Err(e) => Err(Failure::input(format!(
-            "--connect: `{url}` is not a viewer's address (rerun+http://HOST:PORT/proxy): {e}"
-        ))),
-    }
+    let why = match url.parse::<RedapUri>() {
+        Ok(RedapUri::Proxy(_)) => return Ok(()),
+        Ok(_) => String::new(),
+        Err(e) => format!(": {e}"),
+    };
+    Err(Failure::input(format!(
+        "--connect: `{url}` is not a viewer's address (rerun+http://HOST:PORT/proxy){why}"
+    )))
 }
 
 /// Streams one run's recording to the viewer at `url`, waiting at most
@@ -368,7 +364,7 @@ fn stream(
     let url = viewer_url(url);
     let stream = rerun::RecordingStreamBuilder::new("cagecheck")
         .recording_name(name)
-        .connect_grpc_opts(url.clone())
+        .connect_grpc_opts(url)
         .map_err(|e| e.to_string())?;
     let sent = record::rerun::send_provenance(&stream, entries)
         .and_then(|()| record::rerun::log(&stream, scene, traces))
