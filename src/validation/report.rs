@@ -895,10 +895,15 @@ pub fn trace_svg(scene: &crate::record::Scene, t: &crate::record::TrialTrace) ->
             hi[k] = hi[k].max(p[k]);
         }
     }
-    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-9);
+    // Any positive span scales to the picture; a lone point gets a unit one.
+    let span = match (hi[0] - lo[0]).max(hi[1] - lo[1]) {
+        d if d > 0.0 => d,
+        _ => 1.0,
+    };
     let (w, m) = (720.0, 24.0);
     let s = (w - 2.0 * m) / span;
-    let h = (hi[1] - lo[1]) * s + 2.0 * m + 20.0;
+    // Two lines of caption above the drawing.
+    let h = (hi[1] - lo[1]) * s + 2.0 * m + 36.0;
     let tx = |p: [f64; 2]| (m + (p[0] - lo[0]) * s, h - m - (p[1] - lo[1]) * s);
     let mut out = format!(
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h:.0}" font-family="sans-serif" font-size="13"><rect width="{w}" height="{h:.0}" fill="white"/>"#
@@ -943,7 +948,7 @@ pub fn trace_svg(scene: &crate::record::Scene, t: &crate::record::TrialTrace) ->
         .map_or(String::new(), |d| format!(" = {:.3} δ*", t.separation / d));
     let _ = write!(
         out,
-        r##"<text x="{m}" y="16" fill="#333">trial {}, {} fingers {} apart{ratio}: {outcome} (outline at 8 instants, light to dark)</text>"##,
+        r##"<text x="{m}" y="16" fill="#333">trial {}, {} fingers {} apart{ratio}: {outcome}</text><text x="{m}" y="32" fill="#777">the object's outline at 8 instants, light to dark</text>"##,
         t.trial,
         t.mode,
         length(t.separation)
